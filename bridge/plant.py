@@ -1,0 +1,236 @@
+"""The JSBSim flight model of the X-33, as the bridge drives it.
+
+Loads ``aircraft/x33`` through the vehicle data API (no hard-coded paths), applies an
+initial-condition file, steps at a fixed physics rate, writes surface commands, reads the
+state and sets per-surface effectiveness and actuator malfunctions. Every property the
+plant uses is checked at load time and looked up once as a node; per-step access goes
+through the nodes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import jsbsim
+
+from x33ftc_ctrl.kinematics import euler_to_quat, reentry_attitude
+from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError, load_vehicle
+
+FT_TO_M = 0.3048
+PSF_TO_PA = 4.4482216152605 / FT_TO_M**2
+
+_STATE_PROPERTIES = (
+    "simulation/sim-time-sec",
+    "attitude/phi-rad",
+    "attitude/theta-rad",
+    "attitude/psi-rad",
+    "velocities/p-rad_sec",
+    "velocities/q-rad_sec",
+    "velocities/r-rad_sec",
+    "velocities/u-aero-fps",
+    "velocities/v-aero-fps",
+    "velocities/w-aero-fps",
+    "velocities/vt-fps",
+    "velocities/mach",
+    "aero/qbar-psf",
+    "position/h-sl-ft",
+)
+
+MALFUNCTIONS = ("fail_zero", "fail_hardover", "fail_stuck")
+"""JSBSim actuator malfunctions: ``fcs/<s>-actuator/malfunction/<kind>``."""
+
+
+class PlantError(ValueError):
+    """Bad input to the flight model, or an aircraft definition it cannot use."""
+
+
+class PlantState(NamedTuple):
+    """One snapshot of the flight model, SI units unless the name says otherwise."""
+
+    t_s: float
+    q_nb: tuple[float, float, float, float]
+    """Attitude quaternion [w, x, y, z], body w.r.t. local NED."""
+    euler_rad: tuple[float, float, float]
+    """Roll, pitch, yaw (ZYX)."""
+    omega_rad_s: tuple[float, float, float]
+    """Body rates p, q, r."""
+    v_body_m_s: tuple[float, float, float]
+    """Air-relative velocity in body axes u, v, w."""
+    aoa_rad: float
+    beta_rad: float
+    bank_rad: float
+    """Velocity bank angle (roll of the wind axes about the velocity vector)."""
+    vt_m_s: float
+    mach: float
+    qbar_pa: float
+    alt_m: float
+    surface_pos_deg: tuple[float, ...]
+
+
+class JSBSimPlant:
+    """JSBSim X-33 at a fixed physics rate.
+
+    Parameters: ``physics_hz`` the integration rate; ``root`` the directory holding
+    ``aircraft/`` (default: the vehicle data API's); ``aircraft`` and ``initfile`` names;
+    ``initial_commands_deg`` surface commands applied before initialisation (JSBSim starts
+    each actuator at its command); ``debug_level`` JSBSim's console verbosity (0 = quiet).
+    """
+
+    def __init__(
+        self,
+        physics_hz: float = 1000.0,
+        root: Path | None = None,
+        aircraft: str = "x33",
+        initfile: str = "reentry",
+        initial_commands_deg: Sequence[float] | None = None,
+        debug_level: int = 0,
+    ) -> None:
+        if not (math.isfinite(physics_hz) and physics_hz > 0.0):
+            raise PlantError(f"`physics_hz` must be a finite number > 0, got {physics_hz!r}")
+        try:
+            self.vehicle: Vehicle = load_vehicle(root, aircraft)
+        except VehicleDataError as exc:
+            raise PlantError(str(exc)) from None
+        ic_path = self.vehicle.root / "aircraft" / aircraft / f"{initfile}.xml"
+        if not ic_path.is_file():
+            raise PlantError(f"initial-condition file not found: {ic_path}")
+        self.physics_hz = float(physics_hz)
+        self.dt_s = 1.0 / self.physics_hz
+        jsbsim.FGJSBBase().debug_lvl = debug_level  # type: ignore[no-untyped-call]
+        fdm = jsbsim.FGFDMExec(str(self.vehicle.root))
+        fdm.set_debug_level(debug_level)
+        # Before load_model: JSBSim fixes actuator lag and rate-limit coefficients from the
+        # time step in force when the flight control system is loaded.
+        fdm.set_dt(self.dt_s)
+        if not fdm.load_model(aircraft):
+            raise PlantError(
+                f"JSBSim could not load aircraft {aircraft!r} from {self.vehicle.root}"
+            )
+        if not fdm.load_ic(initfile, True):
+            raise PlantError(f"JSBSim could not load initial condition {ic_path}")
+        self._fdm = fdm
+        self._pm = fdm.get_property_manager()
+        names = self.vehicle.surface_names
+        used = list(_STATE_PROPERTIES)
+        for s in self.vehicle.surfaces:
+            used += [s.cmd_property, s.pos_property, s.effectiveness_property]
+            used += [f"{s.actuator}/malfunction/{m}" for m in MALFUNCTIONS]
+        self._check_properties(used)
+        self._state_nodes = [self._node(p) for p in _STATE_PROPERTIES]
+        self._cmd_nodes = [self._node(s.cmd_property) for s in self.vehicle.surfaces]
+        self._pos_nodes = [self._node(s.pos_property) for s in self.vehicle.surfaces]
+        self._eff_nodes = {
+            s.name: self._node(s.effectiveness_property) for s in self.vehicle.surfaces
+        }
+        self._malf_nodes = {
+            (s.name, m): self._node(f"{s.actuator}/malfunction/{m}")
+            for s in self.vehicle.surfaces
+            for m in MALFUNCTIONS
+        }
+        self._names = names
+        if initial_commands_deg is not None:
+            self.set_commands(initial_commands_deg)
+        if not fdm.run_ic():
+            raise PlantError("JSBSim failed to initialise the initial condition")
+
+    def _node(self, name: str) -> jsbsim.FGPropertyNode:
+        node = self._pm.get_node(name)
+        if node is None:
+            raise PlantError(f"no such JSBSim property: {name!r}")
+        return node
+
+    def _check_properties(self, props: Iterable[str]) -> None:
+        missing = [p for p in props if not self._pm.hasNode(p)]
+        if missing:
+            raise PlantError(
+                f"aircraft {self.vehicle.name!r} lacks properties the plant uses: "
+                + ", ".join(missing)
+            )
+
+    # -- inputs -------------------------------------------------------------------------
+    def set_commands(self, deg: Sequence[float]) -> None:
+        """Write all surface commands [deg], effector order; non-finite values are refused."""
+        if len(deg) != len(self._cmd_nodes):
+            raise PlantError(
+                f"expected {len(self._cmd_nodes)} surface commands ({', '.join(self._names)}),"
+                f" got {len(deg)}"
+            )
+        if not all(map(math.isfinite, deg)):
+            k = next(i for i, v in enumerate(deg) if not math.isfinite(v))
+            raise PlantError(f"command for surface {self._names[k]!r} is not finite: {deg[k]!r}")
+        for node, v in zip(self._cmd_nodes, deg, strict=True):
+            node.set_double_value(v)
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        """Set ``fcs/<surface>-effectiveness``: 1 healthy, 0.5 = 50 % loss, 0 = no effect."""
+        node = self._eff_nodes.get(surface)
+        if node is None:
+            raise PlantError(f"unknown surface {surface!r}; surfaces are {', '.join(self._names)}")
+        if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+            raise PlantError(
+                f"effectiveness of {surface!r} must be in [0, 1] (1 healthy, 0 no effect),"
+                f" got {value!r}"
+            )
+        node.set_double_value(float(value))
+
+    def effectiveness(self, surface: str) -> float:
+        node = self._eff_nodes.get(surface)
+        if node is None:
+            raise PlantError(f"unknown surface {surface!r}; surfaces are {', '.join(self._names)}")
+        return float(node.get_double_value())
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None:
+        """Switch a JSBSim actuator malfunction (fail_zero, fail_hardover, fail_stuck)."""
+        node = self._malf_nodes.get((surface, kind))
+        if node is None:
+            raise PlantError(
+                f"unknown malfunction {kind!r} on surface {surface!r}; kinds are"
+                f" {', '.join(MALFUNCTIONS)}, surfaces {', '.join(self._names)}"
+            )
+        node.set_double_value(1.0 if on else 0.0)
+
+    # -- stepping and outputs -----------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps of ``dt_s``."""
+        run = self._fdm.run
+        for _ in range(n):
+            if not run():
+                raise PlantError(f"JSBSim stopped at t = {self.t_s:.6f} s")
+
+    @property
+    def t_s(self) -> float:
+        return float(self._state_nodes[0].get_double_value())
+
+    def surface_positions_deg(self) -> tuple[float, ...]:
+        return tuple(n.get_double_value() for n in self._pos_nodes)
+
+    def state(self) -> PlantState:
+        (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h) = [
+            n.get_double_value() for n in self._state_nodes
+        ]
+        quat = euler_to_quat(phi, theta, psi)
+        bank, aoa, beta = reentry_attitude(quat, (u, v, w))
+        return PlantState(
+            t,
+            quat,
+            (phi, theta, psi),
+            (p, q, r),
+            (u * FT_TO_M, v * FT_TO_M, w * FT_TO_M),
+            aoa,
+            beta,
+            bank,
+            vt * FT_TO_M,
+            mach,
+            qbar * PSF_TO_PA,
+            h * FT_TO_M,
+            tuple([n.get_double_value() for n in self._pos_nodes]),
+        )
+
+    def property(self, name: str) -> float:
+        """Read any existing JSBSim property (for tests and the truth log)."""
+        if not self._pm.hasNode(name):
+            raise PlantError(f"no such JSBSim property: {name!r}")
+        return float(self._fdm[name])
