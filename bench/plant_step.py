@@ -8,12 +8,19 @@ from __future__ import annotations
 
 import json
 import statistics
+import sys
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _calibration import calibration_us
 
 from bridge.plant import JSBSimPlant
 
 
 def main(batches: int = 30, steps_per_batch: int = 1000) -> dict[str, float]:
+    cal = calibration_us()
     plant = JSBSimPlant(physics_hz=1000.0)
     cmds = [1.0, -1.0, 2.0, 2.0, 0.5, 0.5, -1.0, 1.0]
     per_step_us: list[float] = []
@@ -36,7 +43,9 @@ def main(batches: int = 30, steps_per_batch: int = 1000) -> dict[str, float]:
         "jsbsim_run_only_us_median": round(statistics.median(bare_us), 2),
         "steps": batches * steps_per_batch,
         "simulated_s": round(plant.t_s, 3),
+        "calibration_us": cal,
     }
+    result["plant_step_over_calibration"] = round(result["plant_step_us_median"] / cal, 3)
     print(f"physics step + command write + state read: {result['plant_step_us_median']} us"
           f" (JSBSim run alone {result['jsbsim_run_only_us_median']} us)")
     print(json.dumps(result))

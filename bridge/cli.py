@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -37,9 +38,33 @@ def _info(_: argparse.Namespace) -> int:
     return 0
 
 
+def _experiment(args: argparse.Namespace) -> int:
+    from bridge.experiment import ExperimentSpec, run_experiment
+    from x33ftc_ctrl.config import ConfigError, load_config
+
+    try:
+        cfg = load_config(args.config)
+        if args.rate is not None:
+            cfg = cfg.with_overrides(controller={"rate_hz": args.rate})
+        spec = ExperimentSpec(duration_s=args.duration, physics_ratio=args.physics_ratio,
+                              actuator_limits=not args.no_actuator_limits)
+    except (ConfigError, ValueError) as exc:
+        print(f"x33-sitl: {exc}", file=sys.stderr)
+        return 2
+    plants = ["rigid", "jsbsim"] if args.plant == "both" else [args.plant]
+    for plant in plants:
+        out = Path(args.out) / plant if len(plants) > 1 else Path(args.out)
+        run_experiment(plant, cfg, spec, out, figures=not args.no_figures)
+    return 0
+
+
 def _main(args: argparse.Namespace) -> int:
-    print("x33-sitl main: vehicle data of aircraft/x33 (no controller in this build)")
-    return _info(args)
+    print("x33-sitl main: the paper's Section 4 experiment, in-process, on the rigid-body"
+          f" and the JSBSim plant -> {args.out}/")
+    args.plant, args.config, args.rate = "both", None, None
+    args.duration, args.physics_ratio = 30.0, 4
+    args.no_actuator_limits, args.no_figures = False, False
+    return _experiment(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,6 +72,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("info", help="print the vehicle data derived from aircraft/x33")
     p.set_defaults(func=_info)
+    p = sub.add_parser("experiment", help="run an experiment in-process")
+    p.add_argument("name", choices=["paper"], help="which experiment (paper: Section 4)")
+    p.add_argument("--plant", choices=["rigid", "jsbsim", "both"], default="jsbsim")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--config", help="controller configuration (TOML)")
+    p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")
+    p.add_argument("--physics-ratio", type=int, default=4,
+                   help="physics steps per control frame (default 4)")
+    p.add_argument("--duration", type=float, default=30.0, help="seconds per case")
+    p.add_argument("--no-actuator-limits", action="store_true",
+                   help="rigid plant without position/rate limits (the paper's model)")
+    p.add_argument("--no-figures", action="store_true")
+    p.set_defaults(func=_experiment)
     p = sub.add_parser("main", help="the main job (what `make run` runs)")
     p.add_argument("--out", default="out", help="output directory")
     p.set_defaults(func=_main)

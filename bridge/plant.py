@@ -39,6 +39,16 @@ _STATE_PROPERTIES = (
     "position/h-sl-ft",
 )
 
+DISTURBANCE_PROPERTIES = (
+    "disturbance/amplitude-lbsft",
+    "disturbance/phase-rad",
+    "disturbance/roll-bias-lbsft",
+    "disturbance/pitch-bias-lbsft",
+    "disturbance/yaw-bias-lbsft",
+)
+"""Inputs of the body-axis disturbance moments of aircraft/x33: eta_i = A sin(omega_i) +
+A sin(t + phase) + bias_i [ft*lbf], evaluated by JSBSim every physics step."""
+
 MALFUNCTIONS = ("fail_zero", "fail_hardover", "fail_stuck")
 """JSBSim actuator malfunctions: ``fcs/<s>-actuator/malfunction/<kind>``."""
 
@@ -76,7 +86,9 @@ class JSBSimPlant:
     Parameters: ``physics_hz`` the integration rate; ``root`` the directory holding
     ``aircraft/`` (default: the vehicle data API's); ``aircraft`` and ``initfile`` names;
     ``initial_commands_deg`` surface commands applied before initialisation (JSBSim starts
-    each actuator at its command); ``debug_level`` JSBSim's console verbosity (0 = quiet).
+    each actuator at its command); ``debug_level`` JSBSim's console verbosity (0 = quiet);
+    ``initial_attitude_deg`` (roll, alpha, sideslip) overriding the initial-condition file
+    (flight-path angle kept).
     """
 
     def __init__(
@@ -87,6 +99,7 @@ class JSBSimPlant:
         initfile: str = "reentry",
         initial_commands_deg: Sequence[float] | None = None,
         debug_level: int = 0,
+        initial_attitude_deg: Sequence[float] | None = None,
     ) -> None:
         if not (math.isfinite(physics_hz) and physics_hz > 0.0):
             raise PlantError(f"`physics_hz` must be a finite number > 0, got {physics_hz!r}")
@@ -114,7 +127,7 @@ class JSBSimPlant:
         self._fdm = fdm
         self._pm = fdm.get_property_manager()
         names = self.vehicle.surface_names
-        used = list(_STATE_PROPERTIES)
+        used = list(_STATE_PROPERTIES) + list(DISTURBANCE_PROPERTIES)
         for s in self.vehicle.surfaces:
             used += [s.cmd_property, s.pos_property, s.effectiveness_property]
             used += [f"{s.actuator}/malfunction/{m}" for m in MALFUNCTIONS]
@@ -130,9 +143,15 @@ class JSBSimPlant:
             for s in self.vehicle.surfaces
             for m in MALFUNCTIONS
         }
+        self._dist_nodes = [self._node(p) for p in DISTURBANCE_PROPERTIES]
         self._names = names
         if initial_commands_deg is not None:
             self.set_commands(initial_commands_deg)
+        if initial_attitude_deg is not None:
+            roll, aoa, beta = (float(x) for x in initial_attitude_deg)
+            if not all(map(math.isfinite, (roll, aoa, beta))):
+                raise PlantError(f"initial attitude must be finite, got {initial_attitude_deg!r}")
+            fdm["ic/phi-deg"], fdm["ic/alpha-deg"], fdm["ic/beta-deg"] = roll, aoa, beta
         if not fdm.run_ic():
             raise PlantError("JSBSim failed to initialise the initial condition")
 
@@ -163,6 +182,20 @@ class JSBSimPlant:
             raise PlantError(f"command for surface {self._names[k]!r} is not finite: {deg[k]!r}")
         for node, v in zip(self._cmd_nodes, deg, strict=True):
             node.set_double_value(v)
+
+    def set_disturbance(
+        self,
+        amplitude_lbsft: float,
+        phase_rad: float = 0.0,
+        bias_lbsft: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        """The paper's disturbance eta_i = A sin(omega_i) + A sin(t + phase) + bias_i
+        [ft*lbf], applied by JSBSim every physics step (A = 1e3 in the paper; 0 = off)."""
+        values = (amplitude_lbsft, phase_rad, *bias_lbsft)
+        if not all(map(math.isfinite, values)):
+            raise PlantError(f"disturbance parameters must be finite, got {values!r}")
+        for node, v in zip(self._dist_nodes, values, strict=True):
+            node.set_double_value(float(v))
 
     def set_effectiveness(self, surface: str, value: float) -> None:
         """Set ``fcs/<surface>-effectiveness``: 1 healthy, 0.5 = 50 % loss, 0 = no effect."""
@@ -203,6 +236,11 @@ class JSBSimPlant:
     @property
     def t_s(self) -> float:
         return float(self._state_nodes[0].get_double_value())
+
+    def body_rates(self) -> tuple[float, float, float]:
+        """p, q, r [rad/s]."""
+        n = self._state_nodes
+        return (n[4].get_double_value(), n[5].get_double_value(), n[6].get_double_value())
 
     def surface_positions_deg(self) -> tuple[float, ...]:
         return tuple(n.get_double_value() for n in self._pos_nodes)

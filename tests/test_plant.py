@@ -203,3 +203,21 @@ def test_actuator_lag_below_the_rate_limit(vehicle: Vehicle, physics_hz: float) 
     i = int(np.argmin(np.abs(t - 1.0 / 30.0)))
     assert x[i] / 0.2 == pytest.approx(1 - math.exp(-30.0 * t[i]), abs=0.03)
     assert x[-1] / 0.2 == pytest.approx(1 - math.exp(-30.0 * t[-1]), abs=0.01)
+
+
+def test_disturbance_in_jsbsim_is_the_papers_eta() -> None:
+    """The XML disturbance function and bridge.rigid.paper_eta are the same formula."""
+    from bridge.rigid import paper_eta
+
+    p = JSBSimPlant(initial_commands_deg=[3.0, -2.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0])
+    p.set_disturbance(1000.0, 0.7, (10.0, -20.0, 30.0))
+    p.step(700)  # the vehicle is rotating: omega != 0
+    w = p.body_rates()
+    assert max(map(abs, w)) > 1e-3
+    ext = _moment(p, ("moments/l-external-lbsft", "moments/m-external-lbsft",
+                      "moments/n-external-lbsft"))
+    # JSBSim evaluates the function with the rates and time of the last step's start
+    expected = np.add(paper_eta(w, p.t_s, 1000.0, 0.7), (10.0, -20.0, 30.0))
+    np.testing.assert_allclose(ext, expected, rtol=2e-3, atol=0.5)
+    with pytest.raises(PlantError, match="disturbance parameters must be finite"):
+        p.set_disturbance(float("nan"))

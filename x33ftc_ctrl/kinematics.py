@@ -19,12 +19,9 @@ import math
 from collections.abc import Sequence
 from enum import StrEnum
 
-import numpy as np
-from numpy.typing import NDArray
-
-FloatArray = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
+Mat3 = tuple[Vec3, Vec3, Vec3]
 
 COS_THETA_MIN = 1e-6
 """|cos(theta)| below this makes R1 singular."""
@@ -41,9 +38,9 @@ class Kinematics(StrEnum):
     R2 = "R2"
 
 
-def skew(w: FloatArray) -> FloatArray:
-    """The paper's omega^x: skew(w) @ v = w x v."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+def skew(w: Sequence[float]) -> Mat3:
+    """The paper's omega^x: skew(w) v = w x v."""
+    return ((0.0, -w[2], w[1]), (w[2], 0.0, -w[0]), (-w[1], w[0], 0.0))
 
 
 def _cos_theta(theta: float) -> float:
@@ -56,38 +53,38 @@ def _cos_theta(theta: float) -> float:
     return c
 
 
-def R1(gamma: FloatArray) -> FloatArray:
+def R1(gamma: Sequence[float]) -> Mat3:
     """Ascent kinematics R1(gamma), gamma = [roll, pitch, yaw] (Eq. 3)."""
     phi, theta = gamma[0], gamma[1]
     c = _cos_theta(theta)
     sp, cp, t = math.sin(phi), math.cos(phi), math.tan(theta)
-    return np.array([[1.0, t * sp, t * cp], [0.0, cp, -sp], [0.0, sp / c, cp / c]])
+    return ((1.0, t * sp, t * cp), (0.0, cp, -sp), (0.0, sp / c, cp / c))
 
 
-def R1_inv(gamma: FloatArray) -> FloatArray:
+def R1_inv(gamma: Sequence[float]) -> Mat3:
     """Inverse of R1: omega = R1_inv(gamma) gamma_dot."""
     phi, theta = gamma[0], gamma[1]
     c = _cos_theta(theta)
     sp, cp, st = math.sin(phi), math.cos(phi), math.sin(theta)
-    return np.array([[1.0, 0.0, -st], [0.0, cp, sp * c], [0.0, -sp, cp * c]])
+    return ((1.0, 0.0, -st), (0.0, cp, sp * c), (0.0, -sp, cp * c))
 
 
-def R2(gamma: FloatArray) -> FloatArray:
+def R2(gamma: Sequence[float]) -> Mat3:
     """Reentry kinematics R2(gamma), gamma = [bank, aoa, beta] (Eq. 3)."""
     ca, sa = math.cos(gamma[1]), math.sin(gamma[1])
-    return np.array([[ca, 0.0, sa], [0.0, 1.0, 0.0], [sa, 0.0, -ca]])
+    return ((ca, 0.0, sa), (0.0, 1.0, 0.0), (sa, 0.0, -ca))
 
 
-def R2_inv(gamma: FloatArray) -> FloatArray:
+def R2_inv(gamma: Sequence[float]) -> Mat3:
     """Inverse of R2, which is R2 itself."""
     return R2(gamma)
 
 
-def R(kind: Kinematics, gamma: FloatArray) -> FloatArray:
+def R(kind: Kinematics, gamma: Sequence[float]) -> Mat3:
     return R1(gamma) if kind is Kinematics.R1 else R2(gamma)
 
 
-def R_inv(kind: Kinematics, gamma: FloatArray) -> FloatArray:
+def R_inv(kind: Kinematics, gamma: Sequence[float]) -> Mat3:
     return R1_inv(gamma) if kind is Kinematics.R1 else R2_inv(gamma)
 
 
@@ -147,3 +144,38 @@ def reentry_attitude(q: Sequence[float], v_body: Sequence[float]) -> Vec3:
     m12 = -ca * sb * dx + cb * dy - sa * sb * dz
     m22 = -sa * dx + ca * dz
     return (math.atan2(m12, m22), math.atan2(w, u), math.atan2(v, uw))
+
+
+def quat_from_dcm(C: Sequence[Sequence[float]]) -> Quat:
+    """Quaternion [w, x, y, z] of the rotation whose matrix C_body<-NED is ``C``."""
+    tr = C[0][0] + C[1][1] + C[2][2]
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        q = (0.25 * s, (C[1][2] - C[2][1]) / s, (C[2][0] - C[0][2]) / s, (C[0][1] - C[1][0]) / s)
+    elif C[0][0] > C[1][1] and C[0][0] > C[2][2]:
+        s = 2.0 * math.sqrt(1.0 + C[0][0] - C[1][1] - C[2][2])
+        q = ((C[1][2] - C[2][1]) / s, 0.25 * s, (C[0][1] + C[1][0]) / s, (C[0][2] + C[2][0]) / s)
+    elif C[1][1] > C[2][2]:
+        s = 2.0 * math.sqrt(1.0 + C[1][1] - C[0][0] - C[2][2])
+        q = ((C[2][0] - C[0][2]) / s, (C[0][1] + C[1][0]) / s, 0.25 * s, (C[1][2] + C[2][1]) / s)
+    else:
+        s = 2.0 * math.sqrt(1.0 + C[2][2] - C[0][0] - C[1][1])
+        q = ((C[0][1] - C[1][0]) / s, (C[0][2] + C[2][0]) / s, (C[1][2] + C[2][1]) / s, 0.25 * s)
+    return q if q[0] >= 0.0 else (-q[0], -q[1], -q[2], -q[3])
+
+
+def attitude_from_reentry(gamma: Sequence[float], vt: float) -> tuple[Quat, Vec3]:
+    """Quaternion and body air velocity for gamma = [bank, aoa, beta] with a level flight
+    path heading north (flight-path angle 0, heading 0): the inverse of
+    :func:`reentry_attitude` for that path. C_body<-NED = C_body<-wind R_x(bank)."""
+    mu, a, b = gamma
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    cm, sm = math.cos(mu), math.sin(mu)
+    # C_body<-wind is the transpose of C_wind<-body
+    cbw = ((ca * cb, -ca * sb, -sa), (sb, cb, 0.0), (sa * cb, -sa * sb, ca))
+    rx = ((1.0, 0.0, 0.0), (0.0, cm, sm), (0.0, -sm, cm))
+    C = tuple(
+        tuple(sum(cbw[i][k] * rx[k][j] for k in range(3)) for j in range(3)) for i in range(3)
+    )
+    v_body = (vt * ca * cb, vt * sb, vt * sa * cb)
+    return quat_from_dcm(C), v_body

@@ -78,6 +78,43 @@ def _bracket(breaks: tuple[float, ...], x: float) -> tuple[int, float]:
     return i, (x - breaks[i]) / (breaks[i + 1] - breaks[i])
 
 
+_DEG_PER_RAD = 57.29577951308232
+
+BASIC_MOMENT_VARIABLES = (
+    "aero/qbar-psf",
+    "velocities/mach",
+    "aero/alpha-rad",
+    "aero/alpha-deg",
+    "aero/beta-rad",
+    "aero/beta-deg",
+    "aero/bi2vel",
+    "aero/ci2vel",
+    "velocities/p-aero-rad_sec",
+    "velocities/q-aero-rad_sec",
+    "velocities/r-aero-rad_sec",
+)
+"""Flight-condition properties a clean-configuration moment term may use."""
+
+
+@dataclass(frozen=True)
+class MomentTerm:
+    """One ``<function><product>`` axis term: constant * variables * optional table."""
+
+    name: str
+    constant: float
+    variables: tuple[str, ...]
+    table: Table | None
+
+    def evaluate(self, env: dict[str, float]) -> float:
+        v = self.constant
+        for name in self.variables:
+            v *= env[name]
+        if self.table is not None:
+            t = self.table
+            v *= t(env[t.row_var], env[t.col_var] if t.col_var else 0.0)
+        return v
+
+
 @dataclass(frozen=True)
 class Surface:
     """One control surface: its JSBSim actuator and the properties the bridge uses."""
@@ -125,6 +162,8 @@ class Vehicle:
     surfaces: tuple[Surface, ...]
     derivative_tables: tuple[tuple[Table, Table, Table], ...]
     """Per surface (effector order), the (Cl, Cm, Cn) per-degree tables."""
+    basic_terms: tuple[tuple[MomentTerm, ...], tuple[MomentTerm, ...], tuple[MomentTerm, ...]]
+    """Per axis (L, M, N), the clean-configuration moment terms (no surface)."""
 
     @property
     def surface_names(self) -> tuple[str, ...]:
@@ -149,6 +188,17 @@ class Vehicle:
 
     def coefficients_per_deg(self, mach: float, aoa_deg: float) -> FloatArray:
         """Moment coefficients per degree, shape (3, m): rows Cl, Cm, Cn."""
+        stack = _stacked(self)
+        if stack is not None:
+            rows, cols, data = stack
+            i, fr = _bracket(rows, mach)
+            j, fc = _bracket(cols, aoa_deg)
+            i1 = min(i + 1, len(rows) - 1)
+            j1 = min(j + 1, len(cols) - 1)
+            top = data[:, :, i, j] * (1.0 - fc) + data[:, :, i, j1] * fc
+            bot = data[:, :, i1, j] * (1.0 - fc) + data[:, :, i1, j1] * fc
+            out: FloatArray = top * (1.0 - fr) + bot * fr
+            return out
         out = np.empty((3, len(self.surfaces)))
         for k, tabs in enumerate(self.derivative_tables):
             for a in range(3):
@@ -163,6 +213,125 @@ class Vehicle:
         """
         ref = np.array([self.span_ft, self.chord_ft, self.span_ft]) * self.wing_area_ft2
         return self.coefficients_per_deg(mach, aoa_deg) * (qbar_psf * ref)[:, None]
+
+    def basic_moment(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> tuple[float, float, float]:
+        """Clean-configuration aerodynamic moment (L, M, N) [ft*lbf], surfaces at zero.
+
+        The sum of the ROLL, PITCH and YAW axis functions of the aircraft file that involve no
+        control surface, evaluated at this flight condition with no wind (aerodynamic rates =
+        body rates).
+        """
+        env = {
+            "aero/qbar-psf": qbar_psf,
+            "velocities/mach": mach,
+            "aero/alpha-rad": aoa_rad,
+            "aero/alpha-deg": aoa_rad * _DEG_PER_RAD,
+            "aero/beta-rad": beta_rad,
+            "aero/beta-deg": beta_rad * _DEG_PER_RAD,
+            "aero/bi2vel": self.span_ft / (2.0 * vt_fps),
+            "aero/ci2vel": self.chord_ft / (2.0 * vt_fps),
+            "velocities/p-aero-rad_sec": omega_rad_s[0],
+            "velocities/q-aero-rad_sec": omega_rad_s[1],
+            "velocities/r-aero-rad_sec": omega_rad_s[2],
+        }
+        L, M, N = (sum(t.evaluate(env) for t in terms) for terms in self.basic_terms)
+        return (L, M, N)
+
+
+class EffectivenessLookup:
+    """Fast B [ft*lbf/deg] as three row tuples, for the control loop.
+
+    Same numbers as :meth:`Vehicle.control_effectiveness` (tested): for every table cell the
+    four corner values of all 3 x m entries are precomputed (scaled by S and the reference
+    length), so a lookup is one bilinear blend per entry in plain Python.
+    Needs all derivative tables to share breakpoints (they do in aircraft/x33).
+    """
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        stack = _stacked(vehicle)
+        if stack is None:
+            raise VehicleDataError(
+                "derivative tables do not share Mach/alpha breakpoints; use"
+                " Vehicle.control_effectiveness"
+            )
+        rows, cols, data = stack
+        ref = np.array([vehicle.span_ft, vehicle.chord_ft, vehicle.span_ft])
+        d = (data * (ref * vehicle.wing_area_ft2)[:, None, None, None]).tolist()
+        self._m = len(vehicle.surfaces)
+        self._rows, self._cols = rows, cols
+        nr, nc = len(rows), len(cols)
+        self._cells: list[list[list[tuple[float, float, float, float]]]] = []
+        for i in range(nr):
+            i1 = min(i + 1, nr - 1)
+            row_cells = []
+            for j in range(nc):
+                j1 = min(j + 1, nc - 1)
+                row_cells.append([
+                    (d[a][k][i][j], d[a][k][i][j1], d[a][k][i1][j], d[a][k][i1][j1])
+                    for a in range(3) for k in range(self._m)
+                ])
+            self._cells.append(row_cells)
+
+    def __call__(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
+        tuple[float, ...], tuple[float, ...], tuple[float, ...]
+    ]:
+        i, fr = _bracket(self._rows, mach)
+        j, fc = _bracket(self._cols, aoa_deg)
+        g = 1.0 - fr
+        w0, w1 = g * (1.0 - fc) * qbar_psf, g * fc * qbar_psf
+        w2, w3 = fr * (1.0 - fc) * qbar_psf, fr * fc * qbar_psf
+        flat = [w0 * a + w1 * b + w2 * c + w3 * e for a, b, c, e in self._cells[i][j]]
+        m = self._m
+        return (tuple(flat[:m]), tuple(flat[m : 2 * m]), tuple(flat[2 * m :]))
+
+
+class BasicMomentModel:
+    """Fast :meth:`Vehicle.basic_moment` for the control loop (same terms, same numbers)."""
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        index = {name: n for n, name in enumerate(BASIC_MOMENT_VARIABLES)}
+        self._span, self._chord = vehicle.span_ft, vehicle.chord_ft
+        self._terms: list[tuple[int, float, tuple[int, ...], Table | None, int, int]] = []
+        for axis, terms in enumerate(vehicle.basic_terms):
+            for t in terms:
+                tab = t.table
+                r = index[tab.row_var] if tab is not None else -1
+                c = index[tab.col_var] if tab is not None and tab.col_var else -1
+                self._terms.append(
+                    (axis, t.constant, tuple(index[v] for v in t.variables), tab, r, c)
+                )
+
+    def __call__(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> tuple[float, float, float]:
+        env = (
+            qbar_psf, mach, aoa_rad, aoa_rad * _DEG_PER_RAD, beta_rad, beta_rad * _DEG_PER_RAD,
+            self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps),
+            omega_rad_s[0], omega_rad_s[1], omega_rad_s[2],
+        )
+        out = [0.0, 0.0, 0.0]
+        for axis, const, idx, tab, r, c in self._terms:
+            v = const
+            for k in idx:
+                v *= env[k]
+            if tab is not None:
+                v *= tab(env[r], env[c] if c >= 0 else 0.0)
+            out[axis] += v
+        return (out[0], out[1], out[2])
 
 
 def default_root() -> Path:
@@ -260,6 +429,77 @@ def _inertia(mb: ET.Element) -> FloatArray:
     )
 
 
+_STACK_CACHE: dict[int, tuple[tuple[float, ...], tuple[float, ...], FloatArray] | None] = {}
+
+
+def _stacked(v: Vehicle) -> tuple[tuple[float, ...], tuple[float, ...], FloatArray] | None:
+    """All derivative tables as one (3, m, rows, cols) array when they share breakpoints."""
+    key = id(v)
+    if key not in _STACK_CACHE:
+        first = v.derivative_tables[0][0]
+        same = all(
+            t.rows == first.rows and t.cols == first.cols and t.col_var == first.col_var
+            and t.row_var == first.row_var and t.col_var is not None
+            for tabs in v.derivative_tables for t in tabs
+        )
+        if same:
+            data = np.array([[t.data for t in (tabs[a] for tabs in v.derivative_tables)]
+                             for a in range(3)])
+            _STACK_CACHE[key] = (first.rows, first.cols, data)
+        else:
+            _STACK_CACHE[key] = None
+    return _STACK_CACHE[key]
+
+
+def _basic_terms(
+    aero: ET.Element, surfaces: tuple[Surface, ...], metrics: dict[str, float]
+) -> tuple[tuple[MomentTerm, ...], tuple[MomentTerm, ...], tuple[MomentTerm, ...]]:
+    surface_props = {s.pos_property for s in surfaces} | {s.cmd_property for s in surfaces}
+    out: list[tuple[MomentTerm, ...]] = []
+    for axis in ("ROLL", "PITCH", "YAW"):
+        ax = next((a for a in aero.findall("axis") if a.get("name") == axis), None)
+        if ax is None:
+            raise VehicleDataError(f"aerodynamics: missing <axis name=\"{axis}\">")
+        terms: list[MomentTerm] = []
+        for fn in ax.findall("function"):
+            name = fn.get("name", "?")
+            prod = fn.find("product")
+            if prod is None:
+                raise VehicleDataError(f"{axis} term {name}: only <product> terms are supported")
+            props = [(p.text or "").strip() for p in prod.findall("property")]
+            if surface_props.intersection(props):
+                continue  # a control-surface term: part of B, not of the basic moment
+            const = 1.0
+            variables: list[str] = []
+            for p in props:
+                if p in metrics:
+                    const *= metrics[p]
+                elif p in BASIC_MOMENT_VARIABLES:
+                    variables.append(p)
+                else:
+                    raise VehicleDataError(
+                        f"{axis} term {name}: property {p!r} is not a flight-condition variable"
+                        f" the controller can evaluate ({', '.join(BASIC_MOMENT_VARIABLES)})"
+                    )
+            for val in prod.findall("value"):
+                const *= _num(val, f"{axis} term {name}")
+            tables = prod.findall("table")
+            if len(tables) > 1:
+                raise VehicleDataError(f"{axis} term {name}: at most one table is supported")
+            table = _parse_table(tables[0], name) if tables else None
+            if table is not None:
+                for var in (table.row_var, table.col_var):
+                    if var is not None and var not in BASIC_MOMENT_VARIABLES:
+                        raise VehicleDataError(f"{axis} term {name}: table variable {var!r}"
+                                               " is not a flight-condition variable")
+            other = [c.tag for c in prod if c.tag not in ("property", "value", "table")]
+            if other:
+                raise VehicleDataError(f"{axis} term {name}: unsupported element(s) {other}")
+            terms.append(MomentTerm(name, const, tuple(variables), table))
+        out.append(tuple(terms))
+    return (out[0], out[1], out[2])
+
+
 def _surfaces(root_el: ET.Element) -> tuple[Surface, ...]:
     fcs = _req(root_el, "flight_control", "fdm_config")
     out: list[Surface] = []
@@ -316,16 +556,22 @@ def load_vehicle(root: Path | None = None, name: str = "x33") -> Vehicle:
     mb = _req(top, "mass_balance", "fdm_config")
     surfaces = _surfaces(top)
     weight_el = _req(mb, "emptywt", "mass_balance")
+    area = _num(_req(metrics, "wingarea", "metrics"), "metrics", _AREA_TO_FT2)
+    span = _num(_req(metrics, "wingspan", "metrics"), "metrics", _LENGTH_TO_FT)
+    chord = _num(_req(metrics, "chord", "metrics"), "metrics", _LENGTH_TO_FT)
+    aero = _req(top, "aerodynamics", "fdm_config")
+    metric_props = {"metrics/Sw-sqft": area, "metrics/bw-ft": span, "metrics/cbarw-ft": chord}
     return Vehicle(
         name=name,
         root=path.parent.parent.parent,
         inertia_slugft2=_inertia(mb),
         mass_lb=_num(weight_el, "mass_balance", {"LBS": 1.0, "KG": 2.2046226218}),
-        wing_area_ft2=_num(_req(metrics, "wingarea", "metrics"), "metrics", _AREA_TO_FT2),
-        span_ft=_num(_req(metrics, "wingspan", "metrics"), "metrics", _LENGTH_TO_FT),
-        chord_ft=_num(_req(metrics, "chord", "metrics"), "metrics", _LENGTH_TO_FT),
+        wing_area_ft2=area,
+        span_ft=span,
+        chord_ft=chord,
         surfaces=surfaces,
-        derivative_tables=_derivative_tables(_req(top, "aerodynamics", "fdm_config"), surfaces),
+        derivative_tables=_derivative_tables(aero, surfaces),
+        basic_terms=_basic_terms(aero, surfaces, metric_props),
     )
 
 

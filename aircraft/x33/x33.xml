@@ -87,6 +87,93 @@
     </contact>
   </ground_reactions>
 
+  <!-- Body-axis disturbance moments: the paper's lumped uncertainty (Eq. 2, Section 4),
+       eta_i = A sin(omega_i) + A sin(t + phase), evaluated by JSBSim every physics step.
+       A = disturbance/amplitude-lbsft is 0 (off) unless the bridge sets it (the paper:
+       1e3); a constant per-axis bias can be added. Not vehicle data: a test input. -->
+  <external_reactions>
+    <property value="0">disturbance/amplitude-lbsft</property>
+    <property value="0">disturbance/phase-rad</property>
+    <property value="0">disturbance/roll-bias-lbsft</property>
+    <property value="0">disturbance/pitch-bias-lbsft</property>
+    <property value="0">disturbance/yaw-bias-lbsft</property>
+    <moment name="disturbance-roll" frame="BODY">
+      <function>
+        <description>eta_roll = A sin(p) + A sin(t + phase) + bias_roll, ft*lbf</description>
+        <sum>
+          <product>
+            <property>disturbance/amplitude-lbsft</property>
+            <sum>
+              <sin><property>velocities/p-rad_sec</property></sin>
+              <sin>
+                <sum>
+                  <property>simulation/sim-time-sec</property>
+                  <property>disturbance/phase-rad</property>
+                </sum>
+              </sin>
+            </sum>
+          </product>
+          <property>disturbance/roll-bias-lbsft</property>
+        </sum>
+      </function>
+      <direction>
+        <x>1</x>
+        <y>0</y>
+        <z>0</z>
+      </direction>
+    </moment>
+    <moment name="disturbance-pitch" frame="BODY">
+      <function>
+        <description>eta_pitch = A sin(q) + A sin(t + phase) + bias_pitch, ft*lbf</description>
+        <sum>
+          <product>
+            <property>disturbance/amplitude-lbsft</property>
+            <sum>
+              <sin><property>velocities/q-rad_sec</property></sin>
+              <sin>
+                <sum>
+                  <property>simulation/sim-time-sec</property>
+                  <property>disturbance/phase-rad</property>
+                </sum>
+              </sin>
+            </sum>
+          </product>
+          <property>disturbance/pitch-bias-lbsft</property>
+        </sum>
+      </function>
+      <direction>
+        <x>0</x>
+        <y>1</y>
+        <z>0</z>
+      </direction>
+    </moment>
+    <moment name="disturbance-yaw" frame="BODY">
+      <function>
+        <description>eta_yaw = A sin(r) + A sin(t + phase) + bias_yaw, ft*lbf</description>
+        <sum>
+          <product>
+            <property>disturbance/amplitude-lbsft</property>
+            <sum>
+              <sin><property>velocities/r-rad_sec</property></sin>
+              <sin>
+                <sum>
+                  <property>simulation/sim-time-sec</property>
+                  <property>disturbance/phase-rad</property>
+                </sum>
+              </sin>
+            </sum>
+          </product>
+          <property>disturbance/yaw-bias-lbsft</property>
+        </sum>
+      </function>
+      <direction>
+        <x>0</x>
+        <y>0</y>
+        <z>1</z>
+      </direction>
+    </moment>
+  </external_reactions>
+
   <!-- Eight independent surfaces in the paper's effector order. Positive elevon and body
        flap = trailing edge down; positive rudder = trailing edge left looking forward. -->
   <flight_control name="X-33 surfaces">

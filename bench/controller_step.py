@@ -1,0 +1,84 @@
+"""Benchmark: the controller step and the in-process paper experiment on JSBSim.
+
+- ``controller_step_us_median``: median microseconds of one ``Controller.step`` (FDO + DSC +
+  FTC + allocation) over the measurements of a 30 s fault_ftc run on JSBSim, replayed;
+  target <= 25 us here.
+- ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
+  cases of the paper experiment on JSBSim (250 Hz control, 1 kHz physics, CSV kept in
+  memory, no figures); target >= 30.
+
+Prints one JSON object on the last line.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _calibration import calibration_us
+
+from bridge.experiment import CASES, ExperimentSpec, JSBSimAdapter, run_case
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import Controller, Measurement
+from x33ftc_ctrl.vehicle import load_vehicle
+
+
+def record(seconds: float = 30.0) -> list[tuple[Measurement, float]]:
+    spec = ExperimentSpec()
+    plant = JSBSimAdapter(1000.0, spec)
+    ctrl = Controller(Config().with_overrides(ftc={"enabled": True}))
+    out = []
+    for _ in range(round(seconds * 250)):
+        t = plant.t_s
+        if t >= 10.0 - 1e-9:
+            plant.set_effectiveness("rft", 0.5)
+        m = plant.measurement()
+        out.append((m, t))
+        plant.set_commands(ctrl.step(m, t).delta_deg)
+        plant.advance(4)
+    return out
+
+
+def main() -> dict[str, float]:
+    cal0 = calibration_us()
+    frames = record()
+    samples = []
+    for _ in range(3):
+        ctrl = Controller()
+        step = ctrl.step
+        for m, t in frames:
+            t0 = time.perf_counter_ns()
+            step(m, t)
+            samples.append((time.perf_counter_ns() - t0) / 1000.0)
+    med = statistics.median(samples)
+    vehicle = load_vehicle()
+    spec = ExperimentSpec()
+    wall0 = time.perf_counter()
+    for name, fault, ftc in CASES:
+        run_case("jsbsim", Config(), spec, name, fault, ftc, vehicle)
+    wall = time.perf_counter() - wall0
+    cal1 = calibration_us()
+    cal = (cal0 + cal1) / 2
+    rtf = len(CASES) * spec.duration_s / wall
+    result = {
+        "controller_step_us_median": round(med, 2),
+        "controller_step_us_p90": round(statistics.quantiles(samples, n=10)[-1], 2),
+        "controller_steps_timed": len(samples),
+        "experiment_jsbsim_real_time_factor": round(rtf, 2),
+        "experiment_jsbsim_wall_s": round(wall, 3),
+        "calibration_us": round(cal, 3),
+        "controller_step_over_calibration": round(med / cal, 3),
+    }
+    print(f"controller step: median {med:.1f} us; in-process JSBSim experiment: real-time"
+          f" factor {rtf:.1f} ({wall:.2f} s for {len(CASES) * spec.duration_s:g} s simulated)")
+    print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,374 @@
+"""The paper's Section 4 experiment, in-process, on the rigid-body or the JSBSim plant.
+
+Three cases, each at a fixed control rate with the physics rate an integer multiple:
+``healthy_normal`` (no fault, delta_N), ``fault_normal`` (right body flap loses 50 % at
+10 s, delta_N only) and ``fault_ftc`` (same fault, delta_F = delta_N + delta_C from Td).
+Each case writes a CSV time history and PNG figures; ``summary.json`` holds the plant, the
+full resolved configuration, the experiment settings and the per-case figures.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from bridge.plant import JSBSimPlant, PlantState
+from bridge.rigid import RigidBodyPlant
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import Controller, Measurement, StepLog
+from x33ftc_ctrl.kinematics import attitude_from_reentry
+from x33ftc_ctrl.vehicle import Vehicle, load_vehicle, qbar_psf_from_pa
+
+DEG = 180.0 / math.pi
+PLANTS = ("rigid", "jsbsim")
+CASES: tuple[tuple[str, bool, bool], ...] = (
+    ("healthy_normal", False, False),
+    ("fault_normal", True, False),
+    ("fault_ftc", True, True),
+)
+"""(name, fault injected, FTC enabled)."""
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    surface: str = "rft"
+    onset_s: float = 10.0
+    effectiveness: float = 0.5
+    """Remaining effectiveness after onset (0.5 = 50 % loss)."""
+
+
+@dataclass(frozen=True)
+class ExperimentSpec:
+    duration_s: float = 30.0
+    physics_ratio: int = 4
+    """Physics steps per control frame (250 Hz control -> 1 kHz physics)."""
+    fault: FaultSpec = field(default_factory=FaultSpec)
+    eta_amplitude: float = 1.0e3
+    """Amplitude of the paper's disturbance, injected into both plants; 0 switches it off."""
+    eta_phase_rad: float = 0.0
+    gamma0_deg: tuple[float, float, float] | None = None
+    """Initial [bank, aoa, beta]; None: the attitude of reentry.xml (0, 0, 0). On JSBSim
+    the first entry sets the roll angle (equal to the bank angle at zero alpha, beta and
+    flight-path angle)."""
+    actuator_limits: bool = True
+    """Rigid plant: position and rate limits of aircraft/x33 in plant and controller (False:
+    the paper's unlimited model)."""
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration_s) and self.duration_s > 0):
+            raise ValueError(f"`duration_s` must be > 0, got {self.duration_s!r}")
+        if not (isinstance(self.physics_ratio, int) and self.physics_ratio >= 1):
+            raise ValueError(f"`physics_ratio` must be an integer >= 1, got {self.physics_ratio!r}")
+
+
+class Plant(Protocol):
+    @property
+    def t_s(self) -> float: ...
+
+    def measurement(self) -> Measurement: ...
+    def set_commands(self, deg: Sequence[float]) -> None: ...
+    def applied_deg(self) -> tuple[float, ...]: ...
+    def set_effectiveness(self, surface: str, value: float) -> None: ...
+    def advance(self, n: int) -> None: ...
+    def condition(self) -> tuple[float, float, float]:
+        """qbar [Pa], Mach, altitude [m] (for the log)."""
+        ...
+
+
+class JSBSimAdapter:
+    """JSBSim plant with the paper's disturbance (evaluated by JSBSim every physics step)."""
+
+    def __init__(self, physics_hz: float, spec: ExperimentSpec) -> None:
+        self.plant = JSBSimPlant(physics_hz=physics_hz, initial_attitude_deg=spec.gamma0_deg)
+        self.plant.set_disturbance(spec.eta_amplitude, spec.eta_phase_rad)
+        self.vehicle = self.plant.vehicle
+        self._last: PlantState | None = None
+        self.initial_state = self.plant.state()
+
+    @property
+    def t_s(self) -> float:
+        return self.plant.t_s
+
+    def measurement(self) -> Measurement:
+        s = self.plant.state()
+        self._last = s
+        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach)
+
+    def set_commands(self, deg: Sequence[float]) -> None:
+        self.plant.set_commands(deg)
+
+    def applied_deg(self) -> tuple[float, ...]:
+        return self.plant.surface_positions_deg()
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        self.plant.set_effectiveness(surface, value)
+
+    def advance(self, n: int) -> None:
+        self.plant.step(n)
+
+    def condition(self) -> tuple[float, float, float]:
+        s = self._last
+        return (math.nan, math.nan, math.nan) if s is None else (s.qbar_pa, s.mach, s.alt_m)
+
+
+def reentry_condition() -> PlantState:
+    """The flight condition of aircraft/x33/reentry.xml, as JSBSim initialises it."""
+    return JSBSimPlant().state()
+
+
+class RigidAdapter:
+    """The paper's rigid plant at the reentry flight condition of aircraft/x33."""
+
+    def __init__(self, vehicle: Vehicle, physics_hz: float, spec: ExperimentSpec,
+                 ic: PlantState) -> None:
+        self.vehicle = vehicle
+        self._qbar_pa, self._mach, self._vt, self._alt = ic.qbar_pa, ic.mach, ic.vt_m_s, ic.alt_m
+        B = vehicle.control_effectiveness(qbar_psf_from_pa(ic.qbar_pa), ic.mach,
+                                          ic.aoa_rad * DEG)
+        rows = B.tolist()
+        self.plant = RigidBodyPlant(
+            vehicle, (tuple(rows[0]), tuple(rows[1]), tuple(rows[2])),
+            gamma0=tuple(math.radians(x) for x in spec.gamma0_deg or (0.0, 0.0, 0.0)),
+            physics_hz=physics_hz,
+            actuator_limits=spec.actuator_limits, eta_amplitude=spec.eta_amplitude,
+            eta_phase_rad=spec.eta_phase_rad,
+        )
+
+    @property
+    def t_s(self) -> float:
+        return self.plant.t_s
+
+    def measurement(self) -> Measurement:
+        q, v = attitude_from_reentry(self.plant.gamma, self._vt)
+        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach)
+
+    def set_commands(self, deg: Sequence[float]) -> None:
+        self.plant.set_commands(deg)
+
+    def applied_deg(self) -> tuple[float, ...]:
+        return tuple(self.plant.delta_deg)
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        self.plant.set_effectiveness(surface, value)
+
+    def advance(self, n: int) -> None:
+        self.plant.step(n)
+
+    def condition(self) -> tuple[float, float, float]:
+        return (self._qbar_pa, self._mach, self._alt)
+
+
+def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Config:
+    """The configuration a case runs with: FTC on or off; the rigid plant has no aero, and
+    without actuator limits (the paper's model) the controller does not limit either."""
+    over: dict[str, dict[str, Any]] = {"ftc": {"enabled": ftc}}
+    if plant == "rigid":
+        over["controller"] = {"nominal_aero": False}
+        if not spec.actuator_limits:
+            over["controller"]["limit_deflections"] = False
+    return cfg.with_overrides(**over)
+
+
+def make_plant(plant: str, cfg: Config, spec: ExperimentSpec, vehicle: Vehicle) -> Plant:
+    physics_hz = cfg.controller.rate_hz * spec.physics_ratio
+    if plant == "jsbsim":
+        return JSBSimAdapter(physics_hz, spec)
+    if plant == "rigid":
+        return RigidAdapter(vehicle, physics_hz, spec, reentry_condition())
+    raise ValueError(f"unknown plant {plant!r}; plants are {', '.join(PLANTS)}")
+
+
+def _v3(base: str, unit: str) -> list[str]:
+    return [f"{base}_{a}_{unit}" for a in ("x", "y", "z")]
+
+
+def columns(surfaces: Sequence[str]) -> list[str]:
+    v3 = _v3
+    att = ["bank", "aoa", "beta"]
+    cols = ["t_s"]
+    cols += [f"{a}_deg" for a in att] + [f"{a}_cmd_deg" for a in att]
+    cols += [f"{a}_deg_s" for a in ("p", "q", "r")]
+    cols += v3("x2d", "deg_s") + v3("alpha2", "deg_s") + [f"z1_{a}_deg" for a in att]
+    cols += v3("z2", "deg_s") + v3("eta_hat", "ftlbf")
+    cols += v3("u", "ftlbf") + v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("m_aero", "ftlbf")
+    cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_pos_deg" for s in surfaces]
+    cols += v3("residual", "rad_s") + v3("threshold", "rad_s")
+    cols += ["exceeded", "alarm", "ftc_engaged", "saturated", "fault_effectiveness"]
+    cols += ["qbar_pa", "mach", "alt_m"]
+    return cols
+
+
+def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
+                  eff: Sequence[float], cond: Sequence[Sequence[float]]) -> np.ndarray:
+    """The per-frame records as one array in the order of :func:`columns` (degrees where the
+    column name says so); built column-block by column-block, after the run."""
+    def f(name: str) -> np.ndarray:
+        return np.array([getattr(lg, name) for lg in logs], dtype=float).reshape(len(logs), -1)
+
+    blocks = [
+        f("t_s"), f("gamma") * DEG, f("gamma_d") * DEG, f("omega") * DEG, f("x2d") * DEG,
+        f("alpha2") * DEG, f("z1") * DEG, f("z2") * DEG, f("eta_hat"), f("u"), f("u_N"),
+        f("u_C"), f("M_aero"), f("delta_deg"), np.array(applied, dtype=float), f("residual"),
+        f("threshold"), f("exceeded"), f("alarm"), f("ftc_engaged"), f("saturated"),
+        np.array(eff, dtype=float)[:, None], np.array(cond, dtype=float),
+    ]
+    return np.hstack(blocks)
+
+
+@dataclass
+class CaseResult:
+    name: str
+    columns: list[str]
+    data: np.ndarray
+    summary: dict[str, Any]
+    wall_s: float
+
+    def col(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+
+def summarise(res_cols: list[str], data: np.ndarray, fault: FaultSpec | None,
+              onset_s: float, arm_time_s: float, detection_time_s: float | None,
+              surfaces: Sequence[str]) -> dict[str, Any]:
+    c = {n: i for i, n in enumerate(res_cols)}
+    t = data[:, c["t_s"]]
+    after = t >= onset_s - 1e-9
+    z1 = data[:, [c["z1_bank_deg"], c["z1_aoa_deg"], c["z1_beta_deg"]]]
+    exc = data[:, c["exceeded"]] > 0.5
+    edges = exc & ~np.concatenate(([False], exc[:-1]))
+    window = (t > arm_time_s) & ((t < onset_s - 1e-9) if fault is not None else True)
+    pos = data[:, [c[f"{s}_pos_deg"] for s in surfaces]]
+    has_after = bool(np.any(after))
+    return {
+        "detection_time_s": detection_time_s,
+        "detection_delay_s": (None if detection_time_s is None or fault is None
+                              else round(detection_time_s - onset_s, 6)),
+        "false_alarms_before_fault": int(np.count_nonzero(edges & window)),
+        "rms_error_deg_after_fault": (np.sqrt(np.mean(z1[after] ** 2, axis=0)).tolist()
+                                      if has_after else None),
+        "max_abs_error_deg_after_fault": (np.max(np.abs(z1[after]), axis=0).tolist()
+                                          if has_after else None),
+        "final_error_deg": z1[-1].tolist(),
+        "peak_deflection_deg": float(np.max(np.abs(pos))),
+        "saturated_fraction": float(np.mean(data[:, c["saturated"]] > 0.5)),
+    }
+
+
+def run_case(
+    plant_name: str, cfg: Config, spec: ExperimentSpec, name: str, fault: bool, ftc: bool,
+    vehicle: Vehicle | None = None, progress: Callable[[str], None] | None = None,
+) -> CaseResult:
+    vehicle = vehicle or load_vehicle()
+    ccfg = case_config(cfg, plant_name, ftc, spec)
+    ctrl = Controller(ccfg, vehicle)
+    plant = make_plant(plant_name, ccfg, spec, vehicle)
+    n = round(spec.duration_s * ccfg.controller.rate_hz)
+    cols = columns(vehicle.surface_names)
+    logs: list[StepLog] = []
+    applied: list[tuple[float, ...]] = []
+    effs: list[float] = []
+    conds: list[tuple[float, float, float]] = []
+    eff, faulted = 1.0, False
+    wall0 = time.perf_counter()
+    last_print = wall0
+    for k in range(n):
+        t = plant.t_s
+        if fault and not faulted and t >= spec.fault.onset_s - 1e-9:
+            plant.set_effectiveness(spec.fault.surface, spec.fault.effectiveness)
+            eff, faulted = spec.fault.effectiveness, True
+        log = ctrl.step(plant.measurement(), t)
+        plant.set_commands(log.delta_deg)
+        logs.append(log)
+        applied.append(plant.applied_deg())
+        effs.append(eff)
+        conds.append(plant.condition())
+        plant.advance(spec.physics_ratio)
+        if progress is not None and (k % 250 == 0 or k == n - 1):
+            now = time.perf_counter()
+            if now - last_print > (0.2 if sys.stdout.isatty() else 2.0) or k == n - 1:
+                last_print = now
+                progress(f"{plant_name} {name}: t = {t:6.2f} s of {spec.duration_s:g} s"
+                         f" ({100 * (k + 1) / n:5.1f} %)")
+    data = history_table(logs, applied, effs, conds)
+    wall = time.perf_counter() - wall0
+    td = ctrl.detection_time_s
+    summary = summarise(cols, data, spec.fault if fault else None, spec.fault.onset_s,
+                        ccfg.fdo.arm_time_s, None if td is None else round(td, 6),
+                        vehicle.surface_names)
+    summary["wall_s"] = round(wall, 3)
+    summary["real_time_factor"] = round(spec.duration_s / wall, 2)
+    return CaseResult(name, cols, data, summary, wall)
+
+
+def write_csv(res: CaseResult, path: Path) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(res.columns)
+        for row in res.data:
+            w.writerow([repr(float(x)) for x in row])
+
+
+def _progress_printer() -> Callable[[str], None]:
+    tty = sys.stdout.isatty()
+
+    def show(msg: str) -> None:
+        if tty:
+            print("\r" + msg.ljust(70), end="", flush=True)
+        else:
+            print(msg, flush=True)
+
+    return show
+
+
+def results_table(summaries: dict[str, dict[str, Any]], title: str) -> str:
+    lines = [title,
+             f"{'case':<16}{'Td [s]':>9}{'false al.':>10}{'RMS err after fault [deg]':>30}"
+             f"{'final err [deg]':>27}{'peak defl':>11}{'sat frac':>9}"]
+    for name, s in summaries.items():
+        td = "-" if s["detection_time_s"] is None else f"{s['detection_time_s']:.3f}"
+        rms = " ".join(f"{x:8.4f}" for x in s["rms_error_deg_after_fault"] or [math.nan] * 3)
+        fin = " ".join(f"{x:8.4f}" for x in s["final_error_deg"])
+        lines.append(f"{name:<16}{td:>9}{s['false_alarms_before_fault']:>10}{rms:>30}{fin:>27}"
+                     f"{s['peak_deflection_deg']:>11.2f}{s['saturated_fraction']:>9.3f}")
+    return "\n".join(lines)
+
+
+def run_experiment(plant_name: str, cfg: Config, spec: ExperimentSpec, out: Path,
+                   figures: bool = True, quiet: bool = False) -> dict[str, Any]:
+    if plant_name not in PLANTS:
+        raise ValueError(f"unknown plant {plant_name!r}; plants are {', '.join(PLANTS)}")
+    out.mkdir(parents=True, exist_ok=True)
+    vehicle = load_vehicle()
+    show = None if quiet else _progress_printer()
+    results: list[CaseResult] = []
+    for name, fault, ftc in CASES:
+        res = run_case(plant_name, cfg, spec, name, fault, ftc, vehicle, show)
+        write_csv(res, out / f"{name}.csv")
+        results.append(res)
+    if show is not None and sys.stdout.isatty():
+        print()
+    if figures:
+        from bridge.figures import plot_case
+
+        for res in results:
+            plot_case(res, out, vehicle.surface_names, spec.fault.onset_s)
+    summary: dict[str, Any] = {
+        "plant": plant_name,
+        "config": cfg.to_dict(),
+        "experiment": asdict(spec),
+        "cases": {r.name: r.summary for r in results},
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    if not quiet:
+        print(results_table(summary["cases"], f"paper experiment on the {plant_name} plant"
+                            f" ({out / 'summary.json'})"))
+    return summary

@@ -1,0 +1,134 @@
+"""Hand-derived single steps of the control law (unit gains, simple inputs)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from x33ftc_ctrl.allocation import allocate, pseudo_inverse_apply, torque
+from x33ftc_ctrl.dsc import DscParams, DscState, dsc_step
+from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
+from x33ftc_ctrl.ftc import compensation_torque
+from x33ftc_ctrl.kinematics import Kinematics
+from x33ftc_ctrl.vec import inv3
+
+J = ((1.0, 0.0, 0.0), (0.0, 2.0, 0.0), (0.0, 0.0, 3.0))
+
+
+def _params(literal: bool = False, sign: bool = False) -> DscParams:
+    return DscParams(Kinematics.R2, literal, sign, k1=1.0, k2=1.0, eps2=1.0, c1=1.0, rho1=1.0)
+
+
+def test_dsc_step_by_hand_boundary_layer() -> None:
+    # x1 = 0 so R2(x1) = diag(1, 1, -1); gamma_d = (0.1, 0.2, 0.3); alpha2 = 0
+    st = DscState((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    x2 = (0.3, 0.0, -0.4)
+    nxt, d = dsc_step(st, (0.0, 0.0, 0.0), x2, (0.1, 0.2, 0.3), (0.0, 0.0, 0.0), J,
+                      (0.0, 0.0, 0.0), _params(), 0.1)
+    assert d.z1 == pytest.approx((-0.1, -0.2, -0.3))
+    # convergent: x2d = R2^-1 (-k1 z1) = diag(1, 1, -1) (0.1, 0.2, 0.3)
+    assert d.x2d == pytest.approx((0.1, 0.2, -0.3))
+    assert d.alpha2_dot == pytest.approx((0.1, 0.2, -0.3))  # (x2d - alpha2) / eps2
+    assert d.z2 == pytest.approx((0.3, 0.0, -0.4))
+    # ||z2|| = 0.5: s = z2 / 1.5 = (0.2, 0, -0.26667); x2 x J x2 = (0, 0.24, 0);
+    # J alpha2_dot = (0.1, 0.4, -0.9); u_N = -z2 + gyro - s * eta_hat + J alpha2_dot
+    assert d.u_N == pytest.approx((-0.4, 0.64, 0.4 + 0.4 / 1.5 - 0.9))
+    assert nxt.alpha2 == pytest.approx(tuple(x * (1 - math.exp(-0.1)) for x in d.x2d))
+    assert nxt.eta_hat == pytest.approx((1.03, 1.0, 0.96))  # eta_hat + c1 z2 dt
+
+
+def test_dsc_step_by_hand_sign_and_literal() -> None:
+    st = DscState((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    _, d = dsc_step(st, (0.0, 0.0, 0.0), (0.3, 0.0, -0.4), (0.1, 0.2, 0.3), (0.0, 0.0, 0.0),
+                    J, (0.0, 0.0, 0.0), _params(literal=True, sign=True), 0.1)
+    assert d.x2d == pytest.approx((0.1, 0.2, 0.3))  # Eq. 16: -k1 z1 + R^-1 * 0
+    # sign(z2) = (1, 0, -1); J alpha2_dot = (0.1, 0.4, 0.9)
+    assert d.u_N == pytest.approx((-0.3 - 1.0 + 0.1, 0.24 + 0.4, 0.4 + 1.0 + 0.9))
+
+
+def test_dsc_subtracts_the_nominal_aero_moment() -> None:
+    st = DscState((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    args = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), J)
+    _, d0 = dsc_step(st, *args, (0.0, 0.0, 0.0), _params(), 0.1)
+    _, d1 = dsc_step(st, *args, (5.0, -6.0, 7.0), _params(), 0.1)
+    assert np.subtract(d1.u_N, d0.u_N) == pytest.approx((-5.0, 6.0, -7.0))
+
+
+def test_fdo_one_step_by_hand() -> None:
+    lam = (2.0, 2.0, 2.0)
+    s = fdo_init((0.0, 0.0, 0.0), 0.0)
+    s = fdo_propagate(s, (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), lam, (0.5, 0.5, 0.5), 0.1)
+    # omega_hat += dt (-lam (omega_hat - omega) + f); filt += dt (-lam filt + bound)
+    assert s.omega_hat == pytest.approx((0.1, 0.0, 0.0))
+    assert s.filt == pytest.approx((0.05, 0.05, 0.05))
+    s2, t = fdo_check(s, (0.2, 0.0, 0.0), 0.1, lam, arm_time_s=0.05)
+    assert t.residual == pytest.approx((0.1, 0.0, 0.0))
+    assert t.threshold == pytest.approx((0.05, 0.05, 0.05))
+    assert t.exceeded and t.alarm and s2.td_s == 0.1
+    s3 = fdo_propagate(s2, (0.2, 0.0, 0.0), (0.0, 0.0, 0.0), lam, (0.5, 0.5, 0.5), 0.1)
+    assert s3.omega_hat == pytest.approx((0.1 + 0.1 * (-2.0 * (0.1 - 0.2)), 0.0, 0.0))
+    assert s3.filt == pytest.approx((0.05 + 0.1 * (-0.1 + 0.5),) * 3)
+
+
+def test_fdo_does_not_alarm_before_T0_and_latches_after() -> None:
+    lam = (2.0, 2.0, 2.0)
+    s = FdoState((0.0, 0.0, 0.0), (0.01, 0.01, 0.01), (0.0, 0.0, 0.0), 0.0, None)
+    s, t = fdo_check(s, (1.0, 0.0, 0.0), 0.5, lam, arm_time_s=1.0)
+    assert not t.exceeded and not t.alarm and s.td_s is None
+    s, t = fdo_check(s, (1.0, 0.0, 0.0), 1.5, lam, arm_time_s=1.0)
+    assert t.alarm and s.td_s == 1.5
+    s, t = fdo_check(s, (0.0, 0.0, 0.0), 2.0, lam, arm_time_s=1.0)
+    assert not t.exceeded and t.alarm and s.td_s == 1.5
+
+
+def test_threshold_first_term_decays_the_initial_residual() -> None:
+    s = FdoState((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.4, 0.0, 0.0), 1.0, None)
+    _, t = fdo_check(s, (0.0, 0.0, 0.0), 1.5, (2.0, 2.0, 2.0), 0.0)
+    assert t.threshold[0] == pytest.approx(0.4 * math.exp(-1.0))
+
+
+def test_threshold_abs_bound_versus_the_papers_expression() -> None:
+    Jinv = ((1.0, -0.5, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    eta_bar = (2.0, 2.0, 2.0)
+    assert threshold_bound(Jinv, eta_bar, use_abs=True) == pytest.approx((3.0, 2.0, 2.0))
+    assert threshold_bound(Jinv, eta_bar, use_abs=False) == pytest.approx((1.0, 2.0, 2.0))
+
+
+def test_compensation_by_hand() -> None:
+    z2, u_N = (0.3, 0.0, -0.4), (3.0, 0.0, 4.0)  # ||u_N|| = 5, ||z2|| = 0.5
+    # lam = 1, sigma_bar = 0.5: magnitude 5 (1 + 2) = 15
+    assert compensation_torque(z2, u_N, 1.0, 0.5, 1.0, False) == pytest.approx((-3.0, 0.0, 4.0))
+    assert compensation_torque(z2, u_N, 1.0, 0.5, 1.0, True) == pytest.approx((-15.0, 0.0, 15.0))
+
+
+def test_allocation_is_the_minimum_norm_pseudo_inverse() -> None:
+    rng = np.random.default_rng(1)
+    B = rng.normal(size=(3, 8)) * 1000.0
+    Bt = (tuple(B[0]), tuple(B[1]), tuple(B[2]))
+    u = (1200.0, -3400.0, 560.0)
+    d = pseudo_inverse_apply(Bt, u)
+    np.testing.assert_allclose(d, np.linalg.pinv(B) @ np.array(u), rtol=1e-10)
+    np.testing.assert_allclose(torque(Bt, d), u, rtol=1e-10)
+
+
+def test_limits_and_rate_window_report_saturation() -> None:
+    B = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    lim = ((-5.0, -5.0, -5.0), (5.0, 5.0, 5.0))
+    a = allocate(B, (10.0, -10.0, 0.0), *lim)
+    assert a.delta_deg == (5.0, -5.0, 0.0) and a.saturated
+    assert a.delta_unlimited_deg == pytest.approx((10.0, -10.0, 0.0))
+    assert a.torque == pytest.approx((5.0, -5.0, 0.0))
+    assert allocate(B, (1.0, 1.0, 2.0), *lim).saturated is False
+    # rate window: from prev = (4.5, 0, -4) with steps of 1: [3.5, 5] x [-1, 1] x [-5, -3]
+    r = allocate(B, (0.0, 3.0, -4.5), *lim, prev=(4.5, 0.0, -4.0), max_step=(1.0, 1.0, 1.0))
+    assert r.delta_deg == (3.5, 1.0, -4.5) and r.saturated
+    assert r.torque == pytest.approx((3.5, 1.0, -4.5))
+
+
+def test_inv3() -> None:
+    M = ((4.0, 1.0, -2.0), (1.0, 3.0, 0.5), (-2.0, 0.5, 5.0))
+    np.testing.assert_allclose(np.array(inv3(M)) @ np.array(M), np.eye(3), atol=1e-12)
+    with pytest.raises(ValueError, match="singular"):
+        inv3(((1.0, 2.0, 3.0), (2.0, 4.0, 6.0), (0.0, 0.0, 1.0)))

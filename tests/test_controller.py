@@ -1,0 +1,123 @@
+"""The controller shell: input checks, limits, and what the observer is fed."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from x33ftc_ctrl.allocation import torque
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import Controller, ControllerError, Measurement
+from x33ftc_ctrl.kinematics import attitude_from_reentry
+from x33ftc_ctrl.vec import add, cross, matvec, sub
+from x33ftc_ctrl.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
+
+
+def _meas(gamma: tuple[float, float, float] = (0.0, 0.0, 0.0),
+          omega: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Measurement:
+    q, v = attitude_from_reentry(gamma, 2500.0)
+    return Measurement(q, v, omega, 12486.0, 7.88)
+
+
+def test_non_finite_measurement_is_refused() -> None:
+    c = Controller()
+    m = _meas()._replace(omega_rad_s=(0.0, math.nan, 0.0))
+    with pytest.raises(ControllerError, match="non-finite measurement"):
+        c.step(m, 0.0)
+
+
+def test_time_must_increase() -> None:
+    c = Controller()
+    c.step(_meas(), 1.0)
+    with pytest.raises(ControllerError, match="time must increase"):
+        c.step(_meas(), 1.0)
+
+
+def test_limits_are_respected_and_saturation_reported(vehicle: Vehicle) -> None:
+    c = Controller()
+    lo, hi = vehicle.min_deg, vehicle.max_deg
+    prev = np.zeros(8)
+    rates = np.array([s.rate_limit_deg_s for s in vehicle.surfaces]) / 250.0
+    sat = []
+    for k in range(200):
+        log = c.step(_meas(omega=(0.05, -0.05, 0.02)), k / 250.0)
+        d = np.array(log.delta_deg)
+        assert np.all(d >= lo) and np.all(d <= hi)
+        assert np.all(np.abs(d - prev) <= rates + 1e-12)
+        prev = d
+        sat.append(log.saturated)
+        if log.saturated:
+            assert not np.allclose(log.delta_deg, log.delta_unlimited_deg)
+    assert any(sat)
+
+
+def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
+    """Regression guard: the FDO model must use the deflection after limiting."""
+    c = Controller()
+    m = _meas(omega=(0.05, -0.05, 0.02))
+    log = c.step(m, 0.0)
+    assert log.saturated
+    B = EffectivenessLookup(vehicle)(qbar_psf_from_pa(m.qbar_pa), m.mach, 0.0)
+    J = vehicle.inertia_slugft2.tolist()
+    w = m.omega_rad_s
+    f_lim = np.linalg.solve(np.array(J), np.array(
+        add(sub(torque(B, log.delta_deg), cross(w, matvec(J, w))), log.M_aero)))
+    np.testing.assert_allclose(c._f_prev, f_lim, rtol=1e-12)
+    f_raw = np.linalg.solve(np.array(J), np.array(
+        add(sub(torque(B, log.delta_unlimited_deg), cross(w, matvec(J, w))), log.M_aero)))
+    assert not np.allclose(c._f_prev, f_raw)
+
+
+def test_ftc_engages_only_after_detection() -> None:
+    cfg = Config().with_overrides(fdo={"arm_time_s": 0.0})
+    c = Controller(cfg)
+    log = c.step(_meas(), 0.0)
+    assert not log.alarm and not log.ftc_engaged and log.u_C == (0.0, 0.0, 0.0)
+    # a measured rate the model cannot explain trips the observer on the next frame
+    log = c.step(_meas(omega=(0.2, 0.0, 0.0)), 0.004)
+    assert log.alarm and log.ftc_engaged and any(log.u_C)
+    assert c.detection_time_s == 0.004
+
+
+def test_experiment_cli_writes_everything(tmp_path: Path) -> None:
+    out = tmp_path / "exp"
+    res = subprocess.run(
+        [sys.executable, "-m", "bridge.cli", "experiment", "paper", "--plant", "rigid",
+         "--out", str(out), "--duration", "12", "--physics-ratio", "1"],
+        capture_output=True, text=True, timeout=300, check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "paper experiment on the rigid plant" in res.stdout
+    s = json.loads((out / "summary.json").read_text())
+    assert s["plant"] == "rigid" and s["config"]["controller"]["c1"] == 1.2
+    for case in ("healthy_normal", "fault_normal", "fault_ftc"):
+        c = s["cases"][case]
+        for key in ("detection_time_s", "false_alarms_before_fault", "rms_error_deg_after_fault",
+                    "max_abs_error_deg_after_fault", "final_error_deg", "peak_deflection_deg",
+                    "saturated_fraction"):
+            assert key in c
+        assert len(c["rms_error_deg_after_fault"]) == 3
+        header = (out / f"{case}.csv").read_text().splitlines()[0].split(",")
+        for col in ("t_s", "bank_deg", "bank_cmd_deg", "p_deg_s", "x2d_x_deg_s", "alpha2_x_deg_s",
+                    "z1_bank_deg", "z2_x_deg_s", "eta_hat_x_ftlbf", "u_x_ftlbf", "rft_cmd_deg",
+                    "rft_pos_deg", "residual_x_rad_s", "threshold_x_rad_s", "alarm",
+                    "ftc_engaged"):
+            assert col in header
+        for fig in ("attitude", "virtual_control", "torques", "deflections", "residuals"):
+            assert (out / f"{case}_{fig}.png").stat().st_size > 5000
+
+
+def test_experiment_cli_rejects_a_bad_config(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[controller]\nk1 = -3\n")
+    res = subprocess.run(
+        [sys.executable, "-m", "bridge.cli", "experiment", "paper", "--out", str(tmp_path / "o"),
+         "--config", str(bad)], capture_output=True, text=True, timeout=120, check=False)
+    assert res.returncode == 2
+    assert "`controller.k1` must be in" in res.stderr

@@ -1,0 +1,280 @@
+"""Controller configuration: one typed, frozen structure, loaded from TOML.
+
+Every default is documented here; paper values are marked (paper), the others are this
+project's choices with their reason. Units: torques ft*lbf, rates rad/s, times s.
+
+TOML layout (every key optional; unknown keys are an error)::
+
+    [reference]       bank_deg, aoa_deg, beta_deg
+    [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
+                      rho1, rho2, eta_bar, limit_deflections, nominal_aero
+    [fdo]             lambda_obs, threshold, arm_time_s
+    [ftc]             enabled, lambda_ftc, loe_bound
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from x33ftc_ctrl.kinematics import Kinematics
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing its allowed range or type."""
+
+
+def _vec3(x: Any, name: str) -> tuple[float, float, float]:
+    if isinstance(x, int | float) and not isinstance(x, bool):
+        x = [x, x, x]
+    if not (isinstance(x, list | tuple) and len(x) == 3):
+        raise ConfigError(f"`{name}` must be a number or a list of 3 numbers, got {x!r}")
+    out = []
+    for v in x:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ConfigError(f"`{name}` must hold numbers, got {v!r}")
+        out.append(float(v))
+    return (out[0], out[1], out[2])
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The commanded attitude gamma_d (paper Section 4: bank 2, alpha 4, sideslip 0 deg)."""
+
+    bank_deg: float = 2.0
+    aoa_deg: float = 4.0
+    beta_deg: float = 0.0
+
+    def gamma_d_rad(self) -> tuple[float, float, float]:
+        return (math.radians(self.bank_deg), math.radians(self.aoa_deg),
+                math.radians(self.beta_deg))
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Dynamic surface control (Eq. 12-21, 33)."""
+
+    rate_hz: float = 250.0
+    """Control rate. Not given by the paper; 250 Hz is a common flight-control frame rate and
+    leaves > 8 samples per actuator time constant (1/30 s)."""
+    kinematics: Kinematics = Kinematics.R2
+    """R2 (reentry) for the paper's Section 4 case; R1 for ascent."""
+    virtual_control: str = "convergent"
+    """'convergent': x2d = R^-1(x1) (-k1 z1 + gamma_d_dot), which converges with R2.
+    'literal': the paper's Eq. 16, x2d = -k1 z1 + R^-1(x1) gamma_d_dot, which diverges with
+    R2 (det R2 = -1 gives positive feedback in the sideslip channel)."""
+    switching: str = "boundary_layer"
+    """'boundary_layer': z2 / (||z2|| + rho) (Eq. 33/34, the default); 'sign': sign(z2)
+    (Eq. 12/31)."""
+    k1: float = 1.0
+    """First surface gain [1/s] (not given by the paper). z1 decays as exp(-k1 t). At the
+    reentry dynamic pressure the surfaces give only ~0.1 rad/s^2 of pitch acceleration, so
+    a faster attitude loop only saturates them longer after the step command."""
+    k2: float = 4.0e6
+    """Second surface gain [ft*lbf per rad/s] (not given). In Eq. 20 k2 multiplies z2 inside
+    the torque bracket, so the rate-loop bandwidth is k2/J_ii: 7.2, 3.5 and 2.9 rad/s in
+    roll, pitch and yaw with J0 -- fast against k1, slow against the 30 rad/s actuators."""
+    eps2: float = 0.02
+    """Filter time constant of Eq. 17 [s] (not given): 5 control frames at 250 Hz, well
+    below 1/k1."""
+    c1: float = 1.2
+    """Adaptation gain of Eq. 13/21 (paper)."""
+    rho1: float = 2.5
+    """Boundary layer of Eq. 33 [rad/s] (paper)."""
+    rho2: float = 2.5
+    """Boundary layer of Eq. 34 [rad/s] (paper)."""
+    eta_bar: tuple[float, float, float] = (2.0e3, 2.0e3, 2.0e3)
+    """Bound on the lumped uncertainty eta per axis [ft*lbf] (paper: 2e3)."""
+    limit_deflections: bool = True
+    """Clip the allocated deflections to the surfaces' position limits and to what their rate
+    limits reach in one frame (aircraft/x33); saturation is reported. The surfaces start
+    from 0 deg. False reproduces the paper's unlimited model."""
+    nominal_aero: bool = True
+    """Include the clean-configuration aerodynamic moment of aircraft/x33 in the model
+    (Eq. 2 becomes J w_dot = -w x J w + M_aero(x) + B delta + eta). The paper has no such
+    term; on the JSBSim plant the trim moment (~5e4 ft*lbf) is 25 x eta_bar, so without it
+    the observer alarms at once. The rigid-body plant has no aerodynamics and runs with it
+    off."""
+
+
+@dataclass(frozen=True)
+class FdoParams:
+    """Fault detection observer (Eq. 6-8)."""
+
+    lambda_obs: tuple[float, float, float] = (5.0, 5.0, 5.0)
+    """Observer poles lambda_i [1/s] (not given). 5/s: residual settles in < 1 s, and the
+    threshold's steady value (|J^-1| eta_bar)/lambda stays far above sampling noise."""
+    threshold: str = "abs_bound"
+    """'abs_bound': Eq. 7 with |J^-1| eta_bar (element-wise absolute value), a true bound on
+    the healthy residual. 'paper': Eq. 7 as printed, (J^-1 eta_bar)_i, which the negative
+    product of inertia makes smaller than the residual a healthy vehicle can produce."""
+    arm_time_s: float = 3.0
+    """T0 of Eq. 8 [s] (not given): the initial step to the commanded attitude saturates
+    actuators whose lag the observer does not model; 3 s covers that transient."""
+
+
+@dataclass(frozen=True)
+class FtcParams:
+    """Fault compensation (Eq. 29, 31, 34)."""
+
+    enabled: bool = True
+    """Engage delta_F = delta_N + delta_C at the detection time Td (Eq. 29)."""
+    lambda_ftc: float = 10.0
+    """lambda of Eq. 31/34 (not given). With the paper's rho2 = 2.5 rad/s the compensation
+    torque is ||B delta_N|| (1 + lambda/sigma_bar) z2/(||z2|| + rho2); lambda = 10 makes it
+    about a tenth of the k2 feedback at trim loads. Smaller values leave it negligible."""
+    loe_bound: float = 0.5
+    """Design bound on the loss of effectiveness, max f_i; sigma_bar = 1 - loe_bound."""
+
+    @property
+    def sigma_bar(self) -> float:
+        return 1.0 - self.loe_bound
+
+
+@dataclass(frozen=True)
+class Config:
+    reference: Reference = field(default_factory=Reference)
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    fdo: FdoParams = field(default_factory=FdoParams)
+    ftc: FtcParams = field(default_factory=FtcParams)
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["controller"]["kinematics"] = self.controller.kinematics.value
+        return d
+
+    def with_overrides(self, **sections: dict[str, Any]) -> Config:
+        """A copy with some keys of some sections replaced, validated."""
+        return from_dict(_merge(self.to_dict(), sections))
+
+
+def _merge(base: dict[str, Any], over: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    out = {k: dict(v) for k, v in base.items()}
+    for sec, vals in over.items():
+        if sec not in out:
+            raise ConfigError(f"unknown configuration section [{sec}]")
+        out[sec].update(vals)
+    return out
+
+
+def _range(name: str, v: float, lo: float, hi: float, lo_open: bool = True) -> None:
+    ok = math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi
+    if not ok:
+        lb = "(" if lo_open else "["
+        raise ConfigError(f"`{name}` must be in {lb}{lo}, {hi}], got {v!r}")
+
+
+def validate(cfg: Config) -> None:
+    c, f, t, r = cfg.controller, cfg.fdo, cfg.ftc, cfg.reference
+    for nm, deg in (("reference.bank_deg", r.bank_deg), ("reference.aoa_deg", r.aoa_deg),
+                    ("reference.beta_deg", r.beta_deg)):
+        _range(nm, deg, -90.0, 90.0)
+    _range("controller.rate_hz", c.rate_hz, 0.0, 10000.0)
+    if not isinstance(c.kinematics, Kinematics):
+        raise ConfigError(f"`controller.kinematics` must be 'R1' or 'R2', got {c.kinematics!r}")
+    if c.virtual_control not in ("convergent", "literal"):
+        raise ConfigError(
+            "`controller.virtual_control` must be 'convergent' or 'literal',"
+            f" got {c.virtual_control!r}"
+        )
+    if c.switching not in ("boundary_layer", "sign"):
+        raise ConfigError(
+            f"`controller.switching` must be 'boundary_layer' or 'sign', got {c.switching!r}"
+        )
+    _range("controller.k1", c.k1, 0.0, 1e3)
+    _range("controller.k2", c.k2, 0.0, 1e12)
+    _range("controller.eps2", c.eps2, 0.0, 10.0)
+    _range("controller.c1", c.c1, 0.0, 1e9, lo_open=False)
+    _range("controller.rho1", c.rho1, 0.0, 1e6)
+    _range("controller.rho2", c.rho2, 0.0, 1e6)
+    for i, v in enumerate(c.eta_bar):
+        _range(f"controller.eta_bar[{i}]", v, 0.0, 1e12, lo_open=False)
+    if c.eps2 * c.rate_hz < 1.0:
+        raise ConfigError(
+            f"`controller.eps2` must be >= one control period (1/rate_hz = {1 / c.rate_hz:g} s)"
+            f" for the discrete filter to be stable, got {c.eps2!r}"
+        )
+    for i, v in enumerate(f.lambda_obs):
+        _range(f"fdo.lambda_obs[{i}]", v, 0.0, 1e4)
+    if f.threshold not in ("abs_bound", "paper"):
+        raise ConfigError(f"`fdo.threshold` must be 'abs_bound' or 'paper', got {f.threshold!r}")
+    _range("fdo.arm_time_s", f.arm_time_s, 0.0, 1e6, lo_open=False)
+    _range("ftc.lambda_ftc", t.lambda_ftc, 0.0, 1e6)
+    _range("ftc.loe_bound", t.loe_bound, 0.0, 0.99, lo_open=False)
+
+
+_SECTIONS: dict[str, type[Any]] = {
+    "reference": Reference,
+    "controller": ControllerParams,
+    "fdo": FdoParams,
+    "ftc": FtcParams,
+}
+
+
+def _build_section(name: str, cls: type[Any], raw: Any) -> Any:
+    if not isinstance(raw, dict):
+        raise ConfigError(f"[{name}] must be a table, got {raw!r}")
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(raw) - set(known))
+    if unknown:
+        raise ConfigError(
+            f"unknown key(s) in [{name}]: {', '.join(unknown)}; allowed: {', '.join(known)}"
+        )
+    kwargs: dict[str, Any] = {}
+    defaults = cls()
+    for key, val in raw.items():
+        default = getattr(defaults, key)
+        full = f"{name}.{key}"
+        if isinstance(default, bool):
+            if not isinstance(val, bool):
+                raise ConfigError(f"`{full}` must be true or false, got {val!r}")
+        elif isinstance(default, Kinematics):
+            try:
+                val = Kinematics(val)
+            except ValueError:
+                raise ConfigError(f"`{full}` must be 'R1' or 'R2', got {val!r}") from None
+        elif isinstance(default, tuple):
+            val = _vec3(val, full)
+        elif isinstance(default, float):
+            if isinstance(val, bool) or not isinstance(val, int | float):
+                raise ConfigError(f"`{full}` must be a number, got {val!r}")
+            val = float(val)
+        elif isinstance(default, str) and not isinstance(val, str):
+            raise ConfigError(f"`{full}` must be a string, got {val!r}")
+        kwargs[key] = val
+    return replace(defaults, **kwargs)
+
+
+def from_dict(data: dict[str, Any]) -> Config:
+    unknown = sorted(set(data) - set(_SECTIONS))
+    if unknown:
+        raise ConfigError(
+            f"unknown configuration section(s): {', '.join(unknown)};"
+            f" allowed: {', '.join(_SECTIONS)}"
+        )
+    parts = {name: _build_section(name, cls, data.get(name, {})) for name, cls in
+             _SECTIONS.items()}
+    return Config(**parts)
+
+
+def load_config(path: Path | str | None = None) -> Config:
+    """Defaults, overridden by the TOML file at ``path`` when given."""
+    if path is None:
+        return Config()
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"configuration file not found: {p}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    try:
+        return from_dict(data)
+    except ConfigError as exc:
+        raise ConfigError(f"{p}: {exc}") from None

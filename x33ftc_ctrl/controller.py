@@ -1,0 +1,184 @@
+"""The controller shell: holds the state of FDO, DSC and FTC between steps.
+
+``Controller.step(measurement, t_s)`` runs one control frame: it advances the filter,
+adaptation and observer over the time since the previous frame (with the inputs of that
+frame), then computes the attitude, the residual check (Eq. 7-8), the normal torque
+(Eq. 12-21/33), the compensation (Eq. 31/34) once engaged at Td (Eq. 29), the allocation
+with limits, and returns the limited deflections with every term worth logging.
+
+Time is passed in, never read; the same inputs give the same outputs.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from x33ftc_ctrl.allocation import allocate
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
+from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
+from x33ftc_ctrl.ftc import compensation_torque
+from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, inv3, matvec, sub
+from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
+
+_PA_TO_PSF = 0.3048**2 / 4.4482216152605
+_M_TO_FT = 1.0 / 0.3048
+_DEG = 180.0 / math.pi
+
+
+class Measurement(NamedTuple):
+    """What the controller receives each frame (SI units)."""
+
+    q_nb: Quat
+    """Attitude quaternion [w, x, y, z], body w.r.t. local NED."""
+    v_body_m_s: Vec3
+    """Air-relative velocity in body axes."""
+    omega_rad_s: Vec3
+    qbar_pa: float
+    mach: float
+
+
+class StepLog(NamedTuple):
+    """Every term of one frame (rad, rad/s, ft*lbf, deg)."""
+
+    t_s: float
+    gamma: Vec3
+    gamma_d: Vec3
+    omega: Vec3
+    x2d: Vec3
+    alpha2: Vec3
+    z1: Vec3
+    z2: Vec3
+    eta_hat: Vec3
+    u_N: Vec3
+    u_C: Vec3
+    u: Vec3
+    M_aero: Vec3
+    delta_deg: tuple[float, ...]
+    """Commanded after limiting."""
+    delta_unlimited_deg: tuple[float, ...]
+    saturated: bool
+    residual: Vec3
+    threshold: Vec3
+    exceeded: bool
+    alarm: bool
+    ftc_engaged: bool
+
+
+class ControllerError(ValueError):
+    """Bad input to the controller (time not increasing, non-finite measurement)."""
+
+
+class Controller:
+    def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
+        self.config = config or Config()
+        self.vehicle = vehicle or load_vehicle()
+        c, f = self.config.controller, self.config.fdo
+        self._J = as_mat3(self.vehicle.inertia_slugft2.tolist())
+        self._Jinv = inv3(self._J)
+        self._B = EffectivenessLookup(self.vehicle)
+        self._M_aero = BasicMomentModel(self.vehicle)
+        m = len(self.vehicle.surfaces)
+        if c.limit_deflections:
+            self._lo = tuple(float(x) for x in self.vehicle.min_deg)
+            self._hi = tuple(float(x) for x in self.vehicle.max_deg)
+        else:
+            self._lo, self._hi = (-math.inf,) * m, (math.inf,) * m
+        self._limit_rates = c.limit_deflections
+        self._max_step = tuple(s.rate_limit_deg_s / c.rate_hz for s in self.vehicle.surfaces)
+        self._dsc = DscParams(
+            c.kinematics, c.virtual_control == "literal", c.switching == "sign",
+            c.k1, c.k2, c.eps2, c.c1, c.rho1,
+        )
+        self._lam = f.lambda_obs
+        self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
+        self._gamma_d = self.config.reference.gamma_d_rad()
+        self.reset()
+
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.config.controller.rate_hz
+
+    def reset(self) -> None:
+        self._t_prev: float | None = None
+        self._dsc_state: DscState | None = None
+        self._fdo_state: FdoState | None = None
+        self._omega_prev: Vec3 = (0.0, 0.0, 0.0)
+        self._f_prev: Vec3 = (0.0, 0.0, 0.0)
+        self._delta_prev: tuple[float, ...] = (0.0,) * len(self.vehicle.surfaces)
+
+    @property
+    def detection_time_s(self) -> float | None:
+        return None if self._fdo_state is None else self._fdo_state.td_s
+
+    def attitude(self, m: Measurement) -> Vec3:
+        """x1 = gamma in the configured kinematics' convention."""
+        if self.config.controller.kinematics is Kinematics.R2:
+            return reentry_attitude(m.q_nb, m.v_body_m_s)
+        return quat_to_euler(m.q_nb)
+
+    def step(self, m: Measurement, t_s: float) -> StepLog:
+        if not all(map(math.isfinite, (*m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa,
+                                       m.mach, t_s))):
+            raise ControllerError(f"non-finite measurement at t = {t_s!r}: {m!r}")
+        cfg = self.config
+        omega = m.omega_rad_s
+        if self._t_prev is None or self._dsc_state is None or self._fdo_state is None:
+            dsc_state = dsc_init(omega)
+            fdo_state = fdo_init(omega, t_s)
+        else:
+            dt = t_s - self._t_prev
+            if not dt > 0.0:
+                raise ControllerError(
+                    f"time must increase between steps: t = {t_s!r} after {self._t_prev!r}"
+                )
+            dsc_state = self._dsc_state
+            fdo_state = fdo_propagate(
+                self._fdo_state, self._omega_prev, self._f_prev, self._lam, self._bound, dt
+            )
+        x1 = self.attitude(m)
+        u_, v_, w_ = m.v_body_m_s
+        aoa = math.atan2(w_, u_)
+        qbar_psf = m.qbar_pa * _PA_TO_PSF
+        B = self._B(qbar_psf, m.mach, aoa * _DEG)
+        if cfg.controller.nominal_aero:
+            vt_fps = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_) * _M_TO_FT
+            beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
+            M_aero = self._M_aero(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
+        else:
+            M_aero = (0.0, 0.0, 0.0)
+
+        fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, cfg.fdo.arm_time_s)
+        dsc_next, d = dsc_step(
+            dsc_state, x1, omega, self._gamma_d, (0.0, 0.0, 0.0), self._J, M_aero, self._dsc,
+            self.period_s,
+        )
+        engaged = cfg.ftc.enabled and fdo_terms.alarm
+        if engaged:
+            u_C = compensation_torque(
+                d.z2, d.u_N, cfg.ftc.lambda_ftc, cfg.ftc.sigma_bar, cfg.controller.rho2,
+                self._dsc.sign_switching,
+            )
+        else:
+            u_C = (0.0, 0.0, 0.0)
+        u = add(d.u_N, u_C)
+        if self._limit_rates:
+            alloc = allocate(B, u, self._lo, self._hi, self._delta_prev, self._max_step)
+        else:
+            alloc = allocate(B, u, self._lo, self._hi)
+        self._delta_prev = alloc.delta_deg
+        # observer model with the deflection actually commanded (after limiting)
+        Jw = matvec(self._J, omega)
+        self._f_prev = matvec(self._Jinv, add(sub(alloc.torque, cross(omega, Jw)), M_aero))
+        self._omega_prev = omega
+        self._t_prev = t_s
+        self._dsc_state = dsc_next
+        self._fdo_state = fdo_state
+        return StepLog(
+            t_s, x1, self._gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
+            u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
+            fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
+            engaged,
+        )

@@ -1,0 +1,108 @@
+"""Nonlinear fault detection observer with adaptive thresholds (Eq. 6-8).
+
+| symbol      | eq. | meaning                                                   | unit    | shape |
+|-------------|-----|-----------------------------------------------------------|---------|-------|
+| omega_hat   | 6   | estimated body rates                                      | rad/s   | (3,)  |
+| omega_tilde | 7   | residual omega - omega_hat                                | rad/s   | (3,)  |
+| lam         | 6   | observer poles lambda_i                                   | 1/s     | (3,)  |
+| eps_bar     | 7   | adaptive threshold                                        | rad/s   | (3,)  |
+| bound       | 7   | input of the threshold filter (J^-1 eta_bar)_i            | rad/s^2 | (3,)  |
+| T0, Td      | 8   | arming time, detection time                               | s       | -     |
+
+Observer (Eq. 6): omega_hat_dot = -lam (omega_hat - omega) + f, with the model
+f = J^-1 (-omega x J omega + B delta + M_aero), delta the deflection commanded after
+limiting. Threshold (Eq. 7): eps_bar_i = exp(-lam_i t) |omega_tilde_i(0)| + the output of
+1/(s + lam_i) driven by bound_i, zero initial condition.
+
+bound: 'abs_bound' uses (|J^-1| eta_bar)_i, the largest |(J^-1 eta)_i| any |eta_j| <=
+eta_bar_j can produce, so it bounds the healthy residual. 'paper' uses (J^-1 eta_bar)_i as
+printed, which is smaller whenever a row of J^-1 has entries of both signs. For the paper's
+J0 (Ixz < 0) every entry of J0^-1 is >= 0 and the two coincide.
+
+Discretisation over dt (control period), zero-order hold on delta and omega: forward Euler
+for omega_hat and for the threshold filter, the same rule for both so that the discrete
+residual of a healthy plant stays inside the discrete threshold.
+Td (Eq. 8): the first step with t > T0 and |omega_tilde_i| > eps_bar_i for some i.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from x33ftc_ctrl.vec import Mat3, Vec3, matvec
+
+
+class FdoState(NamedTuple):
+    omega_hat: Vec3
+    filt: Vec3
+    """Second term of Eq. 7 (the 1/(s + lam) filter state)."""
+    residual0: Vec3
+    """|omega_tilde(0)|, for the first term of Eq. 7."""
+    t0_s: float
+    """Time the observer started."""
+    td_s: float | None
+    """Detection time Td, latched (None before detection)."""
+
+
+class FdoTerms(NamedTuple):
+    residual: Vec3
+    threshold: Vec3
+    exceeded: bool
+    """|omega_tilde_i| > eps_bar_i for some i at this step, after T0."""
+    alarm: bool
+    """Latched: Td has been reached."""
+
+
+def threshold_bound(Jinv: Mat3, eta_bar: Sequence[float], use_abs: bool) -> Vec3:
+    """(|J^-1| eta_bar) when ``use_abs`` else (J^-1 eta_bar) as printed in Eq. 7."""
+    if use_abs:
+        return matvec([[abs(x) for x in row] for row in Jinv], eta_bar)
+    return matvec(Jinv, eta_bar)
+
+
+def fdo_init(omega: Sequence[float], t_s: float) -> FdoState:
+    """omega_hat(0) = omega(0), so omega_tilde(0) = 0."""
+    return FdoState((omega[0], omega[1], omega[2]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), t_s, None)
+
+
+def fdo_check(
+    state: FdoState, omega: Vec3, t_s: float, lam: Vec3, arm_time_s: float
+) -> tuple[FdoState, FdoTerms]:
+    """Residual and threshold at t_s (Eq. 7) and the detection decision (Eq. 8)."""
+    r = (omega[0] - state.omega_hat[0], omega[1] - state.omega_hat[1],
+         omega[2] - state.omega_hat[2])
+    el = t_s - state.t0_s
+    f, r0 = state.filt, state.residual0
+    thr = (
+        math.exp(-lam[0] * el) * r0[0] + f[0],
+        math.exp(-lam[1] * el) * r0[1] + f[1],
+        math.exp(-lam[2] * el) * r0[2] + f[2],
+    )
+    exceeded = t_s > arm_time_s and (
+        abs(r[0]) > thr[0] or abs(r[1]) > thr[1] or abs(r[2]) > thr[2]
+    )
+    td = state.td_s
+    if td is None and exceeded:
+        td = t_s
+        state = state._replace(td_s=td)
+    return state, FdoTerms(r, thr, exceeded, td is not None)
+
+
+def fdo_propagate(
+    state: FdoState, omega: Vec3, f_model: Vec3, lam: Vec3, bound: Vec3, dt: float
+) -> FdoState:
+    """Advance omega_hat (Eq. 6) and the threshold filter (Eq. 7) over dt."""
+    oh, fl = state.omega_hat, state.filt
+    oh_next = (
+        oh[0] + dt * (-lam[0] * (oh[0] - omega[0]) + f_model[0]),
+        oh[1] + dt * (-lam[1] * (oh[1] - omega[1]) + f_model[1]),
+        oh[2] + dt * (-lam[2] * (oh[2] - omega[2]) + f_model[2]),
+    )
+    fl_next = (
+        fl[0] + dt * (-lam[0] * fl[0] + bound[0]),
+        fl[1] + dt * (-lam[1] * fl[1] + bound[1]),
+        fl[2] + dt * (-lam[2] * fl[2] + bound[2]),
+    )
+    return state._replace(omega_hat=oh_next, filt=fl_next)
