@@ -58,13 +58,32 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from bridge.faults import ScenarioError
+    from bridge.sitl import run
+    from x33ftc_ctrl.config import ConfigError
+
+    extra: list[str] = []
+    for flag in ("rate", "physics_ratio", "duration", "link_timeout", "resend_timeout"):
+        v = getattr(args, flag, None)
+        if v is not None:
+            extra += [f"--{flag.replace('_', '-')}", str(v)]
+    try:
+        rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
+                    config=Path(args.config) if args.config else None, extra_bridge=extra,
+                    figures=not args.no_figures)
+    except (ScenarioError, ConfigError, ValueError) as exc:
+        print(f"x33-sitl: {exc}", file=sys.stderr)
+        return 2
+    return rc
+
+
 def _main(args: argparse.Namespace) -> int:
-    print("x33-sitl main: the paper's Section 4 experiment, in-process, on the rigid-body"
-          f" and the JSBSim plant -> {args.out}/")
-    args.plant, args.config, args.rate = "both", None, None
-    args.duration, args.physics_ratio = 30.0, 4
-    args.no_actuator_limits, args.no_figures = False, False
-    return _experiment(args)
+    print("x33-sitl main: scenario paper-fault-ftc, bridge (JSBSim) and controller as two"
+          f" processes over MAVLink/UDP in lockstep -> {args.out}/")
+    args.scenario, args.mode, args.gcs, args.config = "paper-fault-ftc", "lockstep", None, None
+    args.no_figures = False
+    return _run(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -85,6 +104,24 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rigid plant without position/rate limits (the paper's model)")
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=_experiment)
+    p = sub.add_parser("run", help="SITL: bridge and controller as two processes over UDP")
+    p.add_argument("--scenario", default="paper-fault-ftc",
+                   help="shipped scenario name (paper-healthy, paper-fault-normal,"
+                        " paper-fault-ftc) or a TOML file")
+    p.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--gcs", help="ground station HOST:PORT for the controller's telemetry")
+    p.add_argument("--config", help="controller configuration (TOML); the scenario's"
+                                    " [controller] overrides apply on top")
+    p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")
+    p.add_argument("--physics-ratio", type=int, help="physics steps per frame (default 4)")
+    p.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
+    p.add_argument("--link-timeout", type=float,
+                   help="realtime: failsafe after this many seconds without a command")
+    p.add_argument("--resend-timeout", type=float,
+                   help="lockstep: resend a frame after this many seconds without answer")
+    p.add_argument("--no-figures", action="store_true")
+    p.set_defaults(func=_run)
     p = sub.add_parser("main", help="the main job (what `make run` runs)")
     p.add_argument("--out", default="out", help="output directory")
     p.set_defaults(func=_main)

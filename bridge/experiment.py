@@ -21,12 +21,24 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from bridge.faults import Fault, FaultInjector
 from bridge.plant import JSBSimPlant, PlantState
 from bridge.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, Measurement, StepLog
+from x33ftc_ctrl.controller import Controller, Measurement, StepLog, log_columns, log_row
 from x33ftc_ctrl.kinematics import attitude_from_reentry
 from x33ftc_ctrl.vehicle import Vehicle, load_vehicle, qbar_psf_from_pa
+from x33ftc_ctrl.wire import (
+    CommandFrame,
+    Packer,
+    StateFrame,
+    controls_from_deflections,
+    deflections_from_controls,
+    round_trip_command,
+    round_trip_state,
+    time_usec,
+)
+from x33ftc_ctrl.wire import measurement as wire_measurement
 
 DEG = 180.0 / math.pi
 PLANTS = ("rigid", "jsbsim")
@@ -70,9 +82,23 @@ class ExperimentSpec:
             raise ValueError(f"`physics_ratio` must be an integer >= 1, got {self.physics_ratio!r}")
 
 
+def state_frame(s: PlantState) -> StateFrame:
+    """What the bridge sends for plant state ``s`` (the wire contract of x33ftc_ctrl.wire)."""
+    return StateFrame(time_usec(s.t_s), s.q_nb, s.v_body_m_s, s.omega_rad_s, s.alt_m,
+                      s.qbar_pa, s.pressure_pa, s.temperature_k)
+
+
+def paper_fault(spec: ExperimentSpec) -> Fault:
+    f = spec.fault
+    return Fault(surface=f.surface, kind="loe", onset_s=f.onset_s, magnitude=1.0 - f.effectiveness)
+
+
 class Plant(Protocol):
     @property
     def t_s(self) -> float: ...
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None: ...
+    def set_bias(self, surface: str, bias_deg: float) -> None: ...
 
     def measurement(self) -> Measurement: ...
     def set_commands(self, deg: Sequence[float]) -> None: ...
@@ -111,6 +137,18 @@ class JSBSimAdapter:
 
     def set_effectiveness(self, surface: str, value: float) -> None:
         self.plant.set_effectiveness(surface, value)
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None:
+        self.plant.set_malfunction(surface, kind, on)
+
+    def set_bias(self, surface: str, bias_deg: float) -> None:
+        self.plant.set_bias(surface, bias_deg)
+
+    def wire_state(self) -> StateFrame:
+        """The state as the bridge puts it on the wire (same fields, before float32)."""
+        s = self.plant.state()
+        self._last = s
+        return state_frame(s)
 
     def advance(self, n: int) -> None:
         self.plant.step(n)
@@ -160,6 +198,12 @@ class RigidAdapter:
     def set_effectiveness(self, surface: str, value: float) -> None:
         self.plant.set_effectiveness(surface, value)
 
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None:
+        raise ValueError(f"the rigid plant has no actuator malfunctions (asked {kind!r})")
+
+    def set_bias(self, surface: str, bias_deg: float) -> None:
+        raise ValueError("the rigid plant has no bias faults")
+
     def advance(self, n: int) -> None:
         self.plant.step(n)
 
@@ -187,41 +231,18 @@ def make_plant(plant: str, cfg: Config, spec: ExperimentSpec, vehicle: Vehicle) 
     raise ValueError(f"unknown plant {plant!r}; plants are {', '.join(PLANTS)}")
 
 
-def _v3(base: str, unit: str) -> list[str]:
-    return [f"{base}_{a}_{unit}" for a in ("x", "y", "z")]
-
-
-def columns(surfaces: Sequence[str]) -> list[str]:
-    v3 = _v3
-    att = ["bank", "aoa", "beta"]
-    cols = ["t_s"]
-    cols += [f"{a}_deg" for a in att] + [f"{a}_cmd_deg" for a in att]
-    cols += [f"{a}_deg_s" for a in ("p", "q", "r")]
-    cols += v3("x2d", "deg_s") + v3("alpha2", "deg_s") + [f"z1_{a}_deg" for a in att]
-    cols += v3("z2", "deg_s") + v3("eta_hat", "ftlbf")
-    cols += v3("u", "ftlbf") + v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("m_aero", "ftlbf")
-    cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_pos_deg" for s in surfaces]
-    cols += v3("residual", "rad_s") + v3("threshold", "rad_s")
-    cols += ["exceeded", "alarm", "ftc_engaged", "saturated", "fault_effectiveness"]
-    cols += ["qbar_pa", "mach", "alt_m"]
-    return cols
+def columns(surfaces: tuple[str, ...]) -> list[str]:
+    """The controller log's columns, then what the plant applied and the flight condition."""
+    return [*log_columns(surfaces), *(f"{s}_pos_deg" for s in surfaces),
+            "fault_effectiveness", "qbar_pa", "mach", "alt_m"]
 
 
 def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
                   eff: Sequence[float], cond: Sequence[Sequence[float]]) -> np.ndarray:
-    """The per-frame records as one array in the order of :func:`columns` (degrees where the
-    column name says so); built column-block by column-block, after the run."""
-    def f(name: str) -> np.ndarray:
-        return np.array([getattr(lg, name) for lg in logs], dtype=float).reshape(len(logs), -1)
-
-    blocks = [
-        f("t_s"), f("gamma") * DEG, f("gamma_d") * DEG, f("omega") * DEG, f("x2d") * DEG,
-        f("alpha2") * DEG, f("z1") * DEG, f("z2") * DEG, f("eta_hat"), f("u"), f("u_N"),
-        f("u_C"), f("M_aero"), f("delta_deg"), np.array(applied, dtype=float), f("residual"),
-        f("threshold"), f("exceeded"), f("alarm"), f("ftc_engaged"), f("saturated"),
-        np.array(eff, dtype=float)[:, None], np.array(cond, dtype=float),
-    ]
-    return np.hstack(blocks)
+    """The per-frame records as one array in the order of :func:`columns`."""
+    ctrl = np.array([log_row(lg) for lg in logs], dtype=float)
+    return np.hstack([ctrl, np.array(applied, dtype=float), np.array(eff, dtype=float)[:, None],
+                      np.array(cond, dtype=float)])
 
 
 @dataclass
@@ -236,7 +257,7 @@ class CaseResult:
         return self.data[:, self.columns.index(name)]
 
 
-def summarise(res_cols: list[str], data: np.ndarray, fault: FaultSpec | None,
+def summarise(res_cols: list[str], data: np.ndarray, fault: FaultSpec | Fault | None,
               onset_s: float, arm_time_s: float, detection_time_s: float | None,
               surfaces: Sequence[str]) -> dict[str, Any]:
     c = {n: i for i, n in enumerate(res_cols)}
@@ -266,8 +287,18 @@ def summarise(res_cols: list[str], data: np.ndarray, fault: FaultSpec | None,
 def run_case(
     plant_name: str, cfg: Config, spec: ExperimentSpec, name: str, fault: bool, ftc: bool,
     vehicle: Vehicle | None = None, progress: Callable[[str], None] | None = None,
+    wire: bool = False, faults: Sequence[Fault] | None = None,
 ) -> CaseResult:
+    """One case. ``fault`` injects the paper's fault (``spec.fault``); ``faults`` replaces it
+    with any list. ``wire`` passes state and commands through the MAVLink codec in memory
+    (float32 quantisation and all), exactly as the SITL bridge and controller exchange them
+    over UDP: the in-process twin of a lockstep run (JSBSim only)."""
     vehicle = vehicle or load_vehicle()
+    fault_list = list(faults) if faults is not None else ([paper_fault(spec)] if fault else [])
+    injector = FaultInjector(fault_list, vehicle.surface_names)
+    watched = fault_list[0].surface if fault_list else vehicle.surface_names[0]
+    scale = [s.max_abs_deg for s in vehicle.surfaces]
+    packer = Packer(1, 1)
     ccfg = case_config(cfg, plant_name, ftc, spec)
     ctrl = Controller(ccfg, vehicle)
     plant = make_plant(plant_name, ccfg, spec, vehicle)
@@ -277,19 +308,28 @@ def run_case(
     applied: list[tuple[float, ...]] = []
     effs: list[float] = []
     conds: list[tuple[float, float, float]] = []
-    eff, faulted = 1.0, False
+    if wire and not isinstance(plant, JSBSimAdapter):
+        raise ValueError("wire quantisation is for the JSBSim plant (the SITL's flight model)")
     wall0 = time.perf_counter()
     last_print = wall0
     for k in range(n):
         t = plant.t_s
-        if fault and not faulted and t >= spec.fault.onset_s - 1e-9:
-            plant.set_effectiveness(spec.fault.surface, spec.fault.effectiveness)
-            eff, faulted = spec.fault.effectiveness, True
-        log = ctrl.step(plant.measurement(), t)
-        plant.set_commands(log.delta_deg)
+        injector.apply(plant, t, plant.applied_deg())
+        if wire:
+            assert isinstance(plant, JSBSimAdapter)
+            meas, tc = wire_measurement(round_trip_state(packer, plant.wire_state()))
+        else:
+            meas, tc = plant.measurement(), t
+        log = ctrl.step(meas, tc)
+        cmd = log.delta_deg
+        if wire:
+            c = round_trip_command(packer, CommandFrame(
+                time_usec(tc), controls_from_deflections(cmd, scale), 0, 1), len(scale))
+            cmd = deflections_from_controls(c.controls[: len(scale)], scale)
+        plant.set_commands(injector.commands(cmd))
         logs.append(log)
         applied.append(plant.applied_deg())
-        effs.append(eff)
+        effs.append(injector.effectiveness[watched])
         conds.append(plant.condition())
         plant.advance(spec.physics_ratio)
         if progress is not None and (k % 250 == 0 or k == n - 1):

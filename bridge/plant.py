@@ -37,6 +37,8 @@ _STATE_PROPERTIES = (
     "velocities/mach",
     "aero/qbar-psf",
     "position/h-sl-ft",
+    "atmosphere/T-R",
+    "atmosphere/P-psf",
 )
 
 DISTURBANCE_PROPERTIES = (
@@ -78,6 +80,10 @@ class PlantState(NamedTuple):
     qbar_pa: float
     alt_m: float
     surface_pos_deg: tuple[float, ...]
+    temperature_k: float
+    """Static air temperature."""
+    pressure_pa: float
+    """Static pressure."""
 
 
 class JSBSimPlant:
@@ -129,12 +135,13 @@ class JSBSimPlant:
         names = self.vehicle.surface_names
         used = list(_STATE_PROPERTIES) + list(DISTURBANCE_PROPERTIES)
         for s in self.vehicle.surfaces:
-            used += [s.cmd_property, s.pos_property, s.effectiveness_property]
+            used += [s.cmd_property, s.pos_property, s.effectiveness_property, s.bias_property]
             used += [f"{s.actuator}/malfunction/{m}" for m in MALFUNCTIONS]
         self._check_properties(used)
         self._state_nodes = [self._node(p) for p in _STATE_PROPERTIES]
         self._cmd_nodes = [self._node(s.cmd_property) for s in self.vehicle.surfaces]
         self._pos_nodes = [self._node(s.pos_property) for s in self.vehicle.surfaces]
+        self._bias_nodes = {s.name: self._node(s.bias_property) for s in self.vehicle.surfaces}
         self._eff_nodes = {
             s.name: self._node(s.effectiveness_property) for s in self.vehicle.surfaces
         }
@@ -209,6 +216,15 @@ class JSBSimPlant:
             )
         node.set_double_value(float(value))
 
+    def set_bias(self, surface: str, bias_deg: float) -> None:
+        """Bias fault: ``fcs/<surface>-bias-deg`` is added to the command inside JSBSim."""
+        node = self._bias_nodes.get(surface)
+        if node is None:
+            raise PlantError(f"unknown surface {surface!r}; surfaces are {', '.join(self._names)}")
+        if not math.isfinite(bias_deg):
+            raise PlantError(f"bias of {surface!r} must be finite, got {bias_deg!r}")
+        node.set_double_value(float(bias_deg))
+
     def effectiveness(self, surface: str) -> float:
         node = self._eff_nodes.get(surface)
         if node is None:
@@ -246,7 +262,7 @@ class JSBSimPlant:
         return tuple(n.get_double_value() for n in self._pos_nodes)
 
     def state(self) -> PlantState:
-        (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h) = [
+        (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h, temp_r, p_psf) = [
             n.get_double_value() for n in self._state_nodes
         ]
         quat = euler_to_quat(phi, theta, psi)
@@ -265,6 +281,8 @@ class JSBSimPlant:
             qbar * PSF_TO_PA,
             h * FT_TO_M,
             tuple([n.get_double_value() for n in self._pos_nodes]),
+            temp_r / 1.8,
+            p_psf * PSF_TO_PA,
         )
 
     def property(self, name: str) -> float:

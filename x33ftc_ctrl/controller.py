@@ -182,3 +182,64 @@ class Controller:
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
             engaged,
         )
+
+
+_DEG_TERMS = ("gamma", "gamma_d", "omega", "x2d", "alpha2", "z1", "z2")
+
+
+def log_columns(surfaces: tuple[str, ...]) -> list[str]:
+    """Column names of the controller log, one row per :class:`StepLog` (units in names)."""
+    att = ("bank", "aoa", "beta")
+
+    def v3(base: str, unit: str) -> list[str]:
+        return [f"{base}_{a}_{unit}" for a in ("x", "y", "z")]
+
+    cols = ["t_s"]
+    cols += [f"{a}_deg" for a in att] + [f"{a}_cmd_deg" for a in att]
+    cols += [f"{a}_deg_s" for a in ("p", "q", "r")]
+    cols += v3("x2d", "deg_s") + v3("alpha2", "deg_s") + [f"z1_{a}_deg" for a in att]
+    cols += v3("z2", "deg_s") + v3("eta_hat", "ftlbf")
+    cols += v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("u", "ftlbf") + v3("m_aero", "ftlbf")
+    cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_unlimited_deg" for s in surfaces]
+    cols += ["saturated", *v3("residual", "rad_s"), *v3("threshold", "rad_s")]
+    cols += ["exceeded", "alarm", "ftc_engaged"]
+    return cols
+
+
+def log_scales(surfaces: tuple[str, ...]) -> list[float]:
+    """Per column of :func:`log_columns`: the factor from :func:`log_values` to the column's
+    unit (radians to degrees for the attitude and rate terms)."""
+    out: list[float] = []
+    for name, value in zip(StepLog._fields, _example_sizes(len(surfaces)), strict=True):
+        out += [_DEG if name in _DEG_TERMS else 1.0] * value
+    return out
+
+
+def _example_sizes(m: int) -> list[int]:
+    sizes = {"delta_deg": m, "delta_unlimited_deg": m}
+    scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged"}
+    return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
+
+
+def log_values(log: StepLog) -> list[float]:
+    """The StepLog flattened in :func:`log_columns` order, raw units (radians)."""
+    row: list[float] = []
+    ext = row.extend
+    for value in log:
+        if isinstance(value, tuple):
+            ext(value)
+        else:
+            row.append(float(value))
+    return row
+
+
+def log_row(log: StepLog) -> list[float]:
+    """One row of :func:`log_columns`: the StepLog fields in order, angles in degrees."""
+    row: list[float] = []
+    for name, value in zip(StepLog._fields, log, strict=True):
+        if isinstance(value, tuple):
+            k = _DEG if name in _DEG_TERMS else 1.0
+            row.extend(x * k for x in value)
+        else:
+            row.append(float(value) * (_DEG if name in _DEG_TERMS else 1.0))  # type: ignore[arg-type]
+    return row

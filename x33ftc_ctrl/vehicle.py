@@ -139,6 +139,10 @@ class Surface:
         return f"fcs/{self.name}-effectiveness"
 
     @property
+    def bias_property(self) -> str:
+        return f"fcs/{self.name}-bias-deg"
+
+    @property
     def actuator(self) -> str:
         return f"fcs/{self.name}-actuator"
 
@@ -511,8 +515,13 @@ def _surfaces(root_el: ET.Element) -> tuple[Surface, ...]:
         where = f"actuator {full}"
         inp = (_req(act, "input", where).text or "").strip()
         outp = (_req(act, "output", where).text or "").strip()
-        if inp != f"fcs/{name}-cmd-deg" or outp != f"fcs/{name}-pos-deg":
-            raise VehicleDataError(f"{where}: input/output must be fcs/{name}-cmd-deg/-pos-deg")
+        if inp not in (f"fcs/{name}-cmd-deg", f"fcs/{name}-cmd-biased-deg") or (
+            outp != f"fcs/{name}-pos-deg"
+        ):
+            raise VehicleDataError(
+                f"{where}: input must be fcs/{name}-cmd-deg (or its biased sum"
+                f" fcs/{name}-cmd-biased-deg), output fcs/{name}-pos-deg"
+            )
         clip = _req(act, "clipto", where)
         lo = _num(_req(clip, "min", where), where)
         hi = _num(_req(clip, "max", where), where)

@@ -193,10 +193,23 @@
     <property value="1">fcs/lvr-effectiveness</property>
     <property value="1">fcs/reo-effectiveness</property>
     <property value="1">fcs/leo-effectiveness</property>
+    <property value="0">fcs/rei-bias-deg</property>
+    <property value="0">fcs/lei-bias-deg</property>
+    <property value="0">fcs/rft-bias-deg</property>
+    <property value="0">fcs/lft-bias-deg</property>
+    <property value="0">fcs/rvr-bias-deg</property>
+    <property value="0">fcs/lvr-bias-deg</property>
+    <property value="0">fcs/reo-bias-deg</property>
+    <property value="0">fcs/leo-bias-deg</property>
     <channel name="Surfaces">
+      <summer name="fcs/rei-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/rei-bias-deg</description>
+        <input>fcs/rei-cmd-deg</input>
+        <input>fcs/rei-bias-deg</input>
+      </summer>
       <actuator name="fcs/rei-actuator">
         <description>right inboard elevon</description>
-        <input>fcs/rei-cmd-deg</input>
+        <input>fcs/rei-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>
@@ -205,9 +218,14 @@
         </clipto>
         <output>fcs/rei-pos-deg</output>
       </actuator>
+      <summer name="fcs/lei-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/lei-bias-deg</description>
+        <input>fcs/lei-cmd-deg</input>
+        <input>fcs/lei-bias-deg</input>
+      </summer>
       <actuator name="fcs/lei-actuator">
         <description>left inboard elevon</description>
-        <input>fcs/lei-cmd-deg</input>
+        <input>fcs/lei-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>
@@ -216,9 +234,14 @@
         </clipto>
         <output>fcs/lei-pos-deg</output>
       </actuator>
+      <summer name="fcs/rft-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/rft-bias-deg</description>
+        <input>fcs/rft-cmd-deg</input>
+        <input>fcs/rft-bias-deg</input>
+      </summer>
       <actuator name="fcs/rft-actuator">
         <description>right body flap</description>
-        <input>fcs/rft-cmd-deg</input>
+        <input>fcs/rft-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>30</rate_limit>
         <clipto>
@@ -227,9 +250,14 @@
         </clipto>
         <output>fcs/rft-pos-deg</output>
       </actuator>
+      <summer name="fcs/lft-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/lft-bias-deg</description>
+        <input>fcs/lft-cmd-deg</input>
+        <input>fcs/lft-bias-deg</input>
+      </summer>
       <actuator name="fcs/lft-actuator">
         <description>left body flap</description>
-        <input>fcs/lft-cmd-deg</input>
+        <input>fcs/lft-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>30</rate_limit>
         <clipto>
@@ -238,9 +266,14 @@
         </clipto>
         <output>fcs/lft-pos-deg</output>
       </actuator>
+      <summer name="fcs/rvr-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/rvr-bias-deg</description>
+        <input>fcs/rvr-cmd-deg</input>
+        <input>fcs/rvr-bias-deg</input>
+      </summer>
       <actuator name="fcs/rvr-actuator">
         <description>right rudder</description>
-        <input>fcs/rvr-cmd-deg</input>
+        <input>fcs/rvr-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>
@@ -249,9 +282,14 @@
         </clipto>
         <output>fcs/rvr-pos-deg</output>
       </actuator>
+      <summer name="fcs/lvr-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/lvr-bias-deg</description>
+        <input>fcs/lvr-cmd-deg</input>
+        <input>fcs/lvr-bias-deg</input>
+      </summer>
       <actuator name="fcs/lvr-actuator">
         <description>left rudder</description>
-        <input>fcs/lvr-cmd-deg</input>
+        <input>fcs/lvr-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>
@@ -260,9 +298,14 @@
         </clipto>
         <output>fcs/lvr-pos-deg</output>
       </actuator>
+      <summer name="fcs/reo-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/reo-bias-deg</description>
+        <input>fcs/reo-cmd-deg</input>
+        <input>fcs/reo-bias-deg</input>
+      </summer>
       <actuator name="fcs/reo-actuator">
         <description>right outboard elevon</description>
-        <input>fcs/reo-cmd-deg</input>
+        <input>fcs/reo-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>
@@ -271,9 +314,14 @@
         </clipto>
         <output>fcs/reo-pos-deg</output>
       </actuator>
+      <summer name="fcs/leo-cmd-biased-deg">
+        <description>command plus the run-time bias fault fcs/leo-bias-deg</description>
+        <input>fcs/leo-cmd-deg</input>
+        <input>fcs/leo-bias-deg</input>
+      </summer>
       <actuator name="fcs/leo-actuator">
         <description>left outboard elevon</description>
-        <input>fcs/leo-cmd-deg</input>
+        <input>fcs/leo-cmd-biased-deg</input>
         <lag>30</lag>
         <rate_limit>60</rate_limit>
         <clipto>

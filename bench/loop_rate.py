@@ -1,0 +1,151 @@
+"""Benchmark: SITL loop rates, timing and memory (bridge and controller as two processes).
+
+In one run:
+  (a) raw UDP ping-pong between two processes with the SITL's message sizes (state datagram
+      319 bytes, command 93 bytes): the practical limit of this machine;
+  (b) lockstep SITL control cycles per second (paper-fault-ftc, 250 Hz, 1 kHz physics) and
+      their ratio to (a);
+  (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
+      p99 period error, deadline-miss fraction, real-time factor;
+  (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep.
+
+Options shorten the run (``--rt-seconds``, ``--rss-hours``); the figures printed say what
+was run. One JSON object on the last line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bridge.sitl import run  # noqa: E402
+
+STATE_BYTES, COMMAND_BYTES = 319, 93
+
+
+def pingpong(n: int = 20000) -> float:
+    a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    a.bind(("127.0.0.1", 0))
+    b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    b.bind(("127.0.0.1", 0))
+    pid = os.fork()
+    if pid == 0:
+        reply = b"c" * COMMAND_BYTES
+        for _ in range(n):
+            _, src = b.recvfrom(2048)
+            b.sendto(reply, src)
+        os._exit(0)
+    msg = b"s" * STATE_BYTES
+    dst = b.getsockname()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        a.sendto(msg, dst)
+        a.recv(2048)
+    dt = time.perf_counter() - t0
+    os.waitpid(pid, 0)
+    return n / dt
+
+
+def rss_kb(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    return 0
+
+
+def memory_soak(hours: float, out: Path) -> dict[str, float]:
+    out.mkdir(parents=True, exist_ok=True)
+    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+                             "--log", str(out / "controller.csv")], stdout=subprocess.PIPE,
+                            text=True)
+    assert ctrl.stdout is not None
+    addr = ctrl.stdout.readline().split()[-1]
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+                               "--scenario", "paper-healthy", "--out", str(out),
+                               "--duration", str(hours * 3600.0)])
+    samples: list[tuple[float, int, int]] = []
+    t0 = time.monotonic()
+    while bridge.poll() is None:
+        try:
+            samples.append((time.monotonic() - t0, rss_kb(bridge.pid), rss_kb(ctrl.pid)))
+        except (FileNotFoundError, ProcessLookupError):
+            break
+        time.sleep(2.0)
+    bridge.wait()
+    ctrl.terminate()
+    ctrl.wait(timeout=600)
+    loop = json.loads((out / "loop.json").read_text())
+    # growth after warm-up: from the sample at 10 % of the run to the last
+    live = [s for s in samples if s[1] and s[2]]
+    first = live[max(0, len(live) // 10)]
+    last = live[-1]
+    return {
+        "rss_hours_simulated": round(loop["simulated_s"] / 3600.0, 4),
+        "rss_wall_s": loop["wall_s"],
+        "rss_samples": len(live),
+        "rss_mb_bridge_start": round(first[1] / 1024, 2),
+        "rss_mb_bridge_end": round(last[1] / 1024, 2),
+        "rss_mb_ctrl_start": round(first[2] / 1024, 2),
+        "rss_mb_ctrl_end": round(last[2] / 1024, 2),
+        "rss_growth_mb_bridge": round((last[1] - first[1]) / 1024, 2),
+        "rss_growth_mb_ctrl": round((last[2] - first[2]) / 1024, 2),
+    }
+
+
+def main() -> dict[str, float]:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lockstep-seconds", type=float, default=60.0)
+    ap.add_argument("--rt-seconds", type=float, default=60.0)
+    ap.add_argument("--rss-hours", type=float, default=1.0)
+    args = ap.parse_args()
+    result: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as tmp_s:
+        tmp = Path(tmp_s)
+        pp = pingpong()
+        result["pingpong_per_s"] = round(pp, 1)
+        _, s = run("paper-fault-ftc", "lockstep", tmp / "lockstep", figures=False, quiet=True,
+                   extra_bridge=["--duration", str(args.lockstep_seconds)])
+        loop = s["loop"]
+        ls = loop["control_cycles"] / loop["wall_s"]
+        pp_after = pingpong()
+        result["pingpong_per_s_after"] = round(pp_after, 1)
+        result["lockstep_cycles_per_s"] = round(ls, 1)
+        result["lockstep_ratio"] = round(ls / ((pp + pp_after) / 2), 4)
+        result["lockstep_command_latency_ms_p50"] = loop["command_latency_ms_p50"]
+        for key, rate, ratio in (("rt250", 250.0, 4), ("rt1k", 1000.0, 1)):
+            _, s = run("paper-fault-ftc", "realtime", tmp / key, figures=False, quiet=True,
+                       extra_bridge=["--duration", str(args.rt_seconds), "--rate", str(rate),
+                                     "--physics-ratio", str(ratio)])
+            lp = s["loop"]
+            result[f"{key}_seconds"] = args.rt_seconds
+            result[f"{key}_period_error_ms_p50"] = lp["period_error_ms_p50"]
+            result[f"{key}_period_error_ms_p99"] = lp["period_error_ms_p99"]
+            result[f"{key}_period_error_ms_max"] = lp["period_error_ms_max"]
+            result[f"{key}_deadline_miss_fraction"] = round(
+                lp["deadline_misses"] / max(1, lp["control_cycles"]), 6)
+            result[f"{key}_real_time_factor"] = lp["real_time_factor"]
+            result[f"{key}_command_latency_ms_p99"] = lp["command_latency_ms_p99"]
+            result[f"{key}_packets_lost"] = lp["packets_lost"]
+        if args.rss_hours > 0:
+            result.update(memory_soak(args.rss_hours, tmp / "soak"))
+    r = result
+    print(f"ping-pong {r['pingpong_per_s']:.0f}/s; lockstep {r['lockstep_cycles_per_s']:.0f}"
+          f" cycles/s (ratio {r['lockstep_ratio']:.3f}); real-time p99 period error"
+          f" {r['rt250_period_error_ms_p99']} ms at 250 Hz, {r['rt1k_period_error_ms_p99']} ms"
+          " at 1 kHz")
+    print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Shipped SITL scenarios (TOML); see bridge.faults for the format."""

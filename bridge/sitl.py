@@ -1,0 +1,171 @@
+"""``x33-sitl run``: the bridge and the controller as two processes over MAVLink/UDP.
+
+Starts ``x33ftc-ctrl`` (on a free loopback port it reports) and ``x33-bridge``, waits for
+the run, stops both cleanly, and writes into ``--out``: the bridge's ``truth.csv``,
+``traffic.tlog``, ``events.json`` and ``loop.json``, the controller's ``controller.csv``,
+the resolved ``controller.toml``, figures, and ``summary.json`` -- the per-run keys of the
+in-process experiment plus ``loop``. Ctrl-C or SIGTERM stop both processes; when either
+process ends, the other is stopped.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import numpy as np
+
+from bridge.experiment import CaseResult, results_table, summarise
+from bridge.faults import Scenario, load_scenario
+from x33ftc_ctrl.config import Config, load_config
+from x33ftc_ctrl.vehicle import load_vehicle
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def config_toml(cfg: Config) -> str:
+    lines = ["# resolved controller configuration of this run"]
+    for sec, vals in cfg.to_dict().items():
+        lines.append(f"[{sec}]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in vals.items()]
+    return "\n".join(lines) + "\n"
+
+
+def resolve_config(scenario: Scenario, base: Path | None) -> Config:
+    return load_config(base).with_overrides(**scenario.controller)
+
+
+def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    if len(rows) < 2:
+        return rows[0] if rows else [], np.empty((0, len(rows[0]) if rows else 0))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def summarise_run(out: Path, scenario: Scenario, cfg: Config,
+                  figures: bool = True) -> dict[str, Any]:
+    vehicle = load_vehicle()
+    names = vehicle.surface_names
+    ccols, cdata = _read_csv(out / "controller.csv")
+    tcols, tdata = _read_csv(out / "truth.csv")
+    loop = json.loads((out / "loop.json").read_text())
+    run: dict[str, Any] = {"loop": loop}
+    if len(cdata) and len(tdata):
+        # join: truth rows at the controller's frame times
+        t_truth = tdata[:, tcols.index("t_s")]
+        idx = np.clip(np.searchsorted(t_truth, cdata[:, 0] - 5e-7), 0, len(t_truth) - 1)
+        pos = tdata[idx][:, [tcols.index(f"{s}_pos_deg") for s in names]]
+        cols = ccols + [f"{s}_pos_deg" for s in names]
+        data = np.hstack([cdata, pos])
+        loe = [f for f in scenario.faults]
+        # scored from the first fault's onset; runs without a fault over the same window as
+        # the paper's (t >= 10 s) when they last that long
+        onset = min((f.onset_s for f in loe),
+                    default=10.0 if cdata[-1, 0] > 10.0 else 0.0)
+        alarm = cdata[:, ccols.index("alarm")] > 0.5
+        td = float(cdata[np.argmax(alarm), 0]) if alarm.any() else None
+        s = summarise(cols, data, loe[0] if loe else None, onset, cfg.fdo.arm_time_s,
+                      None if td is None else round(td, 6), names)
+        s["peak_deflection_deg"] = float(np.max(np.abs(
+            tdata[:, [tcols.index(f"{x}_pos_deg") for x in names]])))
+        run.update(s)
+        if figures:
+            from bridge.figures import plot_case
+
+            plot_case(CaseResult(scenario.name, cols, data, s, loop["wall_s"]), out, names,
+                      onset)
+    summary = {"plant": "jsbsim", "scenario": scenario.name, "config": cfg.to_dict(),
+               "faults": [f.__dict__ for f in scenario.faults], **run}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    return summary
+
+
+def loop_table(loop: dict[str, Any]) -> str:
+    keys = ("mode", "control_cycles", "wall_s", "real_time_factor", "deadline_misses",
+            "period_error_ms_p50", "period_error_ms_p99", "period_error_ms_max",
+            "command_latency_ms_p50", "command_latency_ms_p99", "packets_lost",
+            "packets_rejected")
+    return "loop: " + ", ".join(f"{k} {loop.get(k)}" for k in keys)
+
+
+def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
+        config: Path | None = None, extra_bridge: list[str] | None = None,
+        figures: bool = True, quiet: bool = False, timeout_s: float | None = None,
+        ctrl_via: Callable[[str], str] | None = None) -> tuple[int, dict[str, Any]]:
+    """Run one SITL scenario; returns (exit code, summary). ``ctrl_via`` maps the
+    controller's address to the one the bridge is given (a test's network impairment)."""
+    scenario, path = load_scenario(scenario_arg)
+    cfg = resolve_config(scenario, config)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "controller.toml").write_text(config_toml(cfg))
+    ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+                "--config", str(out / "controller.toml"), "--log", str(out / "controller.csv")]
+    if gcs:
+        ctrl_cmd += ["--gcs", gcs]
+    ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
+    assert ctrl.stdout is not None
+    first = ctrl.stdout.readline().strip()
+    if not first.startswith("x33ftc-ctrl listening on "):
+        ctrl.kill()
+        raise RuntimeError(f"controller did not start: {first!r}")
+    ctrl_addr = first.rsplit(" ", 1)[1]
+    if ctrl_via is not None:
+        ctrl_addr = ctrl_via(ctrl_addr)
+    bridge_cmd = [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", ctrl_addr,
+                  "--scenario", str(path) if path else scenario_arg, "--mode", mode,
+                  "--out", str(out), *(extra_bridge or [])]
+    bridge = subprocess.Popen(bridge_cmd)
+    procs = (bridge, ctrl)
+
+    def forward(signum: int, frame: FrameType | None) -> None:
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGTERM)
+
+    old = {s: signal.signal(s, forward) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        try:
+            rc = bridge.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            forward(signal.SIGTERM, None)
+            rc = bridge.wait(timeout=30)
+        if ctrl.poll() is None:
+            ctrl.send_signal(signal.SIGTERM)
+        try:
+            tail, _ = ctrl.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            ctrl.kill()
+            tail, _ = ctrl.communicate()
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    ctrl_stats: dict[str, Any] = {}
+    for line in (tail or "").splitlines():
+        if line.startswith("{"):
+            ctrl_stats = json.loads(line).get("controller", {})
+    (out / "controller_stats.json").write_text(json.dumps(ctrl_stats, indent=2) + "\n")
+    summary = summarise_run(out, scenario, cfg, figures)
+    summary["controller_stats"] = ctrl_stats
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    if not quiet:
+        if "rms_error_deg_after_fault" in summary:
+            print(results_table({scenario.name: summary},
+                                f"SITL {mode}: {scenario.name} ({out / 'summary.json'})"))
+        print(loop_table(summary["loop"]))
+    return rc, summary

@@ -1,0 +1,405 @@
+"""``x33-bridge``: JSBSim (X-33), the simulation clock and fault injection, as a process.
+
+Each control frame it sends the state datagram (ODOMETRY + HIL_SENSOR, see
+:mod:`x33ftc_ctrl.wire`) to the controller and applies the HIL_ACTUATOR_CONTROLS it gets
+back. Two timing modes:
+
+- ``lockstep``: JSBSim steps only when the bridge holds the command echoing the current
+  frame's ``time_usec``; there are no wall-clock waits. A frame whose command does not
+  arrive within ``--resend-timeout`` is resent; after ``--max-resends`` resends the run stops
+  with an error naming the frame. Commands for older frames (stale) are ignored and
+  counted, never applied.
+- ``realtime``: frame k starts at t0 + k * period (absolute deadlines: no accumulated
+  drift); the latest valid command is held (zero-order hold). Late frames count as deadline
+  misses. If no valid command arrives for ``--link-timeout`` seconds the link-loss failsafe
+  engages: every surface is commanded to 0 deg (neutral), until commands return.
+
+Outputs in ``--out``: ``truth.csv`` (one row per frame: state, commands received and
+applied, surface positions, effectiveness, failsafe, timing), ``traffic.tlog`` (every
+MAVLink frame sent and received, readable by pymavlink's mavlogdump.py), ``events.json``
+(fault injections, failsafe transitions) and ``loop.json`` (loop statistics). SIGINT or
+SIGTERM stop the run; everything written up to then is flushed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import signal
+import socket
+import statistics
+import struct
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from types import FrameType
+from typing import Any, BinaryIO
+
+from pymavlink.dialects.v20 import common as mavlink
+
+from bridge.experiment import JSBSimAdapter, state_frame
+from bridge.faults import FaultInjector, ScenarioError, load_scenario
+from x33ftc_ctrl.binlog import BinaryLog
+from x33ftc_ctrl.node import (
+    COMP_AUTOPILOT,
+    COMP_BRIDGE,
+    is_shutdown,
+    parse_hostport,
+    shutdown_frame,
+)
+from x33ftc_ctrl.wire import (
+    COMMAND_LONG_ID,
+    HIL_ACTUATOR_CONTROLS_ID,
+    Packer,
+    WireError,
+    decode_command,
+    deflections_from_controls,
+    iter_frames,
+)
+
+DEG = 180.0 / math.pi
+
+
+class LinkError(RuntimeError):
+    """The controller stopped answering in lockstep."""
+
+
+class TLog:
+    """MAVLink telemetry log: each frame preceded by a big-endian uint64 of wall time [us]."""
+
+    def __init__(self, path: Path) -> None:
+        self.fh: BinaryIO = path.open("wb")
+
+    def write_frames(self, frames: Sequence[bytes]) -> None:
+        stamp = struct.pack(">Q", int(time.time() * 1e6))
+        for raw in frames:
+            self.fh.write(stamp)
+            self.fh.write(raw)
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+def _pct(values: Sequence[float], q: float) -> float | None:
+    if not values:
+        return None
+    if len(values) == 1:
+        return values[0]
+    return float(statistics.quantiles(values, n=1000, method="inclusive")[round(q * 10) - 1])
+
+
+class Bridge:
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.scenario, _ = load_scenario(args.scenario)
+        self.mode = args.mode
+        self.rate_hz = float(args.rate)
+        self.period = 1.0 / self.rate_hz
+        self.ratio = int(args.physics_ratio)
+        if self.ratio < 1 or not self.rate_hz > 0:
+            raise ValueError("--rate must be > 0 and --physics-ratio an integer >= 1")
+        self.duration = float(args.duration or self.scenario.duration_s)
+        self.plant = JSBSimAdapter(self.rate_hz * self.ratio, _spec(args))
+        self.vehicle = self.plant.vehicle
+        self.names = self.vehicle.surface_names
+        self.scale = [s.max_abs_deg for s in self.vehicle.surfaces]
+        self.injector = FaultInjector(self.scenario.faults, self.names)
+        self.ctrl_addr = parse_hostport(args.ctrl, "--ctrl")
+        host, port = parse_hostport(args.listen, "--listen")
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((host, port))
+        self.packer = Packer(1, COMP_BRIDGE)
+        self.mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=COMP_BRIDGE)
+        self.resend_timeout = float(args.resend_timeout)
+        self.max_resends = int(args.max_resends)
+        self.link_timeout = float(args.link_timeout)
+        self.out = Path(args.out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.stop = False
+        self.stopped_by_peer = False
+        self.counters = {"packets_lost": 0, "packets_rejected": 0, "stale": 0, "resends": 0,
+                         "duplicates": 0}
+        self.period_err_ms: list[float] = []
+        self.latency_ms: list[float] = []
+        self.deadline_misses = 0
+        self.events: list[dict[str, Any]] = []
+
+    # -- receiving -----------------------------------------------------------------------
+    def _commands_in(self, data: bytes) -> list[Any]:
+        """Valid HIL_ACTUATOR_CONTROLS in a datagram; counts the rest (malformed datagrams
+        are counted and not logged as MAVLink)."""
+        try:
+            frames = list(iter_frames(data))
+        except WireError:
+            self.counters["packets_rejected"] += 1
+            return []
+        self.tlog.write_frames([f.raw for f in frames])
+        out = []
+        for f in frames:
+            if f.msgid == HIL_ACTUATOR_CONTROLS_ID:
+                try:
+                    out.append(decode_command(f.payload, len(self.names)))
+                except WireError:
+                    self.counters["packets_rejected"] += 1
+            elif f.msgid == COMMAND_LONG_ID and is_shutdown(f.raw):
+                self.stopped_by_peer = True
+                self.stop = True
+            else:
+                self.counters["packets_rejected"] += 1
+        return out
+
+    def _send_state(self) -> tuple[int, float]:
+        sf = state_frame(self._state)
+        frames = self.packer.state_frames(sf)
+        self.sock.sendto(frames[0] + frames[1], self.ctrl_addr)
+        t = time.perf_counter()
+        self.tlog.write_frames(frames)
+        return sf.time_usec, t
+
+    # -- the loop ------------------------------------------------------------------------
+    def run(self) -> int:
+        m = len(self.names)
+        cols = (["t_s", "bank_deg", "aoa_deg", "beta_deg", "p_deg_s", "q_deg_s", "r_deg_s",
+                 "alt_m", "qbar_pa", "mach"]
+                + [f"{s}_cmd_received_deg" for s in self.names]
+                + [f"{s}_cmd_applied_deg" for s in self.names]
+                + [f"{s}_pos_deg" for s in self.names]
+                + [f"{s}_effectiveness" for s in self.names]
+                + ["failsafe", "command_age_frames", "period_error_ms", "command_latency_ms"])
+        scales = [1.0] + [DEG] * 6 + [1.0] * (3 + 4 * m + 4)
+        self.tlog = TLog(self.out / "traffic.tlog")
+        writer = BinaryLog(self.out / "truth.csv", cols, scales)
+        n = round(self.duration * self.rate_hz)
+        wall0 = time.perf_counter()
+        rc = 0
+        frames = 0
+        try:
+            if self.mode == "lockstep":
+                frames = self._lockstep(n, writer)
+            else:
+                frames = self._realtime(n, writer)
+        except LinkError as exc:
+            print(f"x33-bridge: {exc}", file=sys.stderr)
+            rc = 3
+        finally:
+            wall = time.perf_counter() - wall0
+            if not self.stopped_by_peer:
+                try:
+                    data = shutdown_frame(self.mav, 1, COMP_AUTOPILOT)
+                    self.sock.sendto(data, self.ctrl_addr)
+                    self.tlog.write_frames([data])
+                except OSError:
+                    pass
+            writer.close()
+            self.tlog.close()
+            self.sock.close()
+            sim = frames * self.period
+            loop = {
+                "mode": self.mode,
+                "control_rate_hz": self.rate_hz,
+                "physics_rate_hz": self.rate_hz * self.ratio,
+                "control_cycles": frames,
+                "wall_s": round(wall, 4),
+                "simulated_s": round(sim, 6),
+                "real_time_factor": round(sim / wall, 4) if wall > 0 else None,
+                "deadline_misses": self.deadline_misses if self.mode == "realtime" else 0,
+                "period_error_ms_p50": _r(_pct(self.period_err_ms, 50)),
+                "period_error_ms_p99": _r(_pct(self.period_err_ms, 99)),
+                "period_error_ms_max": _r(max(self.period_err_ms, default=0.0)
+                                          if self.period_err_ms else None),
+                "command_latency_ms_p50": _r(_pct(self.latency_ms, 50)),
+                "command_latency_ms_p99": _r(_pct(self.latency_ms, 99)),
+                **self.counters,
+                "completed": frames == n,
+                "stopped_by": ("controller" if self.stopped_by_peer else
+                               "signal" if self.stop else "error" if rc else "end"),
+            }
+            (self.out / "loop.json").write_text(json.dumps(loop, indent=2) + "\n")
+            events = [{"t_s": t, "event": e} for t, e in self.injector.events] + self.events
+            (self.out / "events.json").write_text(json.dumps(events, indent=2) + "\n")
+        return rc
+
+    def _row(self, received: Sequence[float], applied: Sequence[float], failsafe: bool,
+             age: int, perr: float, lat: float) -> list[float]:
+        s = self._state
+        eff = self.injector.effectiveness
+        return [s.t_s, s.bank_rad, s.aoa_rad, s.beta_rad, *s.omega_rad_s, s.alt_m, s.qbar_pa,
+                s.mach, *received, *applied, *s.surface_pos_deg, *(eff[x] for x in self.names),
+                float(failsafe), float(age), perr, lat]
+
+    def _lockstep(self, n: int, writer: Any) -> int:
+        sock = self.sock
+        for k in range(n):
+            if self.stop:
+                return k
+            t = self.plant.t_s
+            self.injector.apply(self.plant, t, self.plant.applied_deg())
+            self._state = self.plant.plant.state()
+            t_usec, sent = self._send_state()
+            cmd = None
+            resends = 0
+            while cmd is None:
+                sock.settimeout(self.resend_timeout)
+                try:
+                    data = sock.recv(65535)
+                except TimeoutError:
+                    if self.stop:
+                        return k
+                    resends += 1
+                    self.counters["resends"] += 1
+                    self.counters["packets_lost"] += 1
+                    if resends > self.max_resends:
+                        raise LinkError(
+                            f"no command for frame {k} (t = {t:.6f} s, time_usec {t_usec}) after"
+                            f" {self.max_resends} resends in"
+                            f" {self.max_resends * self.resend_timeout:.2f} s") from None
+                    t_usec, _ = self._send_state()
+                    continue
+                for c in self._commands_in(data):
+                    if c.time_usec == t_usec and cmd is None:
+                        cmd = c
+                    elif c.time_usec == t_usec:
+                        self.counters["duplicates"] += 1
+                    elif c.time_usec < t_usec:
+                        self.counters["stale"] += 1
+                    else:
+                        self.counters["packets_rejected"] += 1
+                if self.stop:
+                    return k
+            lat = (time.perf_counter() - sent) * 1e3
+            self.latency_ms.append(lat)
+            received = deflections_from_controls(cmd.controls[: len(self.names)], self.scale)
+            applied = self.injector.commands(received)
+            self.plant.set_commands(applied)
+            writer.append(self._row(received, applied, False, 0, 0.0, lat))
+            self.plant.advance(self.ratio)
+        return n
+
+    def _realtime(self, n: int, writer: Any) -> int:
+        sock = self.sock
+        sock.setblocking(False)
+        held = [0.0] * len(self.names)
+        neutral = [0.0] * len(self.names)
+        sent_at: dict[int, tuple[int, float]] = {}
+        last_cmd_wall = time.perf_counter()
+        last_cmd_frame = -1
+        newest_echo = -1
+        failsafe = False
+        self._state = self.plant.plant.state()
+        t_usec, sent = self._send_state()  # the controller may answer before frame 0
+        sent_at[t_usec] = (0, sent)
+        t0 = time.perf_counter() + 2 * self.period
+        for k in range(n):
+            if self.stop:
+                return k
+            deadline = t0 + k * self.period
+            while True:
+                now = time.perf_counter()
+                wait = deadline - now
+                if wait <= 0:
+                    break
+                if wait > 0.0015:
+                    time.sleep(wait - 0.001)
+            start = time.perf_counter()
+            perr = (start - deadline) * 1e3
+            self.period_err_ms.append(perr)
+            lat = math.nan
+            while True:  # drain: keep the newest valid command
+                try:
+                    data = sock.recv(65535)
+                except (BlockingIOError, InterruptedError):
+                    break
+                for c in self._commands_in(data):
+                    info = sent_at.pop(c.time_usec, None)
+                    if info is None or c.time_usec <= newest_echo:
+                        self.counters["stale" if c.time_usec <= newest_echo else
+                                      "packets_rejected"] += 1
+                        continue
+                    newest_echo = c.time_usec
+                    frame_k, sent = info
+                    lat = (start - sent) * 1e3
+                    self.latency_ms.append(lat)
+                    held = list(deflections_from_controls(c.controls[: len(self.names)],
+                                                          self.scale))
+                    last_cmd_wall, last_cmd_frame = start, frame_k
+            # states older than the newest echo can no longer be answered usefully: lost
+            for tu in [tu for tu in sent_at if tu < newest_echo]:
+                del sent_at[tu]
+                self.counters["packets_lost"] += 1
+            was = failsafe
+            failsafe = start - last_cmd_wall > self.link_timeout
+            if failsafe != was:
+                self.events.append({"t_s": self.plant.t_s, "event": (
+                    f"link-loss failsafe engaged: no command for {self.link_timeout:g} s,"
+                    " surfaces to neutral (0 deg)" if failsafe else "link restored")})
+            received = held
+            t = self.plant.t_s
+            self.injector.apply(self.plant, t, self.plant.applied_deg())
+            applied = self.injector.commands(neutral if failsafe else held)
+            self.plant.set_commands(applied)
+            writer.append(self._row(received, applied, failsafe, k - last_cmd_frame - 1,
+                                    perr, lat))
+            self.plant.advance(self.ratio)
+            self._state = self.plant.plant.state()
+            t_usec, sent = self._send_state()
+            sent_at[t_usec] = (k + 1, sent)
+            if len(sent_at) > 1000:  # never answered: lost
+                oldest = min(sent_at)
+                del sent_at[oldest]
+                self.counters["packets_lost"] += 1
+            if time.perf_counter() > deadline + self.period:
+                self.deadline_misses += 1
+        self.counters["packets_lost"] += len(sent_at) - 1 if sent_at else 0
+        return n
+
+
+def _r(x: float | None) -> float | None:
+    return None if x is None else round(x, 4)
+
+
+def _spec(args: argparse.Namespace) -> Any:
+    from bridge.experiment import ExperimentSpec
+
+    return ExperimentSpec(duration_s=1.0, eta_amplitude=float(args.eta_amplitude))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="x33-bridge", description=__doc__.split("\n")[0])
+    ap.add_argument("--ctrl", default="127.0.0.1:14581", help="controller address HOST:PORT")
+    ap.add_argument("--listen", default="127.0.0.1:0", help="UDP address to bind")
+    ap.add_argument("--scenario", default="paper-fault-ftc", help="scenario name or TOML file")
+    ap.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep")
+    ap.add_argument("--out", required=True, help="output directory")
+    ap.add_argument("--rate", type=float, default=250.0, help="control rate [Hz]")
+    ap.add_argument("--physics-ratio", type=int, default=4, help="physics steps per frame")
+    ap.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
+    ap.add_argument("--eta-amplitude", type=float, default=1.0e3,
+                    help="amplitude of the paper's disturbance [ft*lbf] (0 = off)")
+    ap.add_argument("--resend-timeout", type=float, default=0.05,
+                    help="lockstep: resend a frame after this many seconds without answer")
+    ap.add_argument("--max-resends", type=int, default=40,
+                    help="lockstep: give up after this many resends of one frame")
+    ap.add_argument("--link-timeout", type=float, default=0.2,
+                    help="realtime: failsafe after this many seconds without a command")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        bridge = Bridge(args)
+    except (ScenarioError, ValueError, OSError) as exc:
+        print(f"x33-bridge: {exc}", file=sys.stderr)
+        return 2
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        bridge.stop = True
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    return bridge.run()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,286 @@
+"""SITL over MAVLink/UDP on loopback: two processes, lockstep and real time."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bridge.experiment import ExperimentSpec, run_case
+from bridge.faults import load_scenario
+from bridge.sitl import resolve_config, run
+from tests.impair import ImpairedLink
+from x33ftc_ctrl.wire import CommandFrame, Packer, StateFrame
+
+DURATION = "14"  # seconds: past the fault at 10 s and its detection
+
+
+def _csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def _sitl(tmp: Path, name: str, mode: str = "lockstep", extra: list[str] | None = None,
+          **kw) -> tuple[int, dict, Path]:
+    out = tmp / name
+    rc, summary = run("paper-fault-ftc", mode, out, extra_bridge=["--duration", DURATION,
+                                                                  *(extra or [])],
+                      figures=False, quiet=True, timeout_s=600, **kw)
+    return rc, summary, out
+
+
+@pytest.fixture(scope="module")
+def lockstep_run(tmp_path_factory) -> tuple[int, dict, Path]:
+    return _sitl(tmp_path_factory.mktemp("sitl"), "a")
+
+
+def _trajectory(out: Path) -> tuple[list[str], np.ndarray, np.ndarray]:
+    ccols, c = _csv(out / "controller.csv")
+    tcols, t = _csv(out / "truth.csv")
+    keep = [i for i, n in enumerate(tcols) if n not in ("period_error_ms", "command_latency_ms")]
+    return ccols, c, t[:, keep]
+
+
+def test_lockstep_equals_the_in_process_run_with_wire_quantisation(lockstep_run) -> None:
+    rc, summary, out = lockstep_run
+    assert rc == 0 and summary["loop"]["completed"]
+    assert summary["loop"]["control_cycles"] == 3500
+    scenario, _ = load_scenario("paper-fault-ftc")
+    cfg = resolve_config(scenario, None)
+    ref = run_case("jsbsim", cfg, ExperimentSpec(duration_s=float(DURATION)), "fault_ftc",
+                   True, True, wire=True)
+    ccols, c, _ = _trajectory(out)
+    assert c.shape == (3500, len(ccols))
+    ref_ctrl = ref.data[:, [ref.columns.index(n) for n in ccols]]
+    assert np.array_equal(c, ref_ctrl)  # bit for bit
+    tcols, t = _csv(out / "truth.csv")
+    for s in ("rft", "lei", "rvr"):
+        assert np.array_equal(t[:, tcols.index(f"{s}_pos_deg")], ref.col(f"{s}_pos_deg"))
+    assert summary["detection_time_s"] == ref.summary["detection_time_s"]
+
+
+def test_two_lockstep_runs_are_identical(lockstep_run, tmp_path: Path) -> None:
+    _, _, a = lockstep_run
+    rc, _, b = _sitl(tmp_path, "b")
+    assert rc == 0
+    ca, ta = _trajectory(a)[1:]
+    cb, tb = _trajectory(b)[1:]
+    assert np.array_equal(ca, cb) and np.array_equal(ta, tb)
+
+
+def test_tlog_is_readable_by_mavlogdump(lockstep_run) -> None:
+    _, summary, out = lockstep_run
+    exe = shutil.which("mavlogdump.py", path=str(Path(sys.executable).parent))
+    assert exe is not None
+    res = subprocess.run([sys.executable, exe, "--types",
+                          "ODOMETRY,HIL_SENSOR,HIL_ACTUATOR_CONTROLS", str(out / "traffic.tlog")],
+                         capture_output=True, text=True, timeout=300, check=True)
+    lines = res.stdout.splitlines()
+    n = summary["loop"]["control_cycles"]
+    assert sum("ODOMETRY {" in ln for ln in lines) == n
+    assert sum("HIL_SENSOR {" in ln for ln in lines) == n
+    assert sum("HIL_ACTUATOR_CONTROLS {" in ln for ln in lines) == n
+    assert "vx : 2" in next(ln for ln in lines if "ODOMETRY" in ln)  # ~2500 m/s
+
+
+def test_lockstep_survives_drops_duplicates_and_reordering(lockstep_run, tmp_path: Path) -> None:
+    _, _, ref = lockstep_run
+    links: list[ImpairedLink] = []
+
+    def via(addr: str) -> str:
+        host, port = addr.rsplit(":", 1)
+        link = ImpairedLink((host, int(port)), drop=0.03, duplicate=0.03, reorder=0.03, seed=7)
+        links.append(link)
+        return f"{link.address[0]}:{link.address[1]}"
+
+    try:
+        rc, summary, out = _sitl(tmp_path, "impaired", extra=["--resend-timeout", "0.01"],
+                                 ctrl_via=via)
+    finally:
+        for link in links:
+            link.close()
+    counts = links[0].counts
+    assert counts["dropped"] > 20 and counts["duplicated"] > 20 and counts["reordered"] > 20
+    assert rc == 0 and summary["loop"]["completed"]
+    assert summary["loop"]["resends"] > 0
+    ca, ta = _trajectory(ref)[1:]
+    cb, tb = _trajectory(out)[1:]
+    assert np.array_equal(ca, cb) and np.array_equal(ta, tb)
+    stats = json.loads((out / "controller_stats.json").read_text())
+    assert stats["frames"] == 3500  # one step per frame, never two
+    assert stats["resent"] + stats["stale"] > 0
+
+
+def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path) -> None:
+    """No deadlock and no silent step on a stale command: an error naming the frame."""
+    sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sink.bind(("127.0.0.1", 0))  # nobody answers
+    t0 = time.monotonic()
+    res = subprocess.run(
+        [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl",
+         f"127.0.0.1:{sink.getsockname()[1]}", "--out", str(tmp_path), "--duration", "2",
+         "--resend-timeout", "0.02", "--max-resends", "10"],
+        capture_output=True, text=True, timeout=120, check=False)
+    sink.close()
+    assert res.returncode == 3
+    assert "no command for frame 0 (t = 0.000000 s" in res.stderr
+    assert time.monotonic() - t0 < 60
+    loop = json.loads((tmp_path / "loop.json").read_text())
+    assert loop["control_cycles"] == 0 and loop["packets_lost"] == 11
+
+
+def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
+    rc, summary, _ = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"])
+    loop = summary["loop"]
+    assert rc == 0 and loop["control_cycles"] == 2500
+    # generous bounds only: the figures belong to bench/loop_rate.py
+    assert 0.9 < loop["real_time_factor"] < 1.1
+    assert loop["deadline_misses"] < 0.1 * 2500
+    assert loop["period_error_ms_p50"] < 2.0
+    assert summary["final_error_deg"] is not None
+    assert max(map(abs, summary["final_error_deg"])) < 1.0
+
+
+def test_realtime_keeps_tracking_through_losses_and_counts_them(tmp_path: Path) -> None:
+    links: list[ImpairedLink] = []
+
+    def via(addr: str) -> str:
+        host, port = addr.rsplit(":", 1)
+        link = ImpairedLink((host, int(port)), drop=0.1, duplicate=0.05, reorder=0.05, seed=3)
+        links.append(link)
+        return f"{link.address[0]}:{link.address[1]}"
+
+    try:
+        rc, summary, _ = _sitl(tmp_path, "rt-impaired", mode="realtime",
+                               extra=["--duration", "12"], ctrl_via=via)
+    finally:
+        for link in links:
+            link.close()
+    loop = summary["loop"]
+    assert rc == 0 and loop["control_cycles"] == 3000
+    assert loop["packets_lost"] > 0.05 * 3000
+    assert max(map(abs, summary["final_error_deg"])) < 1.0
+    assert summary["detection_time_s"] is not None
+
+
+def _free_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def _start_ctrl(log: Path) -> tuple[subprocess.Popen, str]:
+    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+                             "--log", str(log)], stdout=subprocess.PIPE, text=True)
+    assert ctrl.stdout is not None
+    return ctrl, ctrl.stdout.readline().split()[-1]
+
+
+def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
+    ctrl, addr = _start_ctrl(tmp_path / "c.csv")
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+                               "--mode", "realtime", "--out", str(tmp_path), "--duration", "6",
+                               "--link-timeout", "0.2"])
+    time.sleep(3.0)
+    ctrl.send_signal(signal.SIGKILL)
+    ctrl.wait()
+    assert bridge.wait(timeout=60) == 0
+    cols, t = _csv(tmp_path / "truth.csv")
+    age = t[:, cols.index("command_age_frames")]
+    fs = t[:, cols.index("failsafe")] > 0.5
+    last_cmd = int(np.nonzero(age == 0)[0].max())
+    assert not fs[: last_cmd + 1].any()
+    engaged = int(np.argmax(fs))
+    # within the timeout (0.2 s = 50 frames) plus one frame
+    assert last_cmd < engaged <= last_cmd + 51
+    assert fs[engaged:].all()
+    applied = t[:, [i for i, n in enumerate(cols) if n.endswith("_cmd_applied_deg")]]
+    assert np.all(applied[engaged:] == 0.0)
+    events = json.loads((tmp_path / "events.json").read_text())
+    assert any("failsafe engaged" in e["event"] for e in events)
+
+
+def test_sigterm_to_the_controller_stops_both(tmp_path: Path) -> None:
+    ctrl, addr = _start_ctrl(tmp_path / "c.csv")
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+                               "--mode", "realtime", "--out", str(tmp_path), "--duration", "60"])
+    time.sleep(3.0)
+    ctrl.send_signal(signal.SIGTERM)
+    assert ctrl.wait(timeout=30) == 0
+    assert bridge.wait(timeout=30) == 0
+    loop = json.loads((tmp_path / "loop.json").read_text())
+    assert loop["stopped_by"] == "controller" and 0 < loop["control_cycles"] < 15000
+    _, c = _csv(tmp_path / "c.csv")
+    _, t = _csv(tmp_path / "truth.csv")
+    assert len(t) == loop["control_cycles"] and 0.8 * len(t) < len(c) <= len(t) + 1
+
+
+def test_ctrl_c_to_the_orchestrator_stops_both_with_complete_logs(tmp_path: Path) -> None:
+    out = tmp_path / "cc"
+    p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "run", "--mode", "realtime",
+                          "--out", str(out), "--no-figures"], start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not (out / "truth.csv.f64").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(2.0)
+    os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+    assert p.wait(timeout=60) == 0
+    loop = json.loads((out / "loop.json").read_text())
+    assert loop["stopped_by"] in ("signal", "controller") and not loop["completed"]
+    _, t = _csv(out / "truth.csv")
+    _, c = _csv(out / "controller.csv")
+    assert len(t) == loop["control_cycles"] > 100 and len(c) > 100
+    assert json.loads((out / "summary.json").read_text())["loop"]["control_cycles"] == len(t)
+
+
+def test_malformed_datagrams_are_counted_and_ignored(tmp_path: Path) -> None:
+    ctrl, addr = _start_ctrl(tmp_path / "c.csv")
+    host, port = addr.rsplit(":", 1)
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.settimeout(10)
+    for k in range(100):
+        s.sendto(bytes([0xFD, k % 256]) + os.urandom(k % 50), (host, int(port)))
+    st = StateFrame(0, (1.0, 0.0, 0.0, 0.0), (2500.0, 0.0, 0.0), (0.0, 0.0, 0.0), 40000.0,
+                    12486.0, 287.8, 250.3)
+    s.sendto(Packer(1, 200).state(st), (host, int(port)))
+    reply, _ = s.recvfrom(1024)
+    ctrl.send_signal(signal.SIGTERM)
+    out, _ = ctrl.communicate(timeout=30)
+    s.close()
+    stats = json.loads(out.splitlines()[-1])["controller"]
+    assert stats["rejected"] == 100 and stats["frames"] == 1 and stats["datagrams"] == 101
+    assert reply[0] == 0xFD
+
+
+def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
+    ctrl, addr = _start_ctrl(tmp_path / "c.csv")
+    port = _free_port()
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+                               "--listen", f"127.0.0.1:{port}", "--out", str(tmp_path),
+                               "--duration", "8"])
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "truth.csv.f64").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    bad = [b"", b"\xfd\x09", os.urandom(40), Packer(1, 1).command(
+        CommandFrame(1, (0.0,) * 8, 0, 1))[:-1]]  # the last: truncated
+    for k in range(60):
+        s.sendto(bad[k % len(bad)] or b"\x00", ("127.0.0.1", port))
+    s.close()
+    assert bridge.wait(timeout=120) == 0
+    ctrl.wait(timeout=30)
+    loop = json.loads((tmp_path / "loop.json").read_text())
+    assert loop["completed"] and loop["packets_rejected"] == 60
