@@ -72,7 +72,7 @@ def _run(args: argparse.Namespace) -> int:
         rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
                     figures=not args.no_figures)
-    except (ScenarioError, ConfigError, ValueError) as exc:
+    except (ScenarioError, ConfigError, ValueError, RuntimeError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2
     return rc

@@ -112,6 +112,10 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     controller's address to the one the bridge is given (a test's network impairment)."""
     scenario, path = load_scenario(scenario_arg)
     cfg = resolve_config(scenario, config)
+    if gcs:
+        from x33ftc_ctrl.node import parse_hostport
+
+        parse_hostport(gcs, "--gcs")
     out.mkdir(parents=True, exist_ok=True)
     (out / "controller.toml").write_text(config_toml(cfg))
     ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",

@@ -24,8 +24,10 @@ SIGTERM stop the run; everything written up to then is flushed.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
+import select
 import signal
 import socket
 import statistics
@@ -171,6 +173,7 @@ class Bridge:
         self.tlog = TLog(self.out / "traffic.tlog")
         writer = BinaryLog(self.out / "truth.csv", cols, scales)
         n = round(self.duration * self.rate_hz)
+        gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
         wall0 = time.perf_counter()
         rc = 0
         frames = 0
@@ -290,26 +293,16 @@ class Bridge:
         t_usec, sent = self._send_state()  # the controller may answer before frame 0
         sent_at[t_usec] = (0, sent)
         t0 = time.perf_counter() + 2 * self.period
-        for k in range(n):
-            if self.stop:
-                return k
-            deadline = t0 + k * self.period
+        held_box = [held]
+
+        def drain(now: float) -> None:
+            """Take every waiting datagram; keep the newest valid command."""
+            nonlocal newest_echo, last_cmd_wall, last_cmd_frame
             while True:
-                now = time.perf_counter()
-                wait = deadline - now
-                if wait <= 0:
-                    break
-                if wait > 0.0015:
-                    time.sleep(wait - 0.001)
-            start = time.perf_counter()
-            perr = (start - deadline) * 1e3
-            self.period_err_ms.append(perr)
-            lat = math.nan
-            while True:  # drain: keep the newest valid command
                 try:
                     data = sock.recv(65535)
                 except (BlockingIOError, InterruptedError):
-                    break
+                    return
                 for c in self._commands_in(data):
                     info = sent_at.pop(c.time_usec, None)
                     if info is None or c.time_usec <= newest_echo:
@@ -318,11 +311,30 @@ class Bridge:
                         continue
                     newest_echo = c.time_usec
                     frame_k, sent = info
-                    lat = (start - sent) * 1e3
-                    self.latency_ms.append(lat)
-                    held = list(deflections_from_controls(c.controls[: len(self.names)],
-                                                          self.scale))
-                    last_cmd_wall, last_cmd_frame = start, frame_k
+                    self.latency_ms.append((now - sent) * 1e3)
+                    held_box[0] = list(deflections_from_controls(
+                        c.controls[: len(self.names)], self.scale))
+                    last_cmd_wall, last_cmd_frame = now, frame_k
+
+        for k in range(n):
+            if self.stop:
+                return k
+            deadline = t0 + k * self.period
+            while True:  # wait for the deadline, taking commands as they arrive
+                now = time.perf_counter()
+                wait = deadline - now
+                if wait <= 0:
+                    break
+                if wait > 0.0003:
+                    ready, _, _ = select.select([sock], [], [], wait - 0.0002)
+                    if ready:
+                        drain(time.perf_counter())
+            start = time.perf_counter()
+            perr = (start - deadline) * 1e3
+            self.period_err_ms.append(perr)
+            drain(start)
+            held = held_box[0]
+            lat = self.latency_ms[-1] if self.latency_ms else math.nan
             # states older than the newest echo can no longer be answered usefully: lost
             for tu in [tu for tu in sent_at if tu < newest_echo]:
                 del sent_at[tu]

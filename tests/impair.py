@@ -67,3 +67,16 @@ class ImpairedLink:
         self.thread.join(timeout=2)
         self.front.close()
         self.back.close()
+
+
+def via_impaired_link(links: list[ImpairedLink], **impairment: float):  # type: ignore[no-untyped-def]
+    """A ``ctrl_via`` hook for :func:`bridge.sitl.run`: puts an :class:`ImpairedLink` in front
+    of the controller (kept in ``links`` so the caller can read its counts and close it)."""
+
+    def via(addr: str) -> str:
+        host, port = addr.rsplit(":", 1)
+        link = ImpairedLink((host, int(port)), **impairment)  # type: ignore[arg-type]
+        links.append(link)
+        return f"{link.address[0]}:{link.address[1]}"
+
+    return via

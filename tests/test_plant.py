@@ -221,3 +221,39 @@ def test_disturbance_in_jsbsim_is_the_papers_eta() -> None:
     np.testing.assert_allclose(ext, expected, rtol=2e-3, atol=0.5)
     with pytest.raises(PlantError, match="disturbance parameters must be finite"):
         p.set_disturbance(float("nan"))
+
+
+@pytest.mark.parametrize(("att", "pqr"), [
+    ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    ((3.0, 6.0, 1.5), (0.02, -0.03, 0.01)),
+    ((-10.0, 18.0, -2.0), (-0.05, 0.04, -0.02)),
+])
+def test_controller_model_of_the_clean_moment_equals_jsbsims(
+    vehicle: Vehicle, att: tuple[float, float, float], pqr: tuple[float, float, float]
+) -> None:
+    """The controller's nominal aerodynamic moment (read from the same aircraft functions)
+    against the moment JSBSim flies, surfaces at zero, at several attitudes and rates."""
+    from x33ftc_ctrl.vehicle import BasicMomentModel
+
+    p = JSBSimPlant(initial_attitude_deg=att)
+    for a, w in zip("pqr", pqr, strict=True):
+        p._fdm[f"ic/{a}-rad_sec"] = w
+    p._fdm.run_ic()
+    s = p.state()
+    args = (p.property("aero/qbar-psf"), s.mach, p.property("aero/alpha-rad"),
+            p.property("aero/beta-rad"),
+            tuple(p.property(f"velocities/{a}-aero-rad_sec") for a in "pqr"),
+            p.property("velocities/vt-fps"))
+    ref = _moment(p)
+    np.testing.assert_allclose(vehicle.basic_moment(*args), ref, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(BasicMomentModel(vehicle)(*args), ref, rtol=1e-9, atol=1e-6)
+
+
+def test_fast_B_lookup_equals_the_reference(vehicle: Vehicle) -> None:
+    from x33ftc_ctrl.vehicle import EffectivenessLookup
+
+    fast = EffectivenessLookup(vehicle)
+    for qbar, mach, aoa in ((260.8, 7.88, 4.0), (100.0, 3.0, -5.0), (500.0, 13.0, 45.0),
+                            (300.0, 6.1, 25.5)):
+        np.testing.assert_allclose(np.array(fast(qbar, mach, aoa)),
+                                   vehicle.control_effectiveness(qbar, mach, aoa), rtol=1e-12)

@@ -19,7 +19,7 @@ import pytest
 from bridge.experiment import ExperimentSpec, run_case
 from bridge.faults import load_scenario
 from bridge.sitl import resolve_config, run
-from tests.impair import ImpairedLink
+from tests.impair import ImpairedLink, via_impaired_link
 from x33ftc_ctrl.wire import CommandFrame, Packer, StateFrame
 
 DURATION = "14"  # seconds: past the fault at 10 s and its detection
@@ -97,13 +97,7 @@ def test_tlog_is_readable_by_mavlogdump(lockstep_run) -> None:
 def test_lockstep_survives_drops_duplicates_and_reordering(lockstep_run, tmp_path: Path) -> None:
     _, _, ref = lockstep_run
     links: list[ImpairedLink] = []
-
-    def via(addr: str) -> str:
-        host, port = addr.rsplit(":", 1)
-        link = ImpairedLink((host, int(port)), drop=0.03, duplicate=0.03, reorder=0.03, seed=7)
-        links.append(link)
-        return f"{link.address[0]}:{link.address[1]}"
-
+    via = via_impaired_link(links, drop=0.03, duplicate=0.03, reorder=0.03, seed=7)
     try:
         rc, summary, out = _sitl(tmp_path, "impaired", extra=["--resend-timeout", "0.01"],
                                  ctrl_via=via)
@@ -154,13 +148,7 @@ def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
 
 def test_realtime_keeps_tracking_through_losses_and_counts_them(tmp_path: Path) -> None:
     links: list[ImpairedLink] = []
-
-    def via(addr: str) -> str:
-        host, port = addr.rsplit(":", 1)
-        link = ImpairedLink((host, int(port)), drop=0.1, duplicate=0.05, reorder=0.05, seed=3)
-        links.append(link)
-        return f"{link.address[0]}:{link.address[1]}"
-
+    via = via_impaired_link(links, drop=0.1, duplicate=0.05, reorder=0.05, seed=3)
     try:
         rc, summary, _ = _sitl(tmp_path, "rt-impaired", mode="realtime",
                                extra=["--duration", "12"], ctrl_via=via)
@@ -284,3 +272,50 @@ def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     ctrl.wait(timeout=30)
     loop = json.loads((tmp_path / "loop.json").read_text())
     assert loop["completed"] and loop["packets_rejected"] == 60
+
+
+def test_gcs_telemetry_uses_float_fields(tmp_path: Path) -> None:
+    from pymavlink.dialects.v20 import common as mavlink
+
+    gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    gcs.bind(("127.0.0.1", 0))
+    gcs.settimeout(0.2)
+    got: list = []
+    import threading
+
+    def listen() -> None:
+        mav = mavlink.MAVLink(None)
+        end = time.monotonic() + 90
+        while time.monotonic() < end and not done.is_set():
+            try:
+                data = gcs.recv(4096)
+            except TimeoutError:
+                continue
+            got.extend(mav.parse_buffer(data) or [])
+
+    done = threading.Event()
+    th = threading.Thread(target=listen)
+    th.start()
+    try:
+        rc, _ = run("paper-healthy", "realtime", tmp_path / "g",
+                    gcs=f"127.0.0.1:{gcs.getsockname()[1]}", extra_bridge=["--duration", "3"],
+                    figures=False, quiet=True, timeout_s=120)
+    finally:
+        done.set()
+        th.join()
+        gcs.close()
+    assert rc == 0
+    types = [m.get_type() for m in got]
+    hb = [m for m in got if m.get_type() == "HEARTBEAT"]
+    assert len(hb) >= 2 and hb[0].type == mavlink.MAV_TYPE_FIXED_WING
+    assert {m.get_srcSystem() for m in got} == {1} and {m.get_srcComponent() for m in got} == {1}
+    assert types.count("ATTITUDE") >= 20 and "VFR_HUD" in types
+    hud = next(m for m in got if m.get_type() == "VFR_HUD")
+    assert 2400 < hud.airspeed < 2600 and 35000 < hud.alt < 41000
+
+
+def test_bad_gcs_address_is_a_clear_error(tmp_path: Path) -> None:
+    res = subprocess.run([sys.executable, "-m", "bridge.cli", "run", "--out", str(tmp_path),
+                          "--gcs", "nowhere"], capture_output=True, text=True, timeout=60,
+                         check=False)
+    assert res.returncode == 2 and "--gcs must be HOST:PORT, got 'nowhere'" in res.stderr

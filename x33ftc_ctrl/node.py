@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import json
 import math
 import select
@@ -216,6 +217,7 @@ class ControllerNode:
         if self.log_path:
             self.log = BinaryLog(self.log_path, log_columns(names), log_scales(names))
         told_to_stop = False
+        gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
         try:
             while not self.stop:
                 ready, _, _ = select.select([self.sock], [], [], 0.2)
