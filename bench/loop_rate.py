@@ -28,6 +28,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import numpy as np  # noqa: E402
+
 from bridge.sitl import run  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
@@ -73,11 +75,13 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
     bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
                                "--scenario", "paper-healthy", "--out", str(out),
                                "--duration", str(hours * 3600.0)])
-    samples: list[tuple[float, int, int]] = []
+    samples: list[tuple[float, int, int, int]] = []
+    raw = out / "truth.csv.f64"
     t0 = time.monotonic()
     while bridge.poll() is None:
         try:
-            samples.append((time.monotonic() - t0, rss_kb(bridge.pid), rss_kb(ctrl.pid)))
+            size = raw.stat().st_size if raw.exists() else 0
+            samples.append((time.monotonic() - t0, rss_kb(bridge.pid), rss_kb(ctrl.pid), size))
         except (FileNotFoundError, ProcessLookupError):
             break
         time.sleep(2.0)
@@ -85,14 +89,30 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
     ctrl.terminate()
     ctrl.wait(timeout=600)
     loop = json.loads((out / "loop.json").read_text())
-    # growth after warm-up: from the sample at 10 % of the run to the last
-    live = [s for s in samples if s[1] and s[2]]
+    # only while the simulation loop runs (its truth log grows), not the CSV conversion
+    # both processes do after it; growth from the sample at 10 % of that span to its end
+    running = [i for i in range(1, len(samples)) if samples[i][3] > samples[i - 1][3]]
+    # the last growth is the bridge's final flush, when both processes start converting
+    live = samples[: running[-2] + 1] if len(running) > 1 else samples
     first = live[max(0, len(live) // 10)]
     last = live[-1]
+    span = live[len(live) // 10:]
+    hours = (last[0] - first[0]) / 3600.0 * loop["simulated_s"] / max(loop["wall_s"], 1e-9)
+
+    def slope_mb_per_sim_hour(col: int) -> float:
+        if len(span) < 3 or hours <= 0:
+            return 0.0
+        t = np.array([x[0] for x in span])
+        y = np.array([x[col] for x in span]) / 1024.0
+        per_wall_s = float(np.polyfit(t, y, 1)[0])
+        return round(per_wall_s * loop["wall_s"] / (loop["simulated_s"] / 3600.0), 2)
+
     return {
         "rss_hours_simulated": round(loop["simulated_s"] / 3600.0, 4),
         "rss_wall_s": loop["wall_s"],
         "rss_samples": len(live),
+        "rss_slope_mb_per_sim_hour_bridge": slope_mb_per_sim_hour(1),
+        "rss_slope_mb_per_sim_hour_ctrl": slope_mb_per_sim_hour(2),
         "rss_mb_bridge_start": round(first[1] / 1024, 2),
         "rss_mb_bridge_end": round(last[1] / 1024, 2),
         "rss_mb_ctrl_start": round(first[2] / 1024, 2),

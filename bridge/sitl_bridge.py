@@ -30,7 +30,6 @@ import math
 import select
 import signal
 import socket
-import statistics
 import struct
 import sys
 import time
@@ -43,6 +42,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.experiment import JSBSimAdapter, state_frame
 from bridge.faults import FaultInjector, ScenarioError, load_scenario
+from bridge.histogram import Histogram
 from x33ftc_ctrl.binlog import BinaryLog
 from x33ftc_ctrl.node import (
     COMP_AUTOPILOT,
@@ -84,14 +84,6 @@ class TLog:
         self.fh.close()
 
 
-def _pct(values: Sequence[float], q: float) -> float | None:
-    if not values:
-        return None
-    if len(values) == 1:
-        return values[0]
-    return float(statistics.quantiles(values, n=1000, method="inclusive")[round(q * 10) - 1])
-
-
 class Bridge:
     def __init__(self, args: argparse.Namespace) -> None:
         self.scenario, _ = load_scenario(args.scenario)
@@ -122,8 +114,9 @@ class Bridge:
         self.stopped_by_peer = False
         self.counters = {"packets_lost": 0, "packets_rejected": 0, "stale": 0, "resends": 0,
                          "duplicates": 0}
-        self.period_err_ms: list[float] = []
-        self.latency_ms: list[float] = []
+        self.period_err_ms = Histogram()
+        self.latency_ms = Histogram()
+        self._last_latency_ms = math.nan
         self.deadline_misses = 0
         self.events: list[dict[str, Any]] = []
 
@@ -207,12 +200,11 @@ class Bridge:
                 "simulated_s": round(sim, 6),
                 "real_time_factor": round(sim / wall, 4) if wall > 0 else None,
                 "deadline_misses": self.deadline_misses if self.mode == "realtime" else 0,
-                "period_error_ms_p50": _r(_pct(self.period_err_ms, 50)),
-                "period_error_ms_p99": _r(_pct(self.period_err_ms, 99)),
-                "period_error_ms_max": _r(max(self.period_err_ms, default=0.0)
-                                          if self.period_err_ms else None),
-                "command_latency_ms_p50": _r(_pct(self.latency_ms, 50)),
-                "command_latency_ms_p99": _r(_pct(self.latency_ms, 99)),
+                "period_error_ms_p50": _r(self.period_err_ms.quantile(0.50)),
+                "period_error_ms_p99": _r(self.period_err_ms.quantile(0.99)),
+                "period_error_ms_max": _r(self.period_err_ms.max),
+                "command_latency_ms_p50": _r(self.latency_ms.quantile(0.50)),
+                "command_latency_ms_p99": _r(self.latency_ms.quantile(0.99)),
                 **self.counters,
                 "completed": frames == n,
                 "stopped_by": ("controller" if self.stopped_by_peer else
@@ -271,7 +263,7 @@ class Bridge:
                 if self.stop:
                     return k
             lat = (time.perf_counter() - sent) * 1e3
-            self.latency_ms.append(lat)
+            self.latency_ms.add(lat)
             received = deflections_from_controls(cmd.controls[: len(self.names)], self.scale)
             applied = self.injector.commands(received)
             self.plant.set_commands(applied)
@@ -311,7 +303,8 @@ class Bridge:
                         continue
                     newest_echo = c.time_usec
                     frame_k, sent = info
-                    self.latency_ms.append((now - sent) * 1e3)
+                    self._last_latency_ms = (now - sent) * 1e3
+                    self.latency_ms.add(self._last_latency_ms)
                     held_box[0] = list(deflections_from_controls(
                         c.controls[: len(self.names)], self.scale))
                     last_cmd_wall, last_cmd_frame = now, frame_k
@@ -331,10 +324,10 @@ class Bridge:
                         drain(time.perf_counter())
             start = time.perf_counter()
             perr = (start - deadline) * 1e3
-            self.period_err_ms.append(perr)
+            self.period_err_ms.add(perr)
             drain(start)
             held = held_box[0]
-            lat = self.latency_ms[-1] if self.latency_ms else math.nan
+            lat = self._last_latency_ms
             # states older than the newest echo can no longer be answered usefully: lost
             for tu in [tu for tu in sent_at if tu < newest_echo]:
                 del sent_at[tu]

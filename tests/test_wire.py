@@ -154,3 +154,21 @@ def test_binary_log_round_trips_exactly_and_in_chunks(tmp_path) -> None:
     convert(raw, tmp_path / "y.csv", ["a", "b", "c"], [1.0, 1.0, 1.0], chunk_rows=7)
     with (tmp_path / "y.csv").open() as fh:
         assert np.array_equal(np.array(list(csv.reader(fh))[1:], dtype=float), rows)
+
+
+def test_histogram_quantiles_within_a_tenth_of_a_percent() -> None:
+    import numpy as np
+
+    from bridge.histogram import Histogram
+
+    rng = np.random.default_rng(2)
+    v = np.concatenate([rng.exponential(0.3, 50000), rng.uniform(5, 60, 500)])
+    h = Histogram()
+    for x in v:
+        h.add(float(x))
+    h.add(float("nan"))
+    assert h.count == len(v) and h.max == v.max()
+    for q in (0.5, 0.9, 0.99, 0.999):
+        exact = float(np.quantile(v, q, method="inverted_cdf"))
+        assert exact <= h.quantile(q) <= exact * 1.0011
+    assert Histogram().quantile(0.5) is None

@@ -10,7 +10,7 @@ values. If the process dies without closing, ``<csv>.f64`` holds every flushed r
 from __future__ import annotations
 
 import json
-from array import array
+import struct
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -29,25 +29,27 @@ class BinaryLog:
         self.raw_path.with_suffix(".json").write_text(json.dumps(
             {"columns": self.columns, "scales": self.scales}))
         self._fh = self.raw_path.open("wb")
-        self._buf = array("d")
-        self._limit = flush_rows * len(self.columns)
+        self._row = struct.Struct(f"<{len(self.columns)}d")
+        # one preallocated buffer, reused: no allocation per row or per flush
+        self._buf = bytearray(self._row.size * flush_rows)
+        self._view = memoryview(self._buf)
+        self._off = 0
         self.rows = 0
 
     def append(self, values: Iterable[float]) -> None:
-        n = len(self._buf)
-        self._buf.extend(values)
-        got = len(self._buf) - n
-        if got != len(self.columns):
-            del self._buf[n:]
-            raise ValueError(f"row of {got} values, expected {len(self.columns)}")
+        row = tuple(values)
+        if len(row) != len(self.columns):
+            raise ValueError(f"row of {len(row)} values, expected {len(self.columns)}")
+        self._row.pack_into(self._buf, self._off, *row)
+        self._off += self._row.size
         self.rows += 1
-        if len(self._buf) >= self._limit:
+        if self._off >= len(self._buf):
             self.flush()
 
     def flush(self) -> None:
-        self._buf.tofile(self._fh)
+        self._fh.write(self._view[: self._off])
         self._fh.flush()
-        del self._buf[:]
+        self._off = 0
 
     def close(self) -> None:
         """Flush, write the CSV, remove the binary file."""
@@ -55,6 +57,7 @@ class BinaryLog:
             return
         self.flush()
         self._fh.close()
+        self._view.release()
         convert(self.raw_path, self.csv_path, self.columns, self.scales)
         self.raw_path.unlink()
         self.raw_path.with_suffix(".json").unlink()
