@@ -144,8 +144,8 @@ def main() -> dict[str, float]:
         result["lockstep_command_latency_ms_p50"] = loop["command_latency_ms_p50"]
         for key, rate, ratio in (("rt250", 250.0, 4), ("rt1k", 1000.0, 1)):
             _, s = run("paper-fault-ftc", "realtime", tmp / key, figures=False, quiet=True,
-                       extra_bridge=["--duration", str(args.rt_seconds), "--rate", str(rate),
-                                     "--physics-ratio", str(ratio)])
+                       extra_bridge=["--duration", str(args.rt_seconds),
+                                     "--physics-ratio", str(ratio)], rate_hz=rate)
             lp = s["loop"]
             result[f"{key}_seconds"] = args.rt_seconds
             result[f"{key}_period_error_ms_p50"] = lp["period_error_ms_p50"]

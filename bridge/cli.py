@@ -64,14 +64,14 @@ def _run(args: argparse.Namespace) -> int:
     from x33ftc_ctrl.config import ConfigError
 
     extra: list[str] = []
-    for flag in ("rate", "physics_ratio", "duration", "link_timeout", "resend_timeout"):
+    for flag in ("physics_ratio", "duration", "link_timeout", "resend_timeout"):
         v = getattr(args, flag, None)
         if v is not None:
             extra += [f"--{flag.replace('_', '-')}", str(v)]
     try:
         rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
-                    figures=not args.no_figures)
+                    figures=not args.no_figures, rate_hz=getattr(args, "rate", None))
     except (ScenarioError, ConfigError, ValueError, RuntimeError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2

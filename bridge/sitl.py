@@ -107,11 +107,20 @@ def loop_table(loop: dict[str, Any]) -> str:
 def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         config: Path | None = None, extra_bridge: list[str] | None = None,
         figures: bool = True, quiet: bool = False, timeout_s: float | None = None,
-        ctrl_via: Callable[[str], str] | None = None) -> tuple[int, dict[str, Any]]:
+        ctrl_via: Callable[[str], str] | None = None,
+        rate_hz: float | None = None) -> tuple[int, dict[str, Any]]:
     """Run one SITL scenario; returns (exit code, summary). ``ctrl_via`` maps the
-    controller's address to the one the bridge is given (a test's network impairment)."""
+    controller's address to the one the bridge is given (a test's network impairment).
+    ``rate_hz`` sets the control rate of both processes (the controller's configuration
+    and the bridge's frames)."""
     scenario, path = load_scenario(scenario_arg)
     cfg = resolve_config(scenario, config)
+    extra_bridge = list(extra_bridge or [])
+    if "--rate" in extra_bridge:
+        raise ValueError("give the control rate as rate_hz, so that both processes use it")
+    if rate_hz is not None:
+        cfg = cfg.with_overrides(controller={"rate_hz": float(rate_hz)})
+    extra_bridge += ["--rate", repr(cfg.controller.rate_hz)]
     if gcs:
         from x33ftc_ctrl.node import parse_hostport
 
@@ -133,7 +142,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         ctrl_addr = ctrl_via(ctrl_addr)
     bridge_cmd = [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", ctrl_addr,
                   "--scenario", str(path) if path else scenario_arg, "--mode", mode,
-                  "--out", str(out), *(extra_bridge or [])]
+                  "--out", str(out), *extra_bridge]
     bridge = subprocess.Popen(bridge_cmd)
     procs = (bridge, ctrl)
 

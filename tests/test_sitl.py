@@ -319,3 +319,16 @@ def test_bad_gcs_address_is_a_clear_error(tmp_path: Path) -> None:
                           "--gcs", "nowhere"], capture_output=True, text=True, timeout=60,
                          check=False)
     assert res.returncode == 2 and "--gcs must be HOST:PORT, got 'nowhere'" in res.stderr
+
+
+def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
+    """Regression: --rate used to reach only the bridge, so the controller kept 250 Hz in its
+    filter step and rate-limit window while frames came at another rate."""
+    rc, s = run("paper-healthy", "lockstep", tmp_path / "r", rate_hz=500.0,
+                extra_bridge=["--duration", "2", "--physics-ratio", "2"], figures=False,
+                quiet=True, timeout_s=120)
+    assert rc == 0 and s["loop"]["control_rate_hz"] == 500.0
+    assert s["config"]["controller"]["rate_hz"] == 500.0
+    assert s["loop"]["control_cycles"] == 1000
+    with pytest.raises(ValueError, match="rate_hz"):
+        run("paper-healthy", "lockstep", tmp_path / "x", extra_bridge=["--rate", "500"])
