@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.x33ftc-installed
 OUT    ?= out
 
-.PHONY: run test lint bench clean
+.PHONY: run test lint bench bench-loop clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -26,6 +26,10 @@ test: lint
 bench: $(STAMP)
 	$(BIN)/python bench/plant_step.py
 	$(BIN)/python bench/controller_step.py
+
+# about 20 minutes: 60 s runs in lockstep and in real time, then 1 h simulated for memory
+bench-loop: $(STAMP)
+	$(BIN)/python bench/loop_rate.py
 
 clean:
 	rm -rf $(VENV) $(OUT) build dist .pytest_cache .mypy_cache .ruff_cache

@@ -151,6 +151,10 @@ class JSBSimPlant:
             for m in MALFUNCTIONS
         }
         self._dist_nodes = [self._node(p) for p in DISTURBANCE_PROPERTIES]
+        # bound methods, looked up once: the per-step reads and writes call them directly
+        self._state_get = [n.get_double_value for n in self._state_nodes]
+        self._pos_get = [n.get_double_value for n in self._pos_nodes]
+        self._cmd_set = [n.set_double_value for n in self._cmd_nodes]
         self._names = names
         if initial_commands_deg is not None:
             self.set_commands(initial_commands_deg)
@@ -187,8 +191,8 @@ class JSBSimPlant:
         if not all(map(math.isfinite, deg)):
             k = next(i for i, v in enumerate(deg) if not math.isfinite(v))
             raise PlantError(f"command for surface {self._names[k]!r} is not finite: {deg[k]!r}")
-        for node, v in zip(self._cmd_nodes, deg, strict=True):
-            node.set_double_value(v)
+        for setter, v in zip(self._cmd_set, deg, strict=True):
+            setter(v)
 
     def set_disturbance(
         self,
@@ -259,11 +263,11 @@ class JSBSimPlant:
         return (n[4].get_double_value(), n[5].get_double_value(), n[6].get_double_value())
 
     def surface_positions_deg(self) -> tuple[float, ...]:
-        return tuple(n.get_double_value() for n in self._pos_nodes)
+        return tuple([g() for g in self._pos_get])
 
     def state(self) -> PlantState:
         (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h, temp_r, p_psf) = [
-            n.get_double_value() for n in self._state_nodes
+            g() for g in self._state_get
         ]
         quat = euler_to_quat(phi, theta, psi)
         bank, aoa, beta = reentry_attitude(quat, (u, v, w))
@@ -280,7 +284,7 @@ class JSBSimPlant:
             mach,
             qbar * PSF_TO_PA,
             h * FT_TO_M,
-            tuple([n.get_double_value() for n in self._pos_nodes]),
+            tuple([g() for g in self._pos_get]),
             temp_r / 1.8,
             p_psf * PSF_TO_PA,
         )
