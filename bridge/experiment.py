@@ -25,7 +25,14 @@ from bridge.faults import Fault, FaultInjector
 from bridge.plant import JSBSimPlant, PlantState
 from bridge.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, Measurement, StepLog, log_columns, log_row
+from x33ftc_ctrl.controller import (
+    Controller,
+    Measurement,
+    StepLog,
+    log_columns,
+    log_scales,
+    log_values,
+)
 from x33ftc_ctrl.kinematics import attitude_from_reentry
 from x33ftc_ctrl.vehicle import Vehicle, load_vehicle, qbar_psf_from_pa
 from x33ftc_ctrl.wire import (
@@ -238,9 +245,12 @@ def columns(surfaces: tuple[str, ...]) -> list[str]:
 
 
 def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
-                  eff: Sequence[float], cond: Sequence[Sequence[float]]) -> np.ndarray:
-    """The per-frame records as one array in the order of :func:`columns`."""
-    ctrl = np.array([log_row(lg) for lg in logs], dtype=float)
+                  eff: Sequence[float], cond: Sequence[Sequence[float]],
+                  surfaces: tuple[str, ...]) -> np.ndarray:
+    """The per-frame records as one array in the order of :func:`columns` (the controller
+    part converted exactly as the controller process converts its log)."""
+    ctrl = np.array([log_values(lg) for lg in logs], dtype=float) * np.array(
+        log_scales(surfaces))
     return np.hstack([ctrl, np.array(applied, dtype=float), np.array(eff, dtype=float)[:, None],
                       np.array(cond, dtype=float)])
 
@@ -338,7 +348,7 @@ def run_case(
                 last_print = now
                 progress(f"{plant_name} {name}: t = {t:6.2f} s of {spec.duration_s:g} s"
                          f" ({100 * (k + 1) / n:5.1f} %)")
-    data = history_table(logs, applied, effs, conds)
+    data = history_table(logs, applied, effs, conds, vehicle.surface_names)
     wall = time.perf_counter() - wall0
     td = ctrl.detection_time_s
     summary = summarise(cols, data, spec.fault if fault else None, spec.fault.onset_s,

@@ -210,12 +210,12 @@ def log_scales(surfaces: tuple[str, ...]) -> list[float]:
     """Per column of :func:`log_columns`: the factor from :func:`log_values` to the column's
     unit (radians to degrees for the attitude and rate terms)."""
     out: list[float] = []
-    for name, value in zip(StepLog._fields, _example_sizes(len(surfaces)), strict=True):
+    for name, value in zip(StepLog._fields, _field_sizes(len(surfaces)), strict=True):
         out += [_DEG if name in _DEG_TERMS else 1.0] * value
     return out
 
 
-def _example_sizes(m: int) -> list[int]:
+def _field_sizes(m: int) -> list[int]:
     sizes = {"delta_deg": m, "delta_unlimited_deg": m}
     scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged"}
     return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
@@ -230,16 +230,4 @@ def log_values(log: StepLog) -> list[float]:
             ext(value)
         else:
             row.append(float(value))
-    return row
-
-
-def log_row(log: StepLog) -> list[float]:
-    """One row of :func:`log_columns`: the StepLog fields in order, angles in degrees."""
-    row: list[float] = []
-    for name, value in zip(StepLog._fields, log, strict=True):
-        if isinstance(value, tuple):
-            k = _DEG if name in _DEG_TERMS else 1.0
-            row.extend(x * k for x in value)
-        else:
-            row.append(float(value) * (_DEG if name in _DEG_TERMS else 1.0))  # type: ignore[arg-type]
     return row

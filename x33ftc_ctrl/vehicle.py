@@ -191,18 +191,8 @@ class Vehicle:
             ) from None
 
     def coefficients_per_deg(self, mach: float, aoa_deg: float) -> FloatArray:
-        """Moment coefficients per degree, shape (3, m): rows Cl, Cm, Cn."""
-        stack = _stacked(self)
-        if stack is not None:
-            rows, cols, data = stack
-            i, fr = _bracket(rows, mach)
-            j, fc = _bracket(cols, aoa_deg)
-            i1 = min(i + 1, len(rows) - 1)
-            j1 = min(j + 1, len(cols) - 1)
-            top = data[:, :, i, j] * (1.0 - fc) + data[:, :, i, j1] * fc
-            bot = data[:, :, i1, j] * (1.0 - fc) + data[:, :, i1, j1] * fc
-            out: FloatArray = top * (1.0 - fr) + bot * fr
-            return out
+        """Moment coefficients per degree, shape (3, m): rows Cl, Cm, Cn (the reference
+        lookup; :class:`EffectivenessLookup` is the control loop's fast twin, tested equal)."""
         out = np.empty((3, len(self.surfaces)))
         for k, tabs in enumerate(self.derivative_tables):
             for a in range(3):
