@@ -126,3 +126,41 @@ def test_vehicle_data_from_an_installed_wheel(tmp_path: Path) -> None:
     assert file_.startswith(str(site))
     assert root.startswith(str(site))
     assert "rei" in names
+
+
+def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) -> None:
+    """Derived tables are cached per vehicle. Regression guard: the cache was keyed by
+    id(vehicle) alone, so a vehicle loaded after another was freed could reuse its id and get
+    the other aircraft's B. Now each entry holds its vehicle (the id cannot be reused while
+    the entry lives) and a hit is checked by identity."""
+    import gc
+    import re
+    import shutil
+
+    from x33ftc_ctrl import vehicle as vehicle_mod
+    from x33ftc_ctrl.vehicle import EffectivenessLookup
+
+    shutil.copytree(default_root() / "aircraft", tmp_path / "aircraft")
+    xml = tmp_path / "aircraft" / "x33" / "x33.xml"
+    text = xml.read_text()
+    # double the right body flap's pitch derivative table entries
+    head, sep, rest = text.partition('name="aero/coefficient/Cm_per_deg_rft"')
+    body, end, tail = rest.partition("</function>")
+    doubled = re.sub(r"-?\d\.\d+e-\d+", lambda m: repr(2 * float(m.group(0))), body)
+    xml.write_text(head + sep + doubled + end + tail)
+    ref = load_vehicle()
+    b_ref = np.array(EffectivenessLookup(ref)(260.8, 7.88, 20.0))
+    m_ref = ref.basic_moment(260.8, 7.88, 0.05, 0.0, (0.0, 0.0, 0.0), 8202.0)
+    del ref
+    gc.collect()
+    for _ in range(5):
+        v = load_vehicle(tmp_path)
+        b = np.array(EffectivenessLookup(v)(260.8, 7.88, 20.0))
+        np.testing.assert_allclose(b[1, 2], 2 * b_ref[1, 2], rtol=1e-3)
+        np.testing.assert_allclose(b[1, 3], b_ref[1, 3], rtol=1e-12)
+        np.testing.assert_allclose(v.control_effectiveness(260.8, 7.88, 20.0), b, rtol=1e-12)
+        assert v.basic_moment(260.8, 7.88, 0.05, 0.0, (0.0, 0.0, 0.0), 8202.0) == m_ref
+        assert vehicle_mod._STACK_CACHE[id(v)][0] is v
+        assert vehicle_mod._MODEL_CACHE[id(v)][0] is v
+        del v
+        gc.collect()

@@ -105,15 +105,6 @@ class MomentTerm:
     variables: tuple[str, ...]
     table: Table | None
 
-    def evaluate(self, env: dict[str, float]) -> float:
-        v = self.constant
-        for name in self.variables:
-            v *= env[name]
-        if self.table is not None:
-            t = self.table
-            v *= t(env[t.row_var], env[t.col_var] if t.col_var else 0.0)
-        return v
-
 
 @dataclass(frozen=True)
 class Surface:
@@ -221,23 +212,12 @@ class Vehicle:
 
         The sum of the ROLL, PITCH and YAW axis functions of the aircraft file that involve no
         control surface, evaluated at this flight condition with no wind (aerodynamic rates =
-        body rates).
+        body rates). Computed by :class:`BasicMomentModel`, built once per vehicle.
         """
-        env = {
-            "aero/qbar-psf": qbar_psf,
-            "velocities/mach": mach,
-            "aero/alpha-rad": aoa_rad,
-            "aero/alpha-deg": aoa_rad * _DEG_PER_RAD,
-            "aero/beta-rad": beta_rad,
-            "aero/beta-deg": beta_rad * _DEG_PER_RAD,
-            "aero/bi2vel": self.span_ft / (2.0 * vt_fps),
-            "aero/ci2vel": self.chord_ft / (2.0 * vt_fps),
-            "velocities/p-aero-rad_sec": omega_rad_s[0],
-            "velocities/q-aero-rad_sec": omega_rad_s[1],
-            "velocities/r-aero-rad_sec": omega_rad_s[2],
-        }
-        L, M, N = (sum(t.evaluate(env) for t in terms) for terms in self.basic_terms)
-        return (L, M, N)
+        hit = _MODEL_CACHE.get(id(self))
+        if hit is None or hit[0] is not self:
+            hit = _MODEL_CACHE[id(self)] = (self, BasicMomentModel(self))
+        return hit[1](qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
 
 
 class EffectivenessLookup:
@@ -423,13 +403,18 @@ def _inertia(mb: ET.Element) -> FloatArray:
     )
 
 
-_STACK_CACHE: dict[int, tuple[tuple[float, ...], tuple[float, ...], FloatArray] | None] = {}
+# Per-vehicle derived data, keyed by id() and holding the vehicle itself (so the id cannot
+# be reused by another vehicle while the entry lives, and a hit is checked by identity).
+_MODEL_CACHE: dict[int, tuple[Vehicle, BasicMomentModel]] = {}
+_Stack = tuple[tuple[float, ...], tuple[float, ...], FloatArray]
+_STACK_CACHE: dict[int, tuple[Vehicle, _Stack | None]] = {}
 
 
-def _stacked(v: Vehicle) -> tuple[tuple[float, ...], tuple[float, ...], FloatArray] | None:
+def _stacked(v: Vehicle) -> _Stack | None:
     """All derivative tables as one (3, m, rows, cols) array when they share breakpoints."""
     key = id(v)
-    if key not in _STACK_CACHE:
+    hit = _STACK_CACHE.get(key)
+    if hit is None or hit[0] is not v:
         first = v.derivative_tables[0][0]
         same = all(
             t.rows == first.rows and t.cols == first.cols and t.col_var == first.col_var
@@ -439,10 +424,10 @@ def _stacked(v: Vehicle) -> tuple[tuple[float, ...], tuple[float, ...], FloatArr
         if same:
             data = np.array([[t.data for t in (tabs[a] for tabs in v.derivative_tables)]
                              for a in range(3)])
-            _STACK_CACHE[key] = (first.rows, first.cols, data)
+            hit = _STACK_CACHE[key] = (v, (first.rows, first.cols, data))
         else:
-            _STACK_CACHE[key] = None
-    return _STACK_CACHE[key]
+            hit = _STACK_CACHE[key] = (v, None)
+    return hit[1]
 
 
 def _basic_terms(
