@@ -125,7 +125,6 @@ class JSBSimAdapter:
         self.plant.set_disturbance(spec.eta_amplitude, spec.eta_phase_rad)
         self.vehicle = self.plant.vehicle
         self._last: PlantState | None = None
-        self.initial_state = self.plant.state()
 
     @property
     def t_s(self) -> float:

@@ -40,7 +40,7 @@ from typing import Any, BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from bridge.experiment import JSBSimAdapter, state_frame
+from bridge.experiment import ExperimentSpec, JSBSimAdapter, state_frame
 from bridge.faults import FaultInjector, ScenarioError, load_scenario
 from bridge.histogram import Histogram
 from x33ftc_ctrl.binlog import BinaryLog
@@ -363,9 +363,8 @@ def _r(x: float | None) -> float | None:
     return None if x is None else round(x, 4)
 
 
-def _spec(args: argparse.Namespace) -> Any:
-    from bridge.experiment import ExperimentSpec
-
+def _spec(args: argparse.Namespace) -> ExperimentSpec:
+    """The flight-model settings the bridge takes from its arguments (disturbance)."""
     return ExperimentSpec(duration_s=1.0, eta_amplitude=float(args.eta_amplitude))
 
 

@@ -47,6 +47,7 @@ from x33ftc_ctrl.wire import (
     ODOMETRY_ID,
     CommandFrame,
     Packer,
+    StateFrame,
     WireError,
     controls_from_deflections,
     decode_state,
@@ -133,7 +134,6 @@ class ControllerNode:
         self.ctrl = Controller(self.cfg)
         surfaces = self.ctrl.vehicle.surfaces
         self.scale = [s.max_abs_deg for s in surfaces]
-        self.n = len(surfaces)
         host, port = parse_hostport(args.listen, "--listen")
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind((host, port))
@@ -194,7 +194,7 @@ class ControllerNode:
                 del self.pending[t]
         return True
 
-    def step(self, state: Any, src: tuple[str, int]) -> None:
+    def step(self, state: StateFrame, src: tuple[str, int]) -> None:
         meas, t_s = measurement(state)
         log = self.ctrl.step(meas, t_s)
         reply = self.packer.command(CommandFrame(
