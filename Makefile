@@ -3,9 +3,11 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.x33ftc-installed
+NATIVE := build/.x33ftc-native
+NATIVE_SRC := $(wildcard x33ftc_ctrl/*.py) tools/build_native.py
 OUT    ?= out
 
-.PHONY: run test lint bench bench-loop clean
+.PHONY: run test lint bench bench-loop native pure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -13,23 +15,36 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-run: $(STAMP)
+# the control law compiled in place with mypyc (same sources; X33FTC_PURE=1 runs them
+# interpreted); rebuilt whenever a source changes
+$(NATIVE): $(STAMP) $(NATIVE_SRC)
+	$(BIN)/python tools/build_native.py > build-native.log 2>&1 || { tail -40 build-native.log; exit 1; }
+	mkdir -p build && touch $(NATIVE)
+
+native: $(NATIVE)
+
+pure:
+	$(BIN)/python tools/build_native.py --clean
+	rm -f $(NATIVE)
+
+run: $(NATIVE)
 	$(BIN)/x33-sitl main --out $(OUT)
 
-lint: $(STAMP)
+lint: $(NATIVE)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
 
 test: lint
 	$(BIN)/python -m pytest -q
 
-bench: $(STAMP)
+bench: $(NATIVE)
 	$(BIN)/python bench/plant_step.py
 	$(BIN)/python bench/controller_step.py
 
 # about 20 minutes: 60 s runs in lockstep and in real time, then 1 h simulated for memory
-bench-loop: $(STAMP)
+bench-loop: $(NATIVE)
 	$(BIN)/python bench/loop_rate.py
 
 clean:
-	rm -rf $(VENV) $(OUT) build dist .pytest_cache .mypy_cache .ruff_cache
+	rm -f x33ftc_ctrl/*.so x33ftc_ctrl__mypyc.*.so
+	rm -rf $(VENV) $(OUT) build dist build-native.log .pytest_cache .mypy_cache .ruff_cache

@@ -14,7 +14,7 @@ from x33ftc_ctrl.controller import Controller, Measurement
 from x33ftc_ctrl.dsc import virtual_control
 from x33ftc_ctrl.fdo import fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.kinematics import Kinematics, attitude_from_reentry
-from x33ftc_ctrl.vec import inv3, matvec
+from x33ftc_ctrl.vec import as_mat3, as_vec3, inv3, matvec
 from x33ftc_ctrl.vehicle import Vehicle, qbar_psf_from_pa
 
 CASE = {name: (fault, ftc) for name, fault, ftc in CASES}
@@ -129,8 +129,8 @@ def test_jsbsim_fault_is_detected_within_the_predicted_delay(
     B = vehicle.control_effectiveness(qbar, res.col("mach")[k], res.col("aoa_deg")[k])
     j = vehicle.surface_index("rft")
     dM = B[:, j] * 0.5 * res.col("rft_pos_deg")[k]
-    Jinv = inv3(vehicle.inertia_slugft2.tolist())
-    a_f = np.abs(matvec(Jinv, dM.tolist()))
+    Jinv = inv3(as_mat3(vehicle.inertia_slugft2.tolist()))
+    a_f = np.abs(matvec(Jinv, as_vec3(dM.tolist())))
     lam = cfg.fdo.lambda_obs[0]
     taus = []
     for i, a in enumerate("xyz"):

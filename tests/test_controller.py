@@ -15,7 +15,7 @@ from x33ftc_ctrl.allocation import torque
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, ControllerError, Measurement
 from x33ftc_ctrl.kinematics import attitude_from_reentry
-from x33ftc_ctrl.vec import add, cross, matvec, sub
+from x33ftc_ctrl.vec import add, as_mat3, cross, matvec, sub
 from x33ftc_ctrl.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
 
 
@@ -64,7 +64,7 @@ def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
     log = c.step(m, 0.0)
     assert log.saturated
     B = EffectivenessLookup(vehicle)(qbar_psf_from_pa(m.qbar_pa), m.mach, 0.0)
-    J = vehicle.inertia_slugft2.tolist()
+    J = as_mat3(vehicle.inertia_slugft2.tolist())
     w = m.omega_rad_s
     f_lim = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, log.delta_deg), cross(w, matvec(J, w))), log.M_aero)))

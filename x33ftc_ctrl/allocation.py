@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from x33ftc_ctrl.vec import Vec3, inv3, matvec
+from x33ftc_ctrl.vec import Vec3, as_vec3, inv3, matvec
 
 Row = tuple[float, ...]
 BMatrix = tuple[Row, Row, Row]
@@ -36,16 +36,20 @@ class Allocation(NamedTuple):
 def pseudo_inverse_apply(B: BMatrix, u: Sequence[float]) -> tuple[float, ...]:
     """delta = B^T (B B^T)^-1 u (no limits)."""
     b0, b1, b2 = B
+    m = len(b0)
+    if len(b1) != m or len(b2) != m:
+        raise ValueError(f"B rows differ in length: {len(b0)}, {len(b1)}, {len(b2)}")
     s00 = s01 = s02 = s11 = s12 = s22 = 0.0
-    for x, y, z in zip(b0, b1, b2, strict=True):
+    for k in range(m):
+        x, y, z = b0[k], b1[k], b2[k]
         s00 += x * x
         s01 += x * y
         s02 += x * z
         s11 += y * y
         s12 += y * z
         s22 += z * z
-    w = matvec(inv3(((s00, s01, s02), (s01, s11, s12), (s02, s12, s22))), u)
-    return tuple(x * w[0] + y * w[1] + z * w[2] for x, y, z in zip(b0, b1, b2, strict=True))
+    w0, w1, w2 = matvec(inv3(((s00, s01, s02), (s01, s11, s12), (s02, s12, s22))), as_vec3(u))
+    return tuple([b0[k] * w0 + b1[k] * w1 + b2[k] * w2 for k in range(m)])
 
 
 def limit(
@@ -60,10 +64,10 @@ def limit(
 def allocate(
     B: BMatrix,
     u: Sequence[float],
-    lo: Sequence[float],
-    hi: Sequence[float],
-    prev: Sequence[float] | None = None,
-    max_step: Sequence[float] | None = None,
+    lo: Row,
+    hi: Row,
+    prev: Row | None = None,
+    max_step: Row | None = None,
 ) -> Allocation:
     """Minimum-norm allocation of ``u``, limited to [lo, hi] and, when ``prev`` and
     ``max_step`` are given, to prev +- max_step (the rate limit over one frame)."""
@@ -71,21 +75,33 @@ def allocate(
     if prev is None or max_step is None:
         lim, sat = limit(raw, lo, hi)
         return Allocation(lim, raw, sat, torque(B, lim))
+    m = len(raw)
+    if not len(lo) == len(hi) == len(prev) == len(max_step) == m:
+        raise ValueError(
+            f"allocation sizes differ: {m} surfaces, limits {len(lo)}/{len(hi)}, previous"
+            f" {len(prev)}, max step {len(max_step)}"
+        )
+    b0, b1, b2 = B
     out: list[float] = []
     sat = False
     L = M = N = 0.0
-    for d, a, b, p, s, x, y, z in zip(raw, lo, hi, prev, max_step, B[0], B[1], B[2],
-                                      strict=True):
-        a = max(a, p - s)
-        b = min(b, p + s)
+    for k in range(m):
+        d = raw[k]
+        p, s = prev[k], max_step[k]
+        a = lo[k]
+        if p - s > a:
+            a = p - s
+        b = hi[k]
+        if p + s < b:
+            b = p + s
         if d < a:
             d, sat = a, True
         elif d > b:
             d, sat = b, True
         out.append(d)
-        L += x * d
-        M += y * d
-        N += z * d
+        L += b0[k] * d
+        M += b1[k] * d
+        N += b2[k] * d
     return Allocation(tuple(out), raw, sat, (L, M, N))
 
 

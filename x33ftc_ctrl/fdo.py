@@ -31,7 +31,7 @@ import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from x33ftc_ctrl.vec import Mat3, Vec3, matvec
+from x33ftc_ctrl.vec import Mat3, Vec3, as_mat3, as_vec3, matvec
 
 
 class FdoState(NamedTuple):
@@ -57,9 +57,10 @@ class FdoTerms(NamedTuple):
 
 def threshold_bound(Jinv: Mat3, eta_bar: Sequence[float], use_abs: bool) -> Vec3:
     """(|J^-1| eta_bar) when ``use_abs`` else (J^-1 eta_bar) as printed in Eq. 7."""
+    e = as_vec3(eta_bar)
     if use_abs:
-        return matvec([[abs(x) for x in row] for row in Jinv], eta_bar)
-    return matvec(Jinv, eta_bar)
+        return matvec(as_mat3([[abs(x) for x in row] for row in Jinv]), e)
+    return matvec(Jinv, e)
 
 
 def fdo_init(omega: Sequence[float], t_s: float) -> FdoState:

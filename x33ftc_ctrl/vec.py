@@ -2,6 +2,9 @@
 
 3-vectors are tuples of three floats; 3x3 matrices are tuples of three row tuples. At this
 size plain Python is several times faster than numpy, whose per-call overhead dominates.
+The fixed-size tuple types matter when the package is compiled with mypyc (``make``
+does): they become unboxed C structs. Convert other sequences at the edges with
+:func:`as_vec3` / :func:`as_mat3`.
 """
 
 from __future__ import annotations
@@ -13,32 +16,32 @@ Vec3 = tuple[float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
 
-def add(a: Sequence[float], b: Sequence[float]) -> Vec3:
+def add(a: Vec3, b: Vec3) -> Vec3:
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-def sub(a: Sequence[float], b: Sequence[float]) -> Vec3:
+def sub(a: Vec3, b: Vec3) -> Vec3:
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-def scale(k: float, a: Sequence[float]) -> Vec3:
+def scale(k: float, a: Vec3) -> Vec3:
     return (k * a[0], k * a[1], k * a[2])
 
 
-def mul(a: Sequence[float], b: Sequence[float]) -> Vec3:
+def mul(a: Vec3, b: Vec3) -> Vec3:
     """Element-wise product."""
     return (a[0] * b[0], a[1] * b[1], a[2] * b[2])
 
 
-def norm(a: Sequence[float]) -> float:
+def norm(a: Vec3) -> float:
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
-def cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
+def cross(a: Vec3, b: Vec3) -> Vec3:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-def matvec(M: Sequence[Sequence[float]], v: Sequence[float]) -> Vec3:
+def matvec(M: Mat3, v: Vec3) -> Vec3:
     r0, r1, r2 = M[0], M[1], M[2]
     x, y, z = v[0], v[1], v[2]
     return (
@@ -48,7 +51,7 @@ def matvec(M: Sequence[Sequence[float]], v: Sequence[float]) -> Vec3:
     )
 
 
-def inv3(M: Sequence[Sequence[float]]) -> Mat3:
+def inv3(M: Mat3) -> Mat3:
     """Inverse of a 3x3 matrix by cofactors; ValueError when singular."""
     (a, b, c), (d, e, f), (g, h, i) = M
     A, B, C = e * i - f * h, -(d * i - f * g), d * h - e * g
@@ -63,7 +66,7 @@ def inv3(M: Sequence[Sequence[float]]) -> Mat3:
     )
 
 
-def sign(a: Sequence[float]) -> Vec3:
+def sign(a: Vec3) -> Vec3:
     return (
         float((a[0] > 0) - (a[0] < 0)),
         float((a[1] > 0) - (a[1] < 0)),

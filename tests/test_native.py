@@ -1,0 +1,68 @@
+"""The mypyc-compiled control law (``make`` builds it) against the interpreted sources:
+the same paper case gives bit-identical histories, and stale extensions are refused."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import x33ftc_ctrl
+
+ROOT = Path(__file__).resolve().parent.parent
+
+_PROBE = """
+import hashlib, sys
+import x33ftc_ctrl, x33ftc_ctrl.controller as c
+from bridge.experiment import ExperimentSpec, run_case
+from x33ftc_ctrl.config import Config
+spec = ExperimentSpec(duration_s=12.0, physics_ratio=2)
+res = run_case(sys.argv[1], Config(), spec, "fault_ftc", True, True)
+print(c.__file__)
+print(res.summary["detection_time_s"])
+print(hashlib.sha256(res.data.tobytes()).hexdigest())
+"""
+
+
+def _probe(plant: str, pure: bool) -> list[str]:
+    env = {**os.environ, "X33FTC_PURE": "1" if pure else "0"}
+    out = subprocess.run([sys.executable, "-c", _PROBE, plant], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=300, check=True)
+    return out.stdout.split()
+
+
+@pytest.mark.parametrize("plant", ["rigid", "jsbsim"])
+def test_compiled_and_interpreted_runs_are_identical(plant: str) -> None:
+    if "controller" not in x33ftc_ctrl.COMPILED:
+        pytest.skip("x33ftc_ctrl is not compiled here (make native builds it)")
+    compiled, pure = _probe(plant, False), _probe(plant, True)
+    assert compiled[0].endswith(".so") and pure[0].endswith("controller.py")
+    if plant == "jsbsim":
+        assert 10.0 < float(compiled[1]) < 10.5
+    assert compiled[1:] == pure[1:]
+
+
+def test_a_stale_extension_is_refused(tmp_path: Path) -> None:
+    """A source newer than its compiled module: the package will not import it."""
+    pkg = tmp_path / "x33ftc_ctrl"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text((ROOT / "x33ftc_ctrl" / "__init__.py").read_text())
+    ext = pkg / "dsc.cpython-311-x86_64-linux-gnu.so"
+    ext.write_bytes(b"")
+    src = pkg / "dsc.py"
+    src.write_text("X = 1\n")
+    os.utime(ext, (1_000_000, 1_000_000))
+    env = {**os.environ, "X33FTC_PURE": "0", "PYTHONPATH": str(tmp_path)}
+    r = subprocess.run([sys.executable, "-c", "import x33ftc_ctrl"], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0
+    assert "older than their sources: dsc" in r.stderr and "build_native" in r.stderr
+    # with X33FTC_PURE=1 the source is imported instead
+    env["X33FTC_PURE"] = "1"
+    r = subprocess.run([sys.executable, "-c", "import x33ftc_ctrl.dsc as d; print(d.X)"],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "1"
