@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.x33ftc-installed
 NATIVE := build/.x33ftc-native
-NATIVE_SRC := $(wildcard x33ftc_ctrl/*.py) tools/build_native.py
+NATIVE_SRC := $(shell $(PYTHON) tools/build_native.py --sources) x33ftc_ctrl/__init__.py tools/build_native.py
 OUT    ?= out
 
 .PHONY: run test lint bench bench-loop native pure clean

@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _calibration import calibration_us
 
+import x33ftc_ctrl
 from bridge.experiment import CASES, ExperimentSpec, JSBSimAdapter, run_case
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, Measurement
@@ -73,6 +74,7 @@ def main() -> dict[str, float]:
         "experiment_jsbsim_wall_s": round(wall, 3),
         "calibration_us": round(cal, 3),
         "controller_step_over_calibration": round(med / cal, 3),
+        "controller_compiled": bool(x33ftc_ctrl.COMPILED),
     }
     print(f"controller step: median {med:.1f} us; in-process JSBSim experiment: real-time"
           f" factor {rtf:.1f} ({wall:.2f} s for {len(CASES) * spec.duration_s:g} s simulated)")

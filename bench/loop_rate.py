@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+import x33ftc_ctrl  # noqa: E402
 from bridge.sitl import run  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
@@ -128,7 +129,7 @@ def main() -> dict[str, float]:
     ap.add_argument("--rt-seconds", type=float, default=60.0)
     ap.add_argument("--rss-hours", type=float, default=1.0)
     args = ap.parse_args()
-    result: dict[str, float] = {}
+    result: dict[str, float] = {"controller_compiled": float(bool(x33ftc_ctrl.COMPILED))}
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
         pp = pingpong()

@@ -131,6 +131,8 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
                 "--config", str(out / "controller.toml"), "--log", str(out / "controller.csv")]
     if gcs:
         ctrl_cmd += ["--gcs", gcs]
+    if mode == "lockstep":  # the next frame follows at once: poll before blocking
+        ctrl_cmd += ["--spin-us", "1000"]
     ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
     assert ctrl.stdout is not None
     first = ctrl.stdout.readline().strip()

@@ -8,10 +8,13 @@ back. Two timing modes:
   frame's ``time_usec``; there are no wall-clock waits. A frame whose command does not
   arrive within ``--resend-timeout`` is resent; after ``--max-resends`` resends the run stops
   with an error naming the frame. Commands for older frames (stale) are ignored and
-  counted, never applied.
+  counted, never applied. The bridge polls for the command (``--spin-us``) before it
+  blocks, and writes each frame's truth row while the controller computes the next one.
 - ``realtime``: frame k starts at t0 + k * period (absolute deadlines: no accumulated
   drift); the latest valid command is held (zero-order hold). Late frames count as deadline
-  misses. If no valid command arrives for ``--link-timeout`` seconds the link-loss failsafe
+  misses. The bridge blocks in ``select`` until ``--spin-us`` before each deadline, then
+  polls: a busy CPU starts the frame on time, a halted one may wake a millisecond late. If
+  no valid command arrives for ``--link-timeout`` seconds the link-loss failsafe
   engages: every surface is commanded to 0 deg (neutral), until commands return.
 
 Outputs in ``--out``: ``truth.csv`` (one row per frame: state, commands received and
@@ -108,6 +111,9 @@ class Bridge:
         self.resend_timeout = float(args.resend_timeout)
         self.max_resends = int(args.max_resends)
         self.link_timeout = float(args.link_timeout)
+        self.spin_s = float(args.spin_us) * 1e-6
+        if not 0.0 <= self.spin_s <= 0.1:
+            raise ValueError(f"--spin-us must be in [0, 100000], got {args.spin_us!r}")
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.stop = False
@@ -223,8 +229,35 @@ class Bridge:
                 s.mach, *received, *applied, *s.surface_pos_deg, *(eff[x] for x in self.names),
                 float(failsafe), float(age), perr, lat]
 
+    def _recv_spin(self) -> bytes | None:
+        """Poll the socket for up to ``--spin-us`` (the command is due within ~0.1 ms in
+        lockstep; a spinning CPU takes it sooner than a halted one wakes)."""
+        sock, clock = self.sock, time.perf_counter
+        end = clock() + self.spin_s
+        sock.setblocking(False)
+        try:
+            while clock() < end:
+                try:
+                    return sock.recv(65535)
+                except (BlockingIOError, InterruptedError):
+                    pass
+        finally:
+            sock.setblocking(True)
+        return None
+
     def _lockstep(self, n: int, writer: Any) -> int:
+        rows: list[list[float]] = []
+        try:
+            return self._lockstep_loop(n, writer, rows)
+        finally:  # the last frame's row, held back while waiting, is never lost
+            for row in rows:
+                writer.append(row)
+
+    def _lockstep_loop(self, n: int, writer: Any, rows: list[list[float]]) -> int:
+        """Frame k's truth row is written after frame k+1's state has gone out (off the
+        critical path: while the controller computes); ``rows`` holds it until then."""
         sock = self.sock
+        sock.settimeout(self.resend_timeout)
         for k in range(n):
             if self.stop:
                 return k
@@ -232,12 +265,16 @@ class Bridge:
             self.injector.apply(self.plant, t, self.plant.applied_deg())
             self._state = self.plant.plant.state()
             t_usec, sent = self._send_state()
+            while rows:  # the previous frame's row, while the controller works
+                writer.append(rows.pop())
             cmd = None
             resends = 0
             while cmd is None:
-                sock.settimeout(self.resend_timeout)
+                data = self._recv_spin() if self.spin_s > 0.0 else None
                 try:
-                    data = sock.recv(65535)
+                    if data is None:
+                        sock.settimeout(self.resend_timeout)
+                        data = sock.recv(65535)
                 except TimeoutError:
                     if self.stop:
                         return k
@@ -267,7 +304,7 @@ class Bridge:
             received = deflections_from_controls(cmd.controls[: len(self.names)], self.scale)
             applied = self.injector.commands(received)
             self.plant.set_commands(applied)
-            writer.append(self._row(received, applied, False, 0, 0.0, lat))
+            rows.append(self._row(received, applied, False, 0, 0.0, lat))
             self.plant.advance(self.ratio)
         return n
 
@@ -309,6 +346,7 @@ class Bridge:
                         c.controls[: len(self.names)], self.scale))
                     last_cmd_wall, last_cmd_frame = now, frame_k
 
+        spin = max(self.spin_s, 0.0002)
         for k in range(n):
             if self.stop:
                 return k
@@ -318,8 +356,8 @@ class Bridge:
                 wait = deadline - now
                 if wait <= 0:
                     break
-                if wait > 0.0003:
-                    ready, _, _ = select.select([sock], [], [], wait - 0.0002)
+                if wait > spin + 0.0001:  # block until spin before it; then poll
+                    ready, _, _ = select.select([sock], [], [], wait - spin)
                     if ready:
                         drain(time.perf_counter())
             start = time.perf_counter()
@@ -384,6 +422,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="lockstep: resend a frame after this many seconds without answer")
     ap.add_argument("--max-resends", type=int, default=40,
                     help="lockstep: give up after this many resends of one frame")
+    ap.add_argument("--spin-us", type=float, default=2000.0,
+                    help="poll instead of blocking for the last N microseconds of each wait:"
+                         " for the command (lockstep), before each deadline (realtime; at"
+                         " least 200). Default 2000: costs CPU, buys timing")
     ap.add_argument("--link-timeout", type=float, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
     return ap

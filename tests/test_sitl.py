@@ -332,3 +332,23 @@ def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
     assert s["loop"]["control_cycles"] == 1000
     with pytest.raises(ValueError, match="rate_hz"):
         run("paper-healthy", "lockstep", tmp_path / "x", extra_bridge=["--rate", "500"])
+
+
+@pytest.mark.parametrize("module", ["bridge.sitl_bridge", "x33ftc_ctrl.node"])
+def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
+    args = [sys.executable, "-m", module, "--spin-us", "-5", "--listen", "127.0.0.1:0"]
+    if module == "bridge.sitl_bridge":
+        args += ["--out", str(tmp_path)]
+    res = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
+    assert res.returncode == 2 and "--spin-us must be in [0, 100000], got -5.0" in res.stderr
+
+
+def test_lockstep_without_polling_gives_the_same_trajectory(lockstep_run,
+                                                           tmp_path: Path) -> None:
+    """--spin-us 0 (block at once) changes only the timing, never the result."""
+    rc, _, out = lockstep_run
+    rc2, _, out2 = _sitl(tmp_path, "b", extra=["--spin-us", "0"])
+    assert rc == rc2 == 0
+    ca, a, ta = _trajectory(out)
+    cb, b, tb = _trajectory(out2)
+    assert a.shape == b.shape and np.array_equal(a, b) and np.array_equal(ta, tb)

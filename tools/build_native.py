@@ -6,7 +6,8 @@ precedence on import. ``x33ftc_ctrl/__init__.py`` refuses stale ones (a source n
 its extension) with a message naming this script, and ``X33FTC_PURE=1`` makes the package
 import its sources instead.
 
-Usage: ``python tools/build_native.py`` (build) or ``python tools/build_native.py --clean``.
+Usage: ``python tools/build_native.py`` (build), ``--clean`` (remove the extensions) or
+``--sources`` (list the compiled sources, for make).
 """
 
 from __future__ import annotations
@@ -64,6 +65,8 @@ def build() -> None:
 if __name__ == "__main__":
     if sys.argv[1:] == ["--clean"]:
         clean()
+    elif sys.argv[1:] == ["--sources"]:
+        print(" ".join(f"{PACKAGE}/{m}.py" for m in MODULES))
     elif sys.argv[1:]:
         sys.exit(f"usage: {sys.argv[0]} [--clean] (got {sys.argv[1:]})")
     else:

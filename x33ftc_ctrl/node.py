@@ -12,6 +12,9 @@ frame and answers HIL_ACTUATOR_CONTROLS to the sender, echoing the frame's ``tim
   SIGINT or SIGTERM end it too, after sending that same command to the bridge so that both
   stop. The log (CSV, one row per step) is complete and flushed on exit, and a JSON line of
   counters is printed to stdout.
+- ``--spin-us N`` polls the socket for N microseconds after each datagram before blocking:
+  in lockstep the next frame follows within ~0.1 ms, and a spinning CPU takes it sooner
+  than a halted one wakes (the orchestrator sets it for lockstep runs).
 - ``--gcs HOST:PORT`` sends HEARTBEAT (1 Hz), ATTITUDE, VFR_HUD and LOCAL_POSITION_NED
   (10 Hz, float fields) to a ground station, as system ``--sysid`` component 1.
 """
@@ -143,6 +146,9 @@ class ControllerNode:
         self.gcs = (GroundStationLink(self.sock, parse_hostport(args.gcs, "--gcs"), args.sysid)
                     if args.gcs else None)
         self.log_path = Path(args.log) if args.log else None
+        self.spin_s = float(args.spin_us) * 1e-6
+        if not 0.0 <= self.spin_s <= 0.1:
+            raise ValueError(f"--spin-us must be in [0, 100000], got {args.spin_us!r}")
         self.stop = False
         self.bridge_addr: tuple[str, int] | None = None
         self.last_time: int | None = None
@@ -218,13 +224,28 @@ class ControllerNode:
             self.log = BinaryLog(self.log_path, log_columns(names), log_scales(names))
         told_to_stop = False
         gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
+        sock, spin = self.sock, self.spin_s
+        sock.setblocking(False)
+        clock = time.perf_counter
         try:
             while not self.stop:
-                ready, _, _ = select.select([self.sock], [], [], 0.2)
-                if not ready:
-                    continue
-                data, src = self.sock.recvfrom(65535)
-                if not self.handle(data, src):
+                # poll for up to spin_s after each datagram (the next one is due soon in
+                # lockstep: a busy CPU wakes faster than a halted one), then block
+                got = None
+                if spin > 0.0:
+                    end = clock() + spin
+                    while got is None and clock() < end:
+                        with contextlib.suppress(BlockingIOError, InterruptedError):
+                            got = sock.recvfrom(65535)
+                if got is None:
+                    ready, _, _ = select.select([sock], [], [], 0.2)
+                    if not ready:
+                        continue
+                    try:
+                        got = sock.recvfrom(65535)
+                    except (BlockingIOError, InterruptedError):
+                        continue
+                if not self.handle(*got):
                     told_to_stop = True
                     break
         finally:
@@ -246,6 +267,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--log", help="write the per-step controller log (CSV) here")
     ap.add_argument("--gcs", help="send telemetry to a ground station at HOST:PORT")
     ap.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
+    ap.add_argument("--spin-us", type=float, default=0.0,
+                    help="after each datagram, poll for the next one for this long before"
+                         " blocking (lockstep: faster hand-over, costs CPU; default 0)")
     return ap
 
 
