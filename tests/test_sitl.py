@@ -349,6 +349,6 @@ def test_lockstep_without_polling_gives_the_same_trajectory(lockstep_run,
     rc, _, out = lockstep_run
     rc2, _, out2 = _sitl(tmp_path, "b", extra=["--spin-us", "0"])
     assert rc == rc2 == 0
-    ca, a, ta = _trajectory(out)
-    cb, b, tb = _trajectory(out2)
+    _, a, ta = _trajectory(out)
+    _, b, tb = _trajectory(out2)
     assert a.shape == b.shape and np.array_equal(a, b) and np.array_equal(ta, tb)
