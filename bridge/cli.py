@@ -64,14 +64,20 @@ def _run(args: argparse.Namespace) -> int:
     from x33ftc_ctrl.config import ConfigError
 
     extra: list[str] = []
-    for flag in ("physics_ratio", "duration", "link_timeout", "resend_timeout"):
+    for flag in ("physics_ratio", "duration", "link_timeout", "resend_timeout", "spin_us"):
         v = getattr(args, flag, None)
         if v is not None:
             extra += [f"--{flag.replace('_', '-')}", str(v)]
+    extra_ctrl: list[str] = []
+    for flag in ("sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file"):
+        v = getattr(args, flag, None)
+        if v is not None:
+            extra_ctrl += [f"--{flag.replace('_', '-')}", str(v)]
     try:
         rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
-                    figures=not args.no_figures, rate_hz=getattr(args, "rate", None))
+                    figures=not args.no_figures, rate_hz=getattr(args, "rate", None),
+                    extra_ctrl=extra_ctrl)
     except (ScenarioError, ConfigError, ValueError, RuntimeError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2
@@ -110,7 +116,19 @@ def build_parser() -> argparse.ArgumentParser:
                         " paper-fault-ftc) or a TOML file")
     p.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--gcs", help="ground station HOST:PORT for the controller's telemetry")
+    p.add_argument("--gcs", help="ground station at HOST[:PORT] (port 14550 if omitted): the"
+                                 " controller is a vehicle to it")
+    p.add_argument("--gcs-bind", help="local address of the controller's ground-station"
+                                      " socket (default 127.0.0.1:0)")
+    p.add_argument("--sysid", type=int, help="the vehicle's MAVLink system id (default 1)")
+    p.add_argument("--telemetry-hz", type=float,
+                   help="rate of the fast telemetry group [Hz] (default 10)")
+    p.add_argument("--signing-passphrase-file",
+                   help="MAVLink 2 signing on the ground-station link (key = SHA-256 of the"
+                        " passphrase)")
+    p.add_argument("--spin-us", type=float,
+                   help="bridge: poll instead of blocking for the last N us of each wait"
+                        " (default 2000)")
     p.add_argument("--config", help="controller configuration (TOML); the scenario's"
                                     " [controller] overrides apply on top")
     p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")

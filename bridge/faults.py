@@ -111,9 +111,10 @@ class FaultInjector:
                 raise ScenarioError(
                     f"fault on unknown surface {f.surface!r}; surfaces are {', '.join(surfaces)}"
                 )
-        self.faults = tuple(faults)
+        self.faults = list(faults)
         self.surfaces = tuple(surfaces)
         self._active = [False] * len(faults)
+        self._cancelled = [False] * len(faults)
         self._override: dict[str, float] = {}
         self.effectiveness = dict.fromkeys(surfaces, 1.0)
         self.events: list[tuple[float, str]] = []
@@ -124,7 +125,7 @@ class FaultInjector:
     def apply(self, plant: FaultablePlant, t: float, positions: Sequence[float]) -> None:
         eps = 1e-9
         for i, f in enumerate(self.faults):
-            on = f.onset_s - eps <= t < f.end_s - eps
+            on = not self._cancelled[i] and f.onset_s - eps <= t < f.end_s - eps
             if on and f.kind == "loe":
                 frac = 1.0 if f.ramp_s == 0 else min(1.0, (t - f.onset_s) / f.ramp_s)
                 value = 1.0 - (f.magnitude or 0.0) * frac
@@ -143,6 +144,25 @@ class FaultInjector:
                      if self._active[i] and f.kind == "stuck" and f.surface == s]
             if stuck and abs(positions[k] - pos) < 1e-6:
                 plant.set_malfunction(s, "fail_stuck", True)
+
+    def inject(self, fault: Fault) -> None:
+        """Add a fault at run time (from the ground station); it starts at the next
+        :meth:`apply` at or after its onset."""
+        if fault.surface not in self.surfaces:
+            raise ScenarioError(f"fault on unknown surface {fault.surface!r}")
+        self.faults.append(fault)
+        self._active.append(False)
+        self._cancelled.append(False)
+
+    def clear_surface(self, surface: str, t: float) -> int:
+        """Cancel every fault on ``surface`` that has begun by ``t`` (the next :meth:`apply`
+        restores the surface); returns how many."""
+        n = 0
+        for i, f in enumerate(self.faults):
+            if f.surface == surface and not self._cancelled[i] and f.onset_s <= t + 1e-9:
+                self._cancelled[i] = True
+                n += 1
+        return n
 
     def _start(self, plant: FaultablePlant, f: Fault, t: float, positions: Sequence[float]
                ) -> None:

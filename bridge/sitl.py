@@ -108,11 +108,13 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         config: Path | None = None, extra_bridge: list[str] | None = None,
         figures: bool = True, quiet: bool = False, timeout_s: float | None = None,
         ctrl_via: Callable[[str], str] | None = None,
-        rate_hz: float | None = None) -> tuple[int, dict[str, Any]]:
+        rate_hz: float | None = None,
+        extra_ctrl: list[str] | None = None) -> tuple[int, dict[str, Any]]:
     """Run one SITL scenario; returns (exit code, summary). ``ctrl_via`` maps the
     controller's address to the one the bridge is given (a test's network impairment).
     ``rate_hz`` sets the control rate of both processes (the controller's configuration
-    and the bridge's frames)."""
+    and the bridge's frames); ``extra_ctrl`` are more arguments of the controller process
+    (ground-station options)."""
     scenario, path = load_scenario(scenario_arg)
     cfg = resolve_config(scenario, config)
     extra_bridge = list(extra_bridge or [])
@@ -122,9 +124,9 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         cfg = cfg.with_overrides(controller={"rate_hz": float(rate_hz)})
     extra_bridge += ["--rate", repr(cfg.controller.rate_hz)]
     if gcs:
-        from x33ftc_ctrl.node import parse_hostport
+        from x33ftc_ctrl.node import parse_gcs
 
-        parse_hostport(gcs, "--gcs")
+        parse_gcs(gcs)
     out.mkdir(parents=True, exist_ok=True)
     (out / "controller.toml").write_text(config_toml(cfg))
     ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
@@ -133,6 +135,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         ctrl_cmd += ["--gcs", gcs]
     if mode == "lockstep":  # the next frame follows at once: poll before blocking
         ctrl_cmd += ["--spin-us", "1000"]
+    ctrl_cmd += list(extra_ctrl or [])
     ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
     assert ctrl.stdout is not None
     first = ctrl.stdout.readline().strip()

@@ -44,9 +44,10 @@ from typing import Any, BinaryIO
 from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.experiment import ExperimentSpec, JSBSimAdapter, state_frame
-from bridge.faults import FaultInjector, ScenarioError, load_scenario
+from bridge.faults import Fault, FaultInjector, ScenarioError, load_scenario
 from bridge.histogram import Histogram
 from x33ftc_ctrl.binlog import BinaryLog
+from x33ftc_ctrl.gcs import FailureRefusedError, parse_inject_failure
 from x33ftc_ctrl.node import (
     COMP_AUTOPILOT,
     COMP_BRIDGE,
@@ -102,7 +103,13 @@ class Bridge:
         self.names = self.vehicle.surface_names
         self.scale = [s.max_abs_deg for s in self.vehicle.surfaces]
         self.injector = FaultInjector(self.scenario.faults, self.names)
-        self.ctrl_addr = parse_hostport(args.ctrl, "--ctrl")
+        host_c, port_c = parse_hostport(args.ctrl, "--ctrl")
+        try:
+            self.ctrl_addr = socket.getaddrinfo(host_c, port_c, socket.AF_INET,
+                                                socket.SOCK_DGRAM)[0][4][:2]
+        except socket.gaierror as exc:
+            raise ValueError(f"--ctrl {args.ctrl}: {exc.strerror}") from None
+        self.injections: list[Any] = []
         host, port = parse_hostport(args.listen, "--listen")
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind((host, port))
@@ -119,7 +126,8 @@ class Bridge:
         self.stop = False
         self.stopped_by_peer = False
         self.counters = {"packets_lost": 0, "packets_rejected": 0, "stale": 0, "resends": 0,
-                         "duplicates": 0}
+                         "duplicates": 0, "wrong_source": 0, "faults_injected": 0,
+                         "faults_refused": 0}
         self.period_err_ms = Histogram()
         self.latency_ms = Histogram()
         self._last_latency_ms = math.nan
@@ -127,9 +135,13 @@ class Bridge:
         self.events: list[dict[str, Any]] = []
 
     # -- receiving -----------------------------------------------------------------------
-    def _commands_in(self, data: bytes) -> list[Any]:
+    def _commands_in(self, data: bytes, src: Any) -> list[Any]:
         """Valid HIL_ACTUATOR_CONTROLS in a datagram; counts the rest (malformed datagrams
-        are counted and not logged as MAVLink)."""
+        are counted and not logged as MAVLink). Only the controller's address is heard; its
+        MAV_CMD_INJECT_FAILURE requests are queued for the next frame."""
+        if src[:2] != self.ctrl_addr:
+            self.counters["wrong_source"] += 1
+            return []
         try:
             frames = list(iter_frames(data))
         except WireError:
@@ -146,9 +158,45 @@ class Bridge:
             elif f.msgid == COMMAND_LONG_ID and is_shutdown(f.raw):
                 self.stopped_by_peer = True
                 self.stop = True
+            elif f.msgid == COMMAND_LONG_ID and (req := _failure_request(f.raw)) is not None:
+                self.injections.append(req)
             else:
                 self.counters["packets_rejected"] += 1
         return out
+
+    def _take_injections(self, t: float) -> list[tuple[Any, int]]:
+        """Turn the queued INJECT_FAILURE requests into faults starting now (applied by the
+        frame's ``injector.apply``); returns (request, MAV_RESULT) to acknowledge after it."""
+        out: list[tuple[Any, int]] = []
+        for msg in self.injections:
+            params = (msg.param1, msg.param2, msg.param3, msg.param4)
+            try:
+                req = parse_inject_failure(params, self.names)
+            except FailureRefusedError as exc:
+                self.counters["faults_refused"] += 1
+                self.events.append({"t_s": t, "event": f"ground station: refused: {exc}"})
+                out.append((msg, exc.result))
+                continue
+            for surf in req.surfaces:
+                if req.action == "clear":
+                    self.injector.clear_surface(surf, t)
+                else:
+                    self.injector.inject(Fault(surf, req.action, onset_s=t,
+                                               magnitude=req.magnitude))
+            self.counters["faults_injected"] += 1
+            self.events.append({"t_s": t, "event": f"ground station: {req.describe()}"})
+            out.append((msg, mavlink.MAV_RESULT_ACCEPTED))
+        self.injections = []
+        return out
+
+    def _ack_injections(self, acks: list[tuple[Any, int]], t: float) -> None:
+        for msg, result in acks:
+            ack = mavlink.MAVLink_command_ack_message(
+                mavlink.MAV_CMD_INJECT_FAILURE, result, 0, round(t * 1000),
+                msg.get_srcSystem(), msg.get_srcComponent())
+            data = bytes(ack.pack(self.mav))
+            self.sock.sendto(data, self.ctrl_addr)
+            self.tlog.write_frames([data])
 
     def _send_state(self) -> tuple[int, float]:
         sf = state_frame(self._state)
@@ -229,7 +277,7 @@ class Bridge:
                 s.mach, *received, *applied, *s.surface_pos_deg, *(eff[x] for x in self.names),
                 float(failsafe), float(age), perr, lat]
 
-    def _recv_spin(self) -> bytes | None:
+    def _recv_spin(self) -> tuple[bytes, Any] | None:
         """Poll the socket for up to ``--spin-us`` (the command is due within ~0.1 ms in
         lockstep; a spinning CPU takes it sooner than a halted one wakes)."""
         sock, clock = self.sock, time.perf_counter
@@ -238,7 +286,7 @@ class Bridge:
         try:
             while clock() < end:
                 try:
-                    return sock.recv(65535)
+                    return sock.recvfrom(65535)
                 except (BlockingIOError, InterruptedError):
                     pass
         finally:
@@ -262,7 +310,10 @@ class Bridge:
             if self.stop:
                 return k
             t = self.plant.t_s
+            acks = self._take_injections(t) if self.injections else []
             self.injector.apply(self.plant, t, self.plant.applied_deg())
+            if acks:
+                self._ack_injections(acks, t)
             self._state = self.plant.plant.state()
             t_usec, sent = self._send_state()
             while rows:  # the previous frame's row, while the controller works
@@ -270,11 +321,11 @@ class Bridge:
             cmd = None
             resends = 0
             while cmd is None:
-                data = self._recv_spin() if self.spin_s > 0.0 else None
+                got = self._recv_spin() if self.spin_s > 0.0 else None
                 try:
-                    if data is None:
+                    if got is None:
                         sock.settimeout(self.resend_timeout)
-                        data = sock.recv(65535)
+                        got = sock.recvfrom(65535)
                 except TimeoutError:
                     if self.stop:
                         return k
@@ -288,7 +339,7 @@ class Bridge:
                             f" {self.max_resends * self.resend_timeout:.2f} s") from None
                     t_usec, _ = self._send_state()
                     continue
-                for c in self._commands_in(data):
+                for c in self._commands_in(*got):
                     if c.time_usec == t_usec and cmd is None:
                         cmd = c
                     elif c.time_usec == t_usec:
@@ -329,10 +380,12 @@ class Bridge:
             nonlocal newest_echo, last_cmd_wall, last_cmd_frame
             while True:
                 try:
-                    data = sock.recv(65535)
+                    got = sock.recvfrom(65535)
                 except (BlockingIOError, InterruptedError):
                     return
-                for c in self._commands_in(data):
+                except OSError:
+                    continue  # ICMP port unreachable from an earlier send: not a datagram
+                for c in self._commands_in(*got):
                     info = sent_at.pop(c.time_usec, None)
                     if info is None or c.time_usec <= newest_echo:
                         self.counters["stale" if c.time_usec <= newest_echo else
@@ -378,7 +431,10 @@ class Bridge:
                     " surfaces to neutral (0 deg)" if failsafe else "link restored")})
             received = held
             t = self.plant.t_s
+            acks = self._take_injections(t) if self.injections else []
             self.injector.apply(self.plant, t, self.plant.applied_deg())
+            if acks:
+                self._ack_injections(acks, t)
             applied = self.injector.commands(neutral if failsafe else held)
             self.plant.set_commands(applied)
             writer.append(self._row(received, applied, failsafe, k - last_cmd_frame - 1,
@@ -395,6 +451,18 @@ class Bridge:
                 self.deadline_misses += 1
         self.counters["packets_lost"] += len(sent_at) - 1 if sent_at else 0
         return n
+
+
+def _failure_request(raw: bytes) -> Any:
+    """The COMMAND_LONG MAV_CMD_INJECT_FAILURE in ``raw``, or None."""
+    try:
+        msgs = mavlink.MAVLink(None).parse_buffer(raw) or []
+    except mavlink.MAVError:
+        return None
+    for m in msgs:
+        if m.get_type() == "COMMAND_LONG" and m.command == mavlink.MAV_CMD_INJECT_FAILURE:
+            return m
+    return None
 
 
 def _r(x: float | None) -> float | None:

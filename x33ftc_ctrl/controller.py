@@ -15,7 +15,7 @@ import math
 from typing import NamedTuple
 
 from x33ftc_ctrl.allocation import allocate
-from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
@@ -75,11 +75,16 @@ class Controller:
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
         self.vehicle = vehicle or load_vehicle()
-        c, f = self.config.controller, self.config.fdo
         self._J = as_mat3(self.vehicle.inertia_slugft2.tolist())
         self._Jinv = inv3(self._J)
         self._B = EffectivenessLookup(self.vehicle)
         self._M_aero = BasicMomentModel(self.vehicle)
+        self._derive()
+        self.reset()
+
+    def _derive(self) -> None:
+        """The constants the step uses, from the configuration."""
+        c, f = self.config.controller, self.config.fdo
         m = len(self.vehicle.surfaces)
         if c.limit_deflections:
             self._lo = tuple(float(x) for x in self.vehicle.min_deg)
@@ -95,7 +100,15 @@ class Controller:
         self._lam = f.lambda_obs
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
-        self.reset()
+
+    def reconfigure(self, config: Config) -> None:
+        """New gains or settings from the next step on, keeping the state (filter, adaptation,
+        observer, detection). The frame rate and the kinematics are fixed for a run."""
+        old, new = self.config.controller, config.controller
+        if new.rate_hz != old.rate_hz or new.kinematics is not old.kinematics:
+            raise ConfigError("the control rate and the kinematics cannot change during a run")
+        self.config = config
+        self._derive()
 
     @property
     def period_s(self) -> float:

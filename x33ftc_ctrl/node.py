@@ -15,8 +15,13 @@ frame and answers HIL_ACTUATOR_CONTROLS to the sender, echoing the frame's ``tim
 - ``--spin-us N`` polls the socket for N microseconds after each datagram before blocking:
   in lockstep the next frame follows within ~0.1 ms, and a spinning CPU takes it sooner
   than a halted one wakes (the orchestrator sets it for lockstep runs).
-- ``--gcs HOST:PORT`` sends HEARTBEAT (1 Hz), ATTITUDE, VFR_HUD and LOCAL_POSITION_NED
-  (10 Hz, float fields) to a ground station, as system ``--sysid`` component 1.
+- ``--gcs HOST[:PORT]`` makes it a vehicle to a ground station (system ``--sysid``,
+  component 1) on a second socket (``--gcs-bind``, loopback by default): telemetry,
+  parameters, fault injection, signing; see :mod:`x33ftc_ctrl.gcs`. A fault injection is
+  forwarded to the flight model as COMMAND_LONG MAV_CMD_INJECT_FAILURE and acknowledged to
+  the ground station with the flight model's COMMAND_ACK.
+- Once the flight model is known (its first datagram), datagrams from other addresses on
+  the flight-model socket are counted (``wrong_source``) and ignored.
 """
 
 from __future__ import annotations
@@ -25,7 +30,6 @@ import argparse
 import contextlib
 import gc
 import json
-import math
 import select
 import signal
 import socket
@@ -39,8 +43,21 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.binlog import BinaryLog
 from x33ftc_ctrl.config import ConfigError, load_config
-from x33ftc_ctrl.controller import Controller, StepLog, log_columns, log_scales, log_values
-from x33ftc_ctrl.kinematics import quat_to_euler
+from x33ftc_ctrl.controller import (
+    Controller,
+    ControllerError,
+    log_columns,
+    log_scales,
+    log_values,
+)
+from x33ftc_ctrl.gcs import (
+    DEFAULT_GCS_PORT,
+    FAILURE_UNIT_SYSTEM_SERVO,
+    FailureRequest,
+    GroundStation,
+    Telemetry,
+    load_key,
+)
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
@@ -58,6 +75,9 @@ from x33ftc_ctrl.wire import (
     measurement,
 )
 
+GCS_BATCH = 8
+"""Ground-station datagrams handled between two looks at the flight-model link."""
+COMMAND_ACK_ID = 77
 MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN = 246
 SHUTDOWN_PARAM1 = 2.0
 COMP_AUTOPILOT = 1
@@ -78,6 +98,29 @@ def parse_hostport(text: str, what: str) -> tuple[str, int]:
     return host, p
 
 
+def parse_gcs(text: str) -> tuple[str, int]:
+    """``--gcs HOST[:PORT]``; the port defaults to 14550."""
+    if ":" not in text:
+        text = f"{text}:{DEFAULT_GCS_PORT}"
+    return parse_hostport(text, "--gcs")
+
+
+def surfaces_names(ctrl: Controller) -> tuple[str, ...]:
+    return tuple(ctrl.vehicle.surface_names)
+
+
+def failure_frame(mav: mavlink.MAVLink, req: FailureRequest, surfaces: tuple[str, ...]
+                  ) -> bytes:
+    """MAV_CMD_INJECT_FAILURE to the flight model, one surface or all."""
+    inst = 0 if len(req.surfaces) == len(surfaces) else surfaces.index(req.surfaces[0]) + 1
+    ftype = {"clear": 0, "stuck": 2}.get(req.action, 4)
+    frac = req.magnitude if req.action == "loe" else 0.0
+    msg = mavlink.MAVLink_command_long_message(
+        1, COMP_BRIDGE, mavlink.MAV_CMD_INJECT_FAILURE, 0, FAILURE_UNIT_SYSTEM_SERVO, ftype,
+        inst, frac or 0.0, 0, 0, 0)
+    return bytes(msg.pack(mav))
+
+
 def shutdown_frame(mav: mavlink.MAVLink, target_system: int, target_component: int) -> bytes:
     msg = mavlink.MAVLink_command_long_message(
         target_system, target_component, MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN, 0, SHUTDOWN_PARAM1,
@@ -94,43 +137,6 @@ def is_shutdown(raw: bytes) -> bool:
                and m.param1 == SHUTDOWN_PARAM1 for m in msgs or [])
 
 
-class GroundStationLink:
-    """Minimal telemetry to a ground station (float fields only: no overflow at 2500 m/s)."""
-
-    def __init__(self, sock: socket.socket, addr: tuple[str, int], sysid: int) -> None:
-        self.sock, self.addr = sock, addr
-        self.mav = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=COMP_AUTOPILOT)
-        self._next_hb = 0.0
-        self._next_tm = 0.0
-        self.t0 = time.monotonic()
-
-    def _send(self, msg: Any) -> None:
-        try:
-            self.sock.sendto(msg.pack(self.mav), self.addr)
-            self.mav.seq = (self.mav.seq + 1) % 256
-        except OSError:
-            pass
-
-    def update(self, log: StepLog, alt_m: float, vt: float, q: tuple[float, ...]) -> None:
-        now = time.monotonic()
-        if now >= self._next_hb:
-            self._next_hb = now + 1.0
-            self._send(mavlink.MAVLink_heartbeat_message(
-                mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_GENERIC,
-                MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED, 0,
-                mavlink.MAV_STATE_ACTIVE, 3))
-        if now >= self._next_tm:
-            self._next_tm = now + 0.1
-            ms = int(log.t_s * 1000) & 0xFFFFFFFF
-            r, p, y = quat_to_euler(q)
-            w = log.omega
-            self._send(mavlink.MAVLink_attitude_message(ms, r, p, y, w[0], w[1], w[2]))
-            self._send(mavlink.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(y)) % 360, 0,
-                                                       alt_m, 0.0))
-            self._send(mavlink.MAVLink_local_position_ned_message(ms, 0.0, 0.0, -alt_m,
-                                                                  vt, 0.0, 0.0))
-
-
 class ControllerNode:
     def __init__(self, args: argparse.Namespace) -> None:
         self.cfg = load_config(args.config)
@@ -143,9 +149,28 @@ class ControllerNode:
         self.addr = self.sock.getsockname()
         self.packer = Packer(args.sysid, COMP_AUTOPILOT)
         self.mav = mavlink.MAVLink(None, srcSystem=args.sysid, srcComponent=COMP_AUTOPILOT)
-        self.gcs = (GroundStationLink(self.sock, parse_hostport(args.gcs, "--gcs"), args.sysid)
-                    if args.gcs else None)
+        self.sysid = int(args.sysid)
+        if not 1 <= self.sysid <= 255:
+            raise ValueError(f"--sysid must be in 1..255, got {args.sysid!r}")
         self.log_path = Path(args.log) if args.log else None
+        self.link_timeout = float(args.link_timeout)
+        if not self.link_timeout > 0:
+            raise ValueError(f"--link-timeout must be > 0, got {args.link_timeout!r}")
+        self.gcs: GroundStation | None = None
+        self.gcs_sock: socket.socket | None = None
+        if args.gcs:
+            key = load_key(args.signing_passphrase_file) if args.signing_passphrase_file else None
+            gcs_addr = parse_gcs(args.gcs)
+            self.gcs_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self.gcs_sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 21)
+            self.gcs_sock.bind(parse_hostport(args.gcs_bind, "--gcs-bind"))
+            self.gcs = GroundStation(
+                self.gcs_sock, gcs_addr, self.sysid, lambda: self.ctrl.config,
+                self.ctrl.reconfigure, self.forward_failure, surfaces_names(self.ctrl),
+                tuple(self.scale), float(args.telemetry_hz), key, bool(args.log))
+        elif args.signing_passphrase_file:
+            raise ValueError("--signing-passphrase-file needs --gcs (signing protects the"
+                             " ground-station link)")
         self.spin_s = float(args.spin_us) * 1e-6
         if not 0.0 <= self.spin_s <= 0.1:
             raise ValueError(f"--spin-us must be in [0, 100000], got {args.spin_us!r}")
@@ -155,11 +180,26 @@ class ControllerNode:
         self.last_reply = b""
         self.pending: dict[int, dict[int, bytes]] = {}
         self.log: BinaryLog | None = None
-        self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0}
+        self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0,
+                      "wrong_source": 0, "lost": 0}
+        self._last_frame_wall = 0.0
+        self._step_s = 0.0
+
+    def forward_failure(self, req: FailureRequest) -> bool:
+        """Send a ground station's failure request to the flight model (its COMMAND_ACK
+        comes back on the flight-model link)."""
+        if self.bridge_addr is None:
+            return False
+        self.sock.sendto(failure_frame(self.mav, req, self.ctrl.vehicle.surface_names),
+                         self.bridge_addr)
+        return True
 
     def handle(self, data: bytes, src: tuple[str, int]) -> bool:
         """Process one datagram; returns False when told to shut down."""
         self.stats["datagrams"] += 1
+        if self.bridge_addr is not None and src != self.bridge_addr:
+            self.stats["wrong_source"] += 1
+            return True
         try:
             frames = list(iter_frames(data))
         except WireError:
@@ -169,6 +209,10 @@ class ControllerNode:
             if f.msgid == COMMAND_LONG_ID:
                 if is_shutdown(f.raw):
                     return False
+                self.stats["rejected"] += 1
+                continue
+            if f.msgid == COMMAND_ACK_ID:
+                self.failure_ack(f.raw)
                 continue
             if f.msgid not in (ODOMETRY_ID, HIL_SENSOR_ID):
                 self.stats["rejected"] += 1
@@ -176,6 +220,9 @@ class ControllerNode:
             t_usec = int.from_bytes(f.payload[:8], "little")
             if self.last_time is not None and t_usec < self.last_time:
                 self.stats["stale"] += 1
+                continue
+            if len(self.pending) >= 64 and t_usec not in self.pending:
+                self.stats["rejected"] += 1  # a flood of half frames: keep memory bounded
                 continue
             self.pending.setdefault(t_usec, {})[f.msgid] = f.payload
         for t_usec in sorted(self.pending):
@@ -200,9 +247,33 @@ class ControllerNode:
                 del self.pending[t]
         return True
 
+    def failure_ack(self, raw: bytes) -> None:
+        try:
+            msgs = mavlink.MAVLink(None).parse_buffer(raw) or []
+        except mavlink.MAVError:
+            self.stats["rejected"] += 1
+            return
+        for m in msgs:
+            if m.get_type() == "COMMAND_ACK" and m.command == mavlink.MAV_CMD_INJECT_FAILURE:
+                if self.gcs is not None:
+                    self.gcs.failure_answered(m.result, m.result_param2 / 1000.0)
+            else:
+                self.stats["rejected"] += 1
+
     def step(self, state: StateFrame, src: tuple[str, int]) -> None:
         meas, t_s = measurement(state)
-        log = self.ctrl.step(meas, t_s)
+        t0 = time.perf_counter()
+        try:
+            log = self.ctrl.step(meas, t_s)
+        except ControllerError:
+            self.stats["rejected"] += 1
+            return
+        self._step_s = time.perf_counter() - t0
+        if self.last_time is not None:
+            rate = self.ctrl.config.controller.rate_hz
+            gap = round((state.time_usec - self.last_time) * 1e-6 * rate)
+            if gap > 1:
+                self.stats["lost"] += gap - 1
         reply = self.packer.command(CommandFrame(
             state.time_usec, controls_from_deflections(log.delta_deg, self.scale),
             MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED,
@@ -212,10 +283,15 @@ class ControllerNode:
         self.stats["frames"] += 1
         if self.log is not None:
             self.log.append(log_values(log))
+        self._last_frame_wall = time.monotonic()
         if self.gcs is not None:
-            vx, vy, vz = state.v_body_m_s
-            self.gcs.update(log, state.alt_m, math.sqrt(vx * vx + vy * vy + vz * vz),
-                            state.q_nb)
+            self.gcs.step_load = self._step_s * self.ctrl.config.controller.rate_hz
+            self.gcs.link_stats = self.stats
+            self.gcs.set_link_lost(False, self.link_timeout)
+            self.gcs.update(Telemetry(
+                log.t_s, state.q_nb, state.v_body_m_s, state.omega_rad_s, state.alt_m,
+                log.delta_deg, log.residual, log.threshold, log.alarm, log.ftc_engaged,
+                log.saturated, self.ctrl.detection_time_s))
 
     def run(self) -> int:
         print(f"x33ftc-ctrl listening on {self.addr[0]}:{self.addr[1]}", flush=True)
@@ -224,30 +300,35 @@ class ControllerNode:
             self.log = BinaryLog(self.log_path, log_columns(names), log_scales(names))
         told_to_stop = False
         gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
-        sock, spin = self.sock, self.spin_s
+        sock, spin, gcs = self.sock, self.spin_s, self.gcs
         sock.setblocking(False)
         clock = time.perf_counter
+        watch = [sock] if self.gcs_sock is None else [sock, self.gcs_sock]
         try:
             while not self.stop:
-                # poll for up to spin_s after each datagram (the next one is due soon in
-                # lockstep: a busy CPU wakes faster than a halted one), then block
+                # the flight model first: poll for up to spin_s after each datagram (in
+                # lockstep the next one is due soon, and a busy CPU wakes faster than a
+                # halted one), then take ground-station input a few datagrams at a time
                 got = None
-                if spin > 0.0:
-                    end = clock() + spin
-                    while got is None and clock() < end:
-                        with contextlib.suppress(BlockingIOError, InterruptedError):
-                            got = sock.recvfrom(65535)
-                if got is None:
-                    ready, _, _ = select.select([sock], [], [], 0.2)
-                    if not ready:
-                        continue
-                    try:
+                end = clock() + spin
+                while True:
+                    with contextlib.suppress(BlockingIOError, InterruptedError):
                         got = sock.recvfrom(65535)
-                    except (BlockingIOError, InterruptedError):
+                    if got is not None or clock() >= end:
+                        break
+                if got is not None:
+                    if not self.handle(*got):
+                        told_to_stop = True
+                        break
+                    continue
+                if gcs is not None:
+                    if gcs.poll(GCS_BATCH):
                         continue
-                if not self.handle(*got):
-                    told_to_stop = True
-                    break
+                    if (self._last_frame_wall and not gcs.link_lost
+                            and time.monotonic() - self._last_frame_wall > self.link_timeout):
+                        gcs.set_link_lost(True, self.link_timeout)
+                    gcs.update(None)
+                select.select(watch, [], [], 0.05 if gcs is not None else 0.2)
         finally:
             if not told_to_stop and self.bridge_addr is not None:
                 with contextlib.suppress(OSError):  # tell the bridge, so that both stop
@@ -255,7 +336,11 @@ class ControllerNode:
             if self.log is not None:
                 self.log.close()
             self.sock.close()
-            print(json.dumps({"controller": self.stats}), flush=True)
+            out: dict[str, Any] = {"controller": self.stats}
+            if self.gcs is not None and self.gcs_sock is not None:
+                out["gcs"] = self.gcs.counters
+                self.gcs_sock.close()
+            print(json.dumps(out), flush=True)
         return 0
 
 
@@ -265,7 +350,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="UDP address to bind (default 127.0.0.1:14581; port 0 = any free)")
     ap.add_argument("--config", help="controller configuration (TOML)")
     ap.add_argument("--log", help="write the per-step controller log (CSV) here")
-    ap.add_argument("--gcs", help="send telemetry to a ground station at HOST:PORT")
+    ap.add_argument("--gcs", help="be a vehicle to a ground station at HOST[:PORT] (port"
+                    f" {DEFAULT_GCS_PORT} if omitted): telemetry, parameters, commands")
+    ap.add_argument("--gcs-bind", default="127.0.0.1:0",
+                    help="local address of the ground-station socket (default 127.0.0.1:0)")
+    ap.add_argument("--telemetry-hz", type=float, default=10.0,
+                    help="rate of the fast telemetry group [Hz] (default 10)")
+    ap.add_argument("--signing-passphrase-file",
+                    help="MAVLink 2 signing on the ground-station link, key = SHA-256 of the"
+                         " passphrase in this file")
+    ap.add_argument("--link-timeout", type=float, default=0.5,
+                    help="report the flight-model link lost after this many seconds without"
+                         " a state frame (default 0.5)")
     ap.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
     ap.add_argument("--spin-us", type=float, default=0.0,
                     help="after each datagram, poll for the next one for this long before"

@@ -1,0 +1,412 @@
+"""The controller as a vehicle to a ground station: telemetry, parameters, commands, fault
+injection reaching JSBSim, signing. pymavlink plays the ground station here; see
+test_mavproxy.py for MAVProxy itself."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil
+from pymavlink.dialects.v20 import common as mavlink
+
+from bridge.faults import Fault, FaultInjector
+from x33ftc_ctrl.config import Config, ConfigError
+from x33ftc_ctrl.gcs import (
+    PARAMS,
+    FailureRefusedError,
+    Verifier,
+    key_from_passphrase,
+    param_get,
+    param_set,
+    parse_inject_failure,
+    signing_timestamp,
+)
+
+SURFACES = ("rei", "lei", "rft", "lft", "rvr", "lvr", "reo", "leo")
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return int(port)
+
+
+class Vehicle:
+    """A realtime SITL run (bridge + controller processes) and a pymavlink ground station."""
+
+    def __init__(self, out: Path, scenario: str = "paper-healthy", duration: float = 14.0,
+                 extra: list[str] | None = None, key: bytes | None = None) -> None:
+        self.out = out
+        port = free_port()
+        self.gcs = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255,
+                                              source_component=190)
+        if key is not None:
+            self.gcs.setup_signing(key, sign_outgoing=True)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "bridge.cli", "run", "--scenario", scenario, "--mode",
+             "realtime", "--out", str(out), "--gcs", f"127.0.0.1:{port}", "--duration",
+             str(duration), "--no-figures", *(extra or [])],
+            stdout=(out.parent / f"{out.name}.stdout").open("w"),
+            stderr=(out.parent / f"{out.name}.stderr").open("w"), cwd=ROOT)
+        self.seen: list[Any] = []
+
+    def recv(self, types: str | list[str], timeout: float = 3.0, cond: Any = None) -> Any:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            m = self.gcs.recv_match(blocking=True, timeout=0.2)
+            if m is None:
+                continue
+            self.seen.append(m)
+            if m.get_type() in ([types] if isinstance(types, str) else types) and (
+                    cond is None or cond(m)):
+                return m
+        return None
+
+    def saw(self, types: str, cond: Any = None, timeout: float = 3.0) -> Any:
+        """A message already received, or the next one to come."""
+        for m in self.seen:
+            if m.get_type() == types and (cond is None or cond(m)):
+                return m
+        return self.recv(types, timeout, cond)
+
+    def statustexts(self) -> list[str]:
+        return [m.text for m in self.seen if m.get_type() == "STATUSTEXT"]
+
+    def finish(self) -> dict[str, Any]:
+        rc = self.proc.wait(timeout=120)
+        assert rc == 0, (self.out.parent / f"{self.out.name}.stderr").read_text()
+        self.gcs.close()
+        return json.loads((self.out / "summary.json").read_text())
+
+
+@pytest.fixture
+def vehicle(tmp_path: Path) -> Iterator[Vehicle]:
+    v = Vehicle(tmp_path / "run")
+    yield v
+    if v.proc.poll() is None:
+        v.proc.kill()
+        v.proc.wait()
+
+
+def _truth(out: Path) -> dict[str, np.ndarray]:
+    with (out / "truth.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    data = np.array(rows[1:], dtype=float)
+    return {n: data[:, i] for i, n in enumerate(rows[0])}
+
+
+def _controller_log(out: Path) -> dict[str, np.ndarray]:
+    with (out / "controller.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    data = np.array(rows[1:], dtype=float)
+    return {n: data[:, i] for i, n in enumerate(rows[0])}
+
+
+def test_a_ground_station_session(vehicle: Vehicle) -> None:
+    """Detect, telemetry, parameters, requests and a fault injection that reaches JSBSim."""
+    v = vehicle
+    hb = v.recv("HEARTBEAT", timeout=20)
+    assert hb is not None, "no HEARTBEAT"
+    assert (hb.get_srcSystem(), hb.get_srcComponent()) == (1, 1)
+    assert hb.type == mavlink.MAV_TYPE_FIXED_WING and hb.autopilot == mavlink.MAV_AUTOPILOT_GENERIC
+    armed = v.recv("HEARTBEAT", timeout=5,
+                   cond=lambda m: m.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+    assert armed is not None and armed.system_status == mavlink.MAV_STATE_ACTIVE
+    # telemetry: every message of the contract, float speeds at 2500 m/s
+    wanted = {"SYS_STATUS", "ATTITUDE", "ATTITUDE_QUATERNION", "VFR_HUD", "LOCAL_POSITION_NED",
+              "ALTITUDE", "ACTUATOR_OUTPUT_STATUS", "SERVO_OUTPUT_RAW", "NAMED_VALUE_FLOAT",
+              "NAMED_VALUE_INT"}
+    end = time.monotonic() + 4
+    while time.monotonic() < end and not wanted <= {m.get_type() for m in v.seen}:
+        v.recv("NONE", timeout=0.3)
+    assert wanted <= {m.get_type() for m in v.seen}
+    hud = next(m for m in v.seen if m.get_type() == "VFR_HUD")
+    assert 2400 < hud.airspeed < 2600 and 35000 < hud.alt < 41000
+    pos = next(m for m in v.seen if m.get_type() == "LOCAL_POSITION_NED")
+    assert 2400 < math.sqrt(pos.vx ** 2 + pos.vy ** 2 + pos.vz ** 2) < 2600
+    gyro = mavlink.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    stab = mavlink.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    st = v.recv("SYS_STATUS", timeout=3)  # sent after the vehicle armed
+    assert st is not None and st.onboard_control_sensors_present & gyro
+    assert st.onboard_control_sensors_health & gyro
+    assert st.onboard_control_sensors_health & stab  # no alarm yet
+    names = {m.name for m in v.seen if m.get_type() == "NAMED_VALUE_FLOAT"}
+    assert {"fdo_res_p", "fdo_res_q", "fdo_res_r", "fdo_thr_p", "fdo_thr_q", "fdo_thr_r",
+            "fdo_alarm", "ftc_on", "fdo_td"} <= names
+    act = next(m for m in v.seen if m.get_type() == "ACTUATOR_OUTPUT_STATUS")
+    assert act.active == 8 and any(abs(a) > 0.1 for a in act.actuator[:8])
+
+    # parameters
+    g = v.gcs.mav
+    g.param_request_list_send(1, 1)
+    got: dict[str, Any] = {}
+    end = time.monotonic() + 5
+    while time.monotonic() < end and len(got) < len(PARAMS):
+        m = v.recv("PARAM_VALUE", timeout=1)
+        if m is not None:
+            got[m.param_id] = m
+    assert set(got) == {p.name for p in PARAMS}
+    assert {m.param_count for m in got.values()} == {len(PARAMS)}
+    assert sorted(m.param_index for m in got.values()) == list(range(len(PARAMS)))
+    assert got["DSC_K2"].param_value == 4.0e6
+    g.param_request_read_send(1, 1, b"FDO_ARM_TIME", -1)
+    m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "FDO_ARM_TIME")
+    assert m is not None and m.param_value == 3.0
+    # out of range: refused, the current value echoed, the reason as STATUSTEXT
+    g.param_set_send(1, 1, b"DSC_K1", -3.0, mavlink.MAV_PARAM_TYPE_REAL32)
+    m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+    assert m is not None and m.param_value == 1.0
+    refused = v.saw("STATUSTEXT", cond=lambda m: "DSC_K1" in m.text)
+    assert refused is not None and refused.text == "DSC_K1=-3 refused: must be in (0.0, 1000.0]"
+    g.param_set_send(1, 1, b"NO_SUCH", 1.0, mavlink.MAV_PARAM_TYPE_REAL32)
+    assert v.saw("STATUSTEXT", cond=lambda m: "unknown NO_SUCH" in m.text) is not None
+    # in range: applied (the commanded bank shows it in the controller log)
+    g.param_set_send(1, 1, b"REF_BANK_DEG", 5.0, mavlink.MAV_PARAM_TYPE_REAL32)
+    m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "REF_BANK_DEG")
+    assert m is not None and m.param_value == 5.0
+    # wrong target system: ignored
+    g.param_set_send(7, 1, b"REF_AOA_DEG", 6.0, mavlink.MAV_PARAM_TYPE_REAL32)
+
+    # requests a ground station makes on connecting
+    g.command_long_send(1, 1, mavlink.MAV_CMD_REQUEST_MESSAGE, 0,
+                        mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION, 0, 0, 0, 0, 0, 0)
+    av = v.recv("AUTOPILOT_VERSION")
+    assert av is not None and av.capabilities & mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    g.mission_request_list_send(1, 1)
+    mc = v.recv("MISSION_COUNT")
+    assert mc is not None and mc.count == 0
+
+    # fault injection: refused ones, then a real one
+    def inject(*p: float) -> Any:
+        g.command_long_send(1, 1, mavlink.MAV_CMD_INJECT_FAILURE, 0, *p, 0, 0, 0)
+        return v.recv("COMMAND_ACK", cond=lambda m: m.command == mavlink.MAV_CMD_INJECT_FAILURE)
+
+    assert inject(101, 1, 3, 0).result == mavlink.MAV_RESULT_UNSUPPORTED  # not SERVO
+    assert inject(102, 5, 3, 0).result == mavlink.MAV_RESULT_UNSUPPORTED  # SLOW
+    assert inject(102, 4, 9, 0.5).result == mavlink.MAV_RESULT_DENIED  # no surface 9
+    assert inject(102, 4, 3, float("nan")).result == mavlink.MAV_RESULT_DENIED
+    assert inject(102, 4, 3, 1.5).result == mavlink.MAV_RESULT_DENIED
+    # after the FDO's arm time T0 = 3 s (ATTITUDE carries the simulation time)
+    assert v.recv("ATTITUDE", timeout=10, cond=lambda m: m.time_boot_ms > 4000) is not None
+    sent_wall = time.monotonic()
+    ack = inject(102, 4, 3, 0.5)  # rft (surface 3) loses half its effectiveness
+    assert ack is not None and ack.result == mavlink.MAV_RESULT_ACCEPTED
+    assert time.monotonic() - sent_wall < 1.0
+    note = v.saw("STATUSTEXT", cond=lambda m: "fault injected" in m.text)
+    assert note is not None and "rft LOE 50%" in note.text
+    t_inj = float(note.text.split("t=")[1].split(":")[0])
+    alarm = v.saw("STATUSTEXT", timeout=8, cond=lambda m: "FDO: fault detected" in m.text)
+    assert alarm is not None and alarm.severity == mavlink.MAV_SEVERITY_CRITICAL
+    t_alarm = float(alarm.text.split("t=")[1].split(" ")[0])
+    st = v.recv("SYS_STATUS", timeout=3)
+    assert st is not None and not st.onboard_control_sensors_health & stab
+    # a clear (OK) restores the surface
+    time.sleep(0.5)
+    ack = inject(102, 0, 3, 0)
+    assert ack is not None and ack.result == mavlink.MAV_RESULT_ACCEPTED
+    counters = {}
+    end = time.monotonic() + 3
+    while time.monotonic() < end and "rx_target" not in counters:
+        m = v.recv("NAMED_VALUE_INT", timeout=1)
+        if m is not None:
+            counters[m.name] = m.value
+    summary = v.finish()
+
+    truth = _truth(v.out)
+    t, eff = truth["t_s"], truth["rft_effectiveness"]
+    first = t[np.argmax(eff < 1.0)]
+    assert abs(first - t_inj) < 1e-6  # applied at the frame the ACK reports
+    assert np.all(eff[(t >= t_inj - 1e-9) & (t < t_inj + 0.4)] == 0.5)
+    assert eff[-1] == 1.0 and np.all(truth["lft_effectiveness"] == 1.0)
+    assert t_inj < t_alarm < t_inj + 1.5
+    log = _controller_log(v.out)
+    bank_cmd = log["bank_cmd_deg"]
+    assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(5.0)
+    assert np.all(log["aoa_cmd_deg"] == pytest.approx(4.0))  # the wrong-target set ignored
+    assert counters["rx_target"] >= 1
+    events = json.loads((v.out / "events.json").read_text())
+    assert any("ground station: rft LOE 50%" in e["event"] for e in events)
+    assert summary["loop"]["completed"]
+
+
+# -- the pieces, without sockets ------------------------------------------------------------
+
+@pytest.mark.parametrize(("params", "action", "surfaces", "magnitude"), [
+    ((102, 0, 3, 0), "clear", ("rft",), None),
+    ((102, 1, 1, 0), "loe", ("rei",), 1.0),
+    ((102, 2, 8, 0), "stuck", ("leo",), None),
+    ((102, 4, 3, 0.5), "loe", ("rft",), 0.5),
+    ((102, 4, 0, 0.25), "loe", SURFACES, 0.25),
+])
+def test_inject_failure_requests(params: tuple[float, ...], action: str,
+                                 surfaces: tuple[str, ...], magnitude: float | None) -> None:
+    r = parse_inject_failure(params, SURFACES)
+    assert (r.action, r.surfaces, r.magnitude) == (action, surfaces, magnitude)
+
+
+@pytest.mark.parametrize(("params", "result", "words"), [
+    ((100, 1, 3, 0), mavlink.MAV_RESULT_UNSUPPORTED, "unit"),
+    ((102, 3, 3, 0), mavlink.MAV_RESULT_UNSUPPORTED, "type"),
+    ((102, 1, 9, 0), mavlink.MAV_RESULT_DENIED, "instance"),
+    ((102, 1, 2.5, 0), mavlink.MAV_RESULT_DENIED, "instance"),
+    ((102, 1, math.inf, 0), mavlink.MAV_RESULT_DENIED, "instance"),
+    ((102, 4, 3, 0.0), mavlink.MAV_RESULT_DENIED, "param4"),
+    ((102, 4, 3, math.nan), mavlink.MAV_RESULT_DENIED, "param4"),
+])
+def test_inject_failure_refusals_name_the_reason(params: tuple[float, ...], result: int,
+                                                 words: str) -> None:
+    with pytest.raises(FailureRefusedError, match=words) as exc:
+        parse_inject_failure(params, SURFACES)
+    assert exc.value.result == result
+
+
+class _Plant:
+    def __init__(self) -> None:
+        self.eff: dict[str, float] = {}
+        self.malf: dict[tuple[str, str], bool] = {}
+
+    def set_effectiveness(self, s: str, v: float) -> None:
+        self.eff[s] = v
+
+    def set_malfunction(self, s: str, kind: str, on: bool) -> None:
+        self.malf[(s, kind)] = on
+
+    def set_bias(self, s: str, b: float) -> None:
+        raise AssertionError("no bias expected")
+
+
+def test_run_time_faults_start_and_clear() -> None:
+    inj = FaultInjector([], SURFACES)
+    plant = _Plant()
+    pos = [0.0] * 8
+    inj.inject(Fault("rft", "loe", onset_s=1.0, magnitude=0.5))
+    inj.inject(Fault("lei", "stuck", onset_s=1.0))
+    inj.apply(plant, 1.0, pos)
+    assert plant.eff == {"rft": 0.5} and plant.malf == {("lei", "fail_stuck"): True}
+    assert inj.clear_surface("rft", 2.0) == 1 and inj.clear_surface("lei", 2.0) == 1
+    inj.apply(plant, 2.0, pos)
+    assert plant.eff == {"rft": 1.0} and plant.malf == {("lei", "fail_stuck"): False}
+    inj.apply(plant, 3.0, pos)  # stays cleared
+    assert plant.eff == {"rft": 1.0} and inj.effectiveness["rft"] == 1.0
+
+
+def test_param_set_checks_ranges_and_keeps_echoed_values() -> None:
+    cfg = Config()
+    k1 = next(p for p in PARAMS if p.name == "DSC_K1")
+    eps = next(p for p in PARAMS if p.name == "DSC_EPS2")
+    lam_q = next(p for p in PARAMS if p.name == "FDO_LAMBDA_Q")
+    ftc = next(p for p in PARAMS if p.name == "FTC_ENABLE")
+    assert param_get(param_set(cfg, k1, 2.0), k1) == 2.0
+    # the float32 echo of 0.02 keeps the double 0.02
+    f32 = float(np.float32(0.02))
+    assert param_set(cfg, eps, f32) is cfg
+    assert param_set(cfg, lam_q, 7.0).fdo.lambda_obs == (5.0, 7.0, 5.0)
+    assert param_set(cfg, ftc, 0.0).ftc.enabled is False
+    for p, bad in ((k1, -1.0), (k1, math.nan), (k1, math.inf), (ftc, 0.5), (eps, 1e-4)):
+        with pytest.raises(ConfigError, match=p.name):
+            param_set(cfg, p, bad)
+    assert all(len(p.name) <= 16 for p in PARAMS)
+
+
+def _signed_frame(key: bytes | None, ts_offset: int = 0, link_id: int = 0) -> bytes:
+    mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+    if key is not None:
+        mav.signing.secret_key = key
+        mav.signing.sign_outgoing = True
+        mav.signing.link_id = link_id
+        mav.signing.timestamp = signing_timestamp(time.time()) + ts_offset
+    return bytes(mavlink.MAVLink_param_set_message(1, 1, b"DSC_K1", 2.0, 9).pack(mav))
+
+
+def test_signature_verification() -> None:
+    key = key_from_passphrase("correct horse")
+    v = Verifier(key)
+    good = _signed_frame(key)
+    assert v.check(good, 255, 190) is None
+    assert v.check(good, 255, 190) == "replay"
+    assert v.check(_signed_frame(None), 255, 190) == "unsigned"
+    assert v.check(_signed_frame(key_from_passphrase("wrong")), 255, 190) == "bad_signature"
+    tampered = bytearray(_signed_frame(key, ts_offset=10))
+    tampered[14] ^= 1  # a payload byte (the CRC is not what signing protects against)
+    assert v.check(bytes(tampered), 255, 190) == "bad_signature"
+    # a badly signed frame does not advance the stream's timestamp (no lock-out)
+    assert v.check(_signed_frame(key_from_passphrase("wrong"), ts_offset=10**9), 255,
+                   190) == "bad_signature"
+    assert v.check(_signed_frame(key, ts_offset=100), 255, 190) is None
+    # a new stream more than a minute in the past is a replay
+    assert v.check(_signed_frame(key, ts_offset=-7_000_000, link_id=3), 255, 190) == "replay"
+    assert key == __import__("hashlib").sha256(b"correct horse").digest()
+
+
+def test_signing_on_the_live_link(tmp_path: Path) -> None:
+    """With --signing-passphrase-file: unsigned and wrongly signed PARAM_SETs are refused and
+    counted, a signed one is applied, and replaying its exact bytes is refused."""
+    pf = tmp_path / "pass.txt"
+    pf.write_text("x33 ground secret\n")
+    key = key_from_passphrase("x33 ground secret")
+    v = Vehicle(tmp_path / "run", duration=8.0,
+                extra=["--signing-passphrase-file", str(pf)])
+    try:
+        hb = v.recv("HEARTBEAT", timeout=20)
+        assert hb is not None
+        raw = v.gcs.mav  # unsigned sender
+        raw.param_set_send(1, 1, b"DSC_K1", 2.0, 9)
+        bad = mavlink.MAVLink(None, srcSystem=255, srcComponent=191)
+        bad.signing.secret_key = key_from_passphrase("guess")
+        bad.signing.sign_outgoing = True
+        bad.signing.timestamp = signing_timestamp(time.time())
+        sock = v.gcs.port
+        (addr,) = v.gcs.clients  # the vehicle's ground-station socket
+        sock.sendto(bytes(mavlink.MAVLink_param_set_message(1, 1, b"DSC_K1", 2.0, 9)
+                          .pack(bad)), addr)
+        time.sleep(0.5)
+        raw.param_request_read_send(1, 1, b"DSC_K1", -1)  # read-only: allowed unsigned
+        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        assert m is not None and m.param_value == 1.0
+        assert m.get_msgbuf()[2] & 1  # the vehicle signs what it sends (incompat flag)
+        good = _signed_frame(key)
+        sock.sendto(good, addr)
+        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        assert m is not None and m.param_value == 2.0
+        # the same bytes again, after the value was put back by a fresh signed frame
+        mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+        mav.signing.secret_key, mav.signing.sign_outgoing = key, True
+        mav.signing.timestamp = signing_timestamp(time.time()) + 1000
+        sock.sendto(bytes(mavlink.MAVLink_param_set_message(1, 1, b"DSC_K1", 1.0, 9)
+                          .pack(mav)), addr)
+        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        assert m is not None and m.param_value == 1.0
+        sock.sendto(good, addr)  # replay of the 2.0 set
+        time.sleep(0.5)
+        raw.param_request_read_send(1, 1, b"DSC_K1", -1)
+        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        assert m is not None and m.param_value == 1.0
+        counters: dict[str, int] = {}
+        end = time.monotonic() + 3
+        while time.monotonic() < end and len(counters) < 11:
+            m = v.recv("NAMED_VALUE_INT", timeout=1)
+            if m is not None:
+                counters[m.name] = m.value
+        assert counters["rx_nosig"] == 1 and counters["rx_badsig"] == 1
+        assert counters["rx_replay"] == 1
+    finally:
+        if v.proc.poll() is None:
+            v.proc.kill()
+            v.proc.wait()
