@@ -13,6 +13,8 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	# MAVProxy, the tests' real ground station, without its GUI dependencies
+	$(BIN)/python -m pip install --quiet --no-deps 'mavproxy>=1.8.70,<1.9' 'pyserial>=3.5,<4' 'lxml>=5,<7'
 	touch $(STAMP)
 
 # the control law compiled in place with mypyc (same sources; X33FTC_PURE=1 runs them

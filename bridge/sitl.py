@@ -174,12 +174,17 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         for s, h in old.items():
             signal.signal(s, h)
     ctrl_stats: dict[str, Any] = {}
+    ctrl_exit: dict[str, Any] = {}
     for line in (tail or "").splitlines():
         if line.startswith("{"):
-            ctrl_stats = json.loads(line).get("controller", {})
+            ctrl_exit = json.loads(line)
+            ctrl_stats = ctrl_exit.get("controller", {})
     (out / "controller_stats.json").write_text(json.dumps(ctrl_stats, indent=2) + "\n")
     summary = summarise_run(out, scenario, cfg, figures)
     summary["controller_stats"] = ctrl_stats
+    if "gcs" in ctrl_exit:
+        summary["gcs_stats"] = ctrl_exit["gcs"]
+        summary["final_params"] = ctrl_exit.get("params", {})
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
     if not quiet:
         if "rms_error_deg_after_fault" in summary:

@@ -480,7 +480,8 @@ class GroundStation:
             self._queue(S.MAVLink_named_value_float_message(ms, name.encode(), v))
 
     def _boot_ms(self) -> int:
-        return int(self.clock() * 1000) & 0xFFFFFFFF
+        """time_boot_ms of every message: the simulation time (one clock for the GCS)."""
+        return 0 if self.last is None else int(self.last.t_s * 1000) & 0xFFFFFFFF
 
     # -- input -------------------------------------------------------------------------------
     def poll(self, budget: int) -> int:

@@ -53,10 +53,12 @@ from x33ftc_ctrl.controller import (
 from x33ftc_ctrl.gcs import (
     DEFAULT_GCS_PORT,
     FAILURE_UNIT_SYSTEM_SERVO,
+    PARAMS,
     FailureRequest,
     GroundStation,
     Telemetry,
     load_key,
+    param_get,
 )
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
@@ -339,6 +341,7 @@ class ControllerNode:
             out: dict[str, Any] = {"controller": self.stats}
             if self.gcs is not None and self.gcs_sock is not None:
                 out["gcs"] = self.gcs.counters
+                out["params"] = {p.name: param_get(self.ctrl.config, p) for p in PARAMS}
                 self.gcs_sock.close()
             print(json.dumps(out), flush=True)
         return 0

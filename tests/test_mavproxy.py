@@ -1,0 +1,155 @@
+"""MAVProxy as the ground station of a realtime SITL run (installed headless by make):
+it detects the vehicle, gets the parameters, changes a gain, injects a fault that JSBSim
+applies, and shows the FDO alarm; with signing, it is refused without the key."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.test_gcs import ROOT, free_port
+
+MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent))
+MAVLOGDUMP = shutil.which("mavlogdump.py", path=str(Path(sys.executable).parent))
+pytestmark = pytest.mark.skipif(MAVPROXY is None, reason="MAVProxy not installed (make does)")
+
+
+class MavProxy:
+    """MAVProxy reading commands from a pipe (its console), output collected."""
+
+    def __init__(self, port: int, workdir: Path) -> None:
+        workdir.mkdir(parents=True, exist_ok=True)
+        self.tlog = workdir / "mavproxy.tlog"
+        assert MAVPROXY is not None
+        self.proc = subprocess.Popen(
+            [sys.executable, MAVPROXY, f"--master=udpin:127.0.0.1:{port}", "--logfile",
+             str(self.tlog), "--cmd", "set flushlogs 1; set param_ftp 0"],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+            text=True, cwd=workdir, bufsize=1)
+        self.lines: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for ln in self.proc.stdout:
+            self.lines.append(ln.rstrip())
+
+    def send(self, cmd: str) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(cmd + "\n")
+        self.proc.stdin.flush()
+
+    def wait_for(self, text: str, timeout: float = 15.0, after: int = 0) -> str | None:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            for ln in self.lines[after:]:
+                if text in ln:
+                    return ln
+            time.sleep(0.05)
+        return None
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait(timeout=30)
+
+
+def _sitl(out: Path, port: int, duration: float, extra: list[str] | None = None
+          ) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "bridge.cli", "run", "--scenario", "paper-healthy", "--mode",
+         "realtime", "--out", str(out), "--gcs", f"127.0.0.1:{port}", "--duration",
+         str(duration), "--no-figures", *(extra or [])],
+        stdout=subprocess.DEVNULL, cwd=ROOT)
+
+
+def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
+    port = free_port()
+    mp = MavProxy(port, tmp_path / "mp")
+    run = _sitl(tmp_path / "run", port, 16.0)
+    try:
+        assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
+        assert mp.wait_for("Received 19 parameters") is not None, mp.lines[-20:]
+        assert mp.wait_for("ARMED") is not None
+        n = len(mp.lines)
+        mp.send("param show DSC_K1")
+        assert mp.wait_for("DSC_K1           1.0", after=n) is not None
+        mp.send("param set DSC_K1 1.5")
+        mp.send("param set REF_BANK_DEG 3")
+        time.sleep(1.0)
+        n = len(mp.lines)
+        mp.send("param show DSC_K1")
+        assert mp.wait_for("DSC_K1           1.5", after=n) is not None, mp.lines[n:]
+        time.sleep(4.5)  # past the FDO's arm time (3 s of simulation)
+        n = len(mp.lines)
+        mp.send("long INJECT_FAILURE 102 4 3 0.5 0 0 0")
+        assert mp.wait_for("INJECT_FAILURE: ACCEPTED", after=n) is not None, mp.lines[n:]
+        injected = mp.wait_for("AP: fault injected", after=n)
+        assert injected is not None and "rft LOE 50%" in injected
+        alarm = mp.wait_for("AP: FDO: fault detected", after=n, timeout=10)
+        assert alarm is not None, mp.lines[n:]
+        assert run.wait(timeout=60) == 0
+    finally:
+        run.kill() if run.poll() is None else None
+        mp.close()
+    out = tmp_path / "run"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["final_params"]["DSC_K1"] == 1.5  # the controller runs with the new gain
+    with (out / "controller.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    bank_cmd = np.array([float(r[rows[0].index("bank_cmd_deg")]) for r in rows[1:]])
+    assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(3.0)
+    with (out / "truth.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    eff = np.array([float(r[rows[0].index("rft_effectiveness")]) for r in rows[1:]])
+    t_inj = float(injected.split("t=")[1].split(":")[0])
+    t = np.array([float(r[0]) for r in rows[1:]])
+    assert np.all(eff[t < t_inj - 1e-9] == 1.0) and np.all(eff[t >= t_inj - 1e-9] == 0.5)
+    # MAVProxy's own telemetry log, read by pymavlink's mavlogdump
+    assert MAVLOGDUMP is not None
+    dump = subprocess.run([sys.executable, MAVLOGDUMP, "--types",
+                           "STATUSTEXT,ATTITUDE,NAMED_VALUE_FLOAT", str(mp.tlog)],
+                          capture_output=True, text=True, timeout=120, check=True).stdout
+    assert "FDO: fault detected" in dump and "fault injected" in dump
+    assert "ATTITUDE {" in dump and "fdo_res_q" in dump
+
+
+def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
+    passphrase = "reentry-at-mach-8"  # MAVProxy takes the passphrase as one word
+    pf = tmp_path / "passphrase"
+    pf.write_text(passphrase + "\n")
+    port = free_port()
+    mp = MavProxy(port, tmp_path / "mp")
+    run = _sitl(tmp_path / "run", port, 18.0, ["--signing-passphrase-file", str(pf)])
+    try:
+        assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
+        assert mp.wait_for("Received 19 parameters") is not None, mp.lines[-20:]
+        mp.send("param set DSC_K1 1.5")  # no key: refused by the vehicle, MAVProxy gives up
+        assert mp.wait_for("Failed to set DSC_K1", timeout=12) is not None, mp.lines[-10:]
+        n = len(mp.lines)
+        mp.send("param show DSC_K1")
+        assert mp.wait_for("DSC_K1           1.0", after=n) is not None, mp.lines[n:]
+        mp.send(f"signing key {passphrase}")
+        time.sleep(0.5)
+        mp.send("param set DSC_K2 3000000")  # with the key: accepted
+        time.sleep(1.5)
+        n = len(mp.lines)
+        mp.send("param show DSC_K2")
+        assert mp.wait_for("DSC_K2           3000000.0", after=n) is not None, mp.lines[n:]
+        assert run.wait(timeout=60) == 0
+    finally:
+        run.kill() if run.poll() is None else None
+        mp.close()
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["final_params"]["DSC_K1"] == 1.0
+    assert summary["final_params"]["DSC_K2"] == 3.0e6
+    assert summary["gcs_stats"]["rx_nosig"] >= 1
