@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import shutil
 import signal
@@ -271,7 +272,20 @@ def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     assert bridge.wait(timeout=120) == 0
     ctrl.wait(timeout=30)
     loop = json.loads((tmp_path / "loop.json").read_text())
-    assert loop["completed"] and loop["packets_rejected"] == 60
+    # from an address other than the controller's: not even parsed
+    assert loop["completed"] and loop["wrong_source"] == 60 and loop["packets_rejected"] == 0
+    # the same datagrams as if from the controller: parsed, counted, never applied
+    from bridge.sitl_bridge import Bridge as BridgeProcess
+    from bridge.sitl_bridge import TLog, build_parser
+    b = BridgeProcess(build_parser().parse_args(["--ctrl", "127.0.0.1:9", "--out",
+                                                 str(tmp_path / "inproc")]))
+    b.tlog = TLog(tmp_path / "inproc" / "t.tlog")
+    nan_cmd = Packer(1, 1).command(CommandFrame(1, (math.nan,) * 8, 0, 1))
+    for d in [*bad, nan_cmd]:
+        assert b._commands_in(d, b.ctrl_addr) == []
+    assert b.counters["packets_rejected"] == len(bad) + 1
+    b.tlog.close()
+    b.sock.close()
 
 
 def test_gcs_telemetry_uses_float_fields(tmp_path: Path) -> None:
@@ -316,9 +330,9 @@ def test_gcs_telemetry_uses_float_fields(tmp_path: Path) -> None:
 
 def test_bad_gcs_address_is_a_clear_error(tmp_path: Path) -> None:
     res = subprocess.run([sys.executable, "-m", "bridge.cli", "run", "--out", str(tmp_path),
-                          "--gcs", "nowhere"], capture_output=True, text=True, timeout=60,
+                          "--gcs", "nowhere:x"], capture_output=True, text=True, timeout=60,
                          check=False)
-    assert res.returncode == 2 and "--gcs must be HOST:PORT, got 'nowhere'" in res.stderr
+    assert res.returncode == 2 and "--gcs: port must be an integer, got 'x'" in res.stderr
 
 
 def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
