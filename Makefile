@@ -7,7 +7,7 @@ NATIVE := build/.x33ftc-native
 NATIVE_SRC := $(shell $(PYTHON) tools/build_native.py --sources) x33ftc_ctrl/__init__.py tools/build_native.py
 OUT    ?= out
 
-.PHONY: run test lint bench bench-loop native pure clean
+.PHONY: run test lint bench bench-loop bench-gcs native pure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -46,6 +46,10 @@ bench: $(NATIVE)
 # about 20 minutes: 60 s runs in lockstep and in real time, then 1 h simulated for memory
 bench-loop: $(NATIVE)
 	$(BIN)/python bench/loop_rate.py
+
+# about 5 minutes: lockstep and real time, without and with a ground station, 3 pairs
+bench-gcs: $(NATIVE)
+	$(BIN)/python bench/gcs_load.py
 
 clean:
 	rm -f x33ftc_ctrl/*.so x33ftc_ctrl__mypyc.*.so

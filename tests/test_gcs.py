@@ -410,3 +410,48 @@ def test_signing_on_the_live_link(tmp_path: Path) -> None:
         if v.proc.poll() is None:
             v.proc.kill()
             v.proc.wait()
+
+
+def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:
+    """In lockstep the next frame is always due; ground-station requests still get answers
+    (regression: the controller looked at its ground-station socket only when idle)."""
+    import threading
+
+    from bridge.sitl import run
+
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    s.settimeout(0.2)
+    got = {"PARAM_VALUE": 0, "lists": 0}
+    stop = threading.Event()
+
+    def gcs() -> None:
+        mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+        parser = mavlink.MAVLink(None)
+        nxt = 0.0
+        while not stop.is_set():
+            try:
+                data, addr = s.recvfrom(65535)
+            except TimeoutError:
+                continue
+            for m in parser.parse_buffer(data) or []:
+                if m.get_type() == "PARAM_VALUE":
+                    got["PARAM_VALUE"] += 1
+            if time.monotonic() > nxt and got["lists"] < 5:
+                nxt = time.monotonic() + 0.2
+                got["lists"] += 1
+                s.sendto(bytes(mavlink.MAVLink_param_request_list_message(1, 1).pack(mav)),
+                         addr)
+
+    th = threading.Thread(target=gcs)
+    th.start()
+    try:
+        rc, summary = run("paper-fault-ftc", "lockstep", tmp_path / "r", figures=False,
+                          quiet=True, gcs=f"127.0.0.1:{s.getsockname()[1]}",
+                          extra_bridge=["--duration", "60"], timeout_s=300)
+    finally:
+        stop.set()
+        th.join()
+        s.close()
+    assert rc == 0 and summary["loop"]["completed"]
+    assert got["lists"] >= 2 and got["PARAM_VALUE"] >= len(PARAMS) * (got["lists"] - 1)

@@ -306,6 +306,7 @@ class ControllerNode:
         sock.setblocking(False)
         clock = time.perf_counter
         watch = [sock] if self.gcs_sock is None else [sock, self.gcs_sock]
+        next_gcs = 0.0
         try:
             while not self.stop:
                 # the flight model first: poll for up to spin_s after each datagram (in
@@ -322,6 +323,11 @@ class ControllerNode:
                     if not self.handle(*got):
                         told_to_stop = True
                         break
+                    # in lockstep the next frame is always due: look at the ground
+                    # station every millisecond between frames, so it is never starved
+                    if gcs is not None and clock() >= next_gcs:
+                        next_gcs = clock() + 0.001
+                        gcs.poll(GCS_BATCH)
                     continue
                 if gcs is not None:
                     if gcs.poll(GCS_BATCH):
