@@ -31,14 +31,12 @@ import gc
 import json
 import math
 import select
-import signal
 import socket
 import struct
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from types import FrameType
 from typing import Any, BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -51,9 +49,12 @@ from x33ftc_ctrl.gcs import FailureRefusedError, parse_inject_failure
 from x33ftc_ctrl.node import (
     COMP_AUTOPILOT,
     COMP_BRIDGE,
+    command_long,
     is_shutdown,
     parse_hostport,
     shutdown_frame,
+    spin_seconds,
+    stop_on_signals,
 )
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
@@ -118,9 +119,7 @@ class Bridge:
         self.resend_timeout = float(args.resend_timeout)
         self.max_resends = int(args.max_resends)
         self.link_timeout = float(args.link_timeout)
-        self.spin_s = float(args.spin_us) * 1e-6
-        if not 0.0 <= self.spin_s <= 0.1:
-            raise ValueError(f"--spin-us must be in [0, 100000], got {args.spin_us!r}")
+        self.spin_s = spin_seconds(args.spin_us)
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.stop = False
@@ -158,7 +157,8 @@ class Bridge:
             elif f.msgid == COMMAND_LONG_ID and is_shutdown(f.raw):
                 self.stopped_by_peer = True
                 self.stop = True
-            elif f.msgid == COMMAND_LONG_ID and (req := _failure_request(f.raw)) is not None:
+            elif f.msgid == COMMAND_LONG_ID and (
+                    req := command_long(f.raw, mavlink.MAV_CMD_INJECT_FAILURE)) is not None:
                 self.injections.append(req)
             else:
                 self.counters["packets_rejected"] += 1
@@ -188,6 +188,14 @@ class Bridge:
             out.append((msg, mavlink.MAV_RESULT_ACCEPTED))
         self.injections = []
         return out
+
+    def _apply_faults(self, t: float) -> None:
+        """At a frame boundary: ground-station requests become faults, the injector applies
+        every fault to JSBSim, and only then are the requests acknowledged."""
+        acks = self._take_injections(t) if self.injections else []
+        self.injector.apply(self.plant, t, self.plant.applied_deg())
+        if acks:
+            self._ack_injections(acks, t)
 
     def _ack_injections(self, acks: list[tuple[Any, int]], t: float) -> None:
         for msg, result in acks:
@@ -310,10 +318,7 @@ class Bridge:
             if self.stop:
                 return k
             t = self.plant.t_s
-            acks = self._take_injections(t) if self.injections else []
-            self.injector.apply(self.plant, t, self.plant.applied_deg())
-            if acks:
-                self._ack_injections(acks, t)
+            self._apply_faults(t)
             self._state = self.plant.plant.state()
             t_usec, sent = self._send_state()
             while rows:  # the previous frame's row, while the controller works
@@ -431,10 +436,7 @@ class Bridge:
                     " surfaces to neutral (0 deg)" if failsafe else "link restored")})
             received = held
             t = self.plant.t_s
-            acks = self._take_injections(t) if self.injections else []
-            self.injector.apply(self.plant, t, self.plant.applied_deg())
-            if acks:
-                self._ack_injections(acks, t)
+            self._apply_faults(t)
             applied = self.injector.commands(neutral if failsafe else held)
             self.plant.set_commands(applied)
             writer.append(self._row(received, applied, failsafe, k - last_cmd_frame - 1,
@@ -451,18 +453,6 @@ class Bridge:
                 self.deadline_misses += 1
         self.counters["packets_lost"] += len(sent_at) - 1 if sent_at else 0
         return n
-
-
-def _failure_request(raw: bytes) -> Any:
-    """The COMMAND_LONG MAV_CMD_INJECT_FAILURE in ``raw``, or None."""
-    try:
-        msgs = mavlink.MAVLink(None).parse_buffer(raw) or []
-    except mavlink.MAVError:
-        return None
-    for m in msgs:
-        if m.get_type() == "COMMAND_LONG" and m.command == mavlink.MAV_CMD_INJECT_FAILURE:
-            return m
-    return None
 
 
 def _r(x: float | None) -> float | None:
@@ -507,11 +497,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"x33-bridge: {exc}", file=sys.stderr)
         return 2
 
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        bridge.stop = True
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop_on_signals(bridge)
     return bridge.run()
 
 

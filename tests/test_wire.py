@@ -14,6 +14,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from x33ftc_ctrl.wire import (
     HIL_SENSOR_FIELDS,
     CommandFrame,
+    CrcError,
     Packer,
     StateFrame,
     WireError,
@@ -98,8 +99,9 @@ def test_measurement_mach_from_temperature() -> None:
 )
 def test_malformed_datagrams_raise(mutate, pattern: str) -> None:
     data = Packer(1, 200).state(STATE)
-    with pytest.raises(WireError, match=pattern):
+    with pytest.raises(WireError, match=pattern) as exc:
         list(iter_frames(mutate(data)))
+    assert isinstance(exc.value, CrcError) == (pattern == "bad CRC")  # counted apart
 
 
 def test_random_datagrams_never_crash_the_parser() -> None:

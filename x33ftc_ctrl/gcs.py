@@ -61,9 +61,11 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.config import Config, ConfigError
+from x33ftc_ctrl.kinematics import quat_to_euler
 from x33ftc_ctrl.wire import (
     MAV_MODE_FLAG_HIL_ENABLED,
     MAV_MODE_FLAG_SAFETY_ARMED,
+    CrcError,
     WireError,
     iter_frames,
 )
@@ -315,6 +317,7 @@ class GroundStation:
                  on_failure: Callable[[FailureRequest], bool], surfaces: tuple[str, ...],
                  scale_deg: tuple[float, ...], telemetry_hz: float = 10.0,
                  key: bytes | None = None, logging: bool = False,
+                 link_stats: dict[str, int] | None = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         if not 0.0 < telemetry_hz <= 1000.0:
             raise ValueError(f"--telemetry-hz must be in (0, 1000], got {telemetry_hz!r}")
@@ -342,7 +345,8 @@ class GroundStation:
         self.running = False
         self.link_lost = False
         self.step_load = 0.0
-        self.link_stats: dict[str, int] = {}
+        self.link_stats: dict[str, int] = link_stats if link_stats is not None else {}
+        """The node's flight-model link counters (its live dict, read when sent)."""
         self._alarm_sent = False
         self._ftc_sent = False
         self.pending_failure: tuple[float, tuple[str, int], FailureRequest, Any] | None = None
@@ -450,9 +454,7 @@ class GroundStation:
         S = mavlink
         ms = int(tm.t_s * 1000) & 0xFFFFFFFF
         w, x, y, z = tm.q_nb
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        roll, pitch, yaw = quat_to_euler(tm.q_nb)
         p, q, r = tm.omega_rad_s
         vx, vy, vz = tm.v_body_m_s
         vt = math.sqrt(vx * vx + vy * vy + vz * vz)
@@ -509,8 +511,11 @@ class GroundStation:
         c["rx_dgram"] += 1
         try:
             frames = list(iter_frames(data, self._crc_extra))
-        except WireError as exc:
-            c["rx_crc" if "bad CRC" in str(exc) else "rx_bad"] += 1
+        except CrcError:
+            c["rx_crc"] += 1
+            return
+        except WireError:
+            c["rx_bad"] += 1
             return
         for f in frames:
             if f.msgid not in mavlink.mavlink_map:

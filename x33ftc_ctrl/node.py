@@ -107,10 +107,6 @@ def parse_gcs(text: str) -> tuple[str, int]:
     return parse_hostport(text, "--gcs")
 
 
-def surfaces_names(ctrl: Controller) -> tuple[str, ...]:
-    return tuple(ctrl.vehicle.surface_names)
-
-
 def failure_frame(mav: mavlink.MAVLink, req: FailureRequest, surfaces: tuple[str, ...]
                   ) -> bytes:
     """MAV_CMD_INJECT_FAILURE to the flight model, one surface or all."""
@@ -130,13 +126,44 @@ def shutdown_frame(mav: mavlink.MAVLink, target_system: int, target_component: i
     return bytes(msg.pack(mav))
 
 
-def is_shutdown(raw: bytes) -> bool:
+def parse_frames(raw: bytes) -> list[Any] | None:
+    """The messages in ``raw`` decoded by pymavlink (the frames off the hot path), or None
+    when it is not valid MAVLink."""
     try:
-        msgs = mavlink.MAVLink(None).parse_buffer(raw)
+        return mavlink.MAVLink(None).parse_buffer(raw) or []
     except mavlink.MAVError:
-        return False
-    return any(m.get_type() == "COMMAND_LONG" and m.command == MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN
-               and m.param1 == SHUTDOWN_PARAM1 for m in msgs or [])
+        return None
+
+
+def command_long(raw: bytes, command: int) -> Any:
+    """The COMMAND_LONG ``command`` in ``raw``, or None."""
+    for m in parse_frames(raw) or []:
+        if m.get_type() == "COMMAND_LONG" and m.command == command:
+            return m
+    return None
+
+
+def is_shutdown(raw: bytes) -> bool:
+    m = command_long(raw, MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN)
+    return m is not None and m.param1 == SHUTDOWN_PARAM1
+
+
+def spin_seconds(spin_us: float) -> float:
+    """``--spin-us`` (both processes) in seconds, range-checked."""
+    s = float(spin_us) * 1e-6
+    if not 0.0 <= s <= 0.1:
+        raise ValueError(f"--spin-us must be in [0, 100000], got {spin_us!r}")
+    return s
+
+
+def stop_on_signals(proc: Any) -> None:
+    """SIGINT and SIGTERM set ``proc.stop``; its loop then ends cleanly."""
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        proc.stop = True
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
 
 
 class ControllerNode:
@@ -158,6 +185,9 @@ class ControllerNode:
         self.link_timeout = float(args.link_timeout)
         if not self.link_timeout > 0:
             raise ValueError(f"--link-timeout must be > 0, got {args.link_timeout!r}")
+        self.spin_s = spin_seconds(args.spin_us)
+        self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0,
+                      "wrong_source": 0, "lost": 0}
         self.gcs: GroundStation | None = None
         self.gcs_sock: socket.socket | None = None
         if args.gcs:
@@ -168,22 +198,17 @@ class ControllerNode:
             self.gcs_sock.bind(parse_hostport(args.gcs_bind, "--gcs-bind"))
             self.gcs = GroundStation(
                 self.gcs_sock, gcs_addr, self.sysid, lambda: self.ctrl.config,
-                self.ctrl.reconfigure, self.forward_failure, surfaces_names(self.ctrl),
-                tuple(self.scale), float(args.telemetry_hz), key, bool(args.log))
+                self.ctrl.reconfigure, self.forward_failure, self.ctrl.vehicle.surface_names,
+                tuple(self.scale), float(args.telemetry_hz), key, bool(args.log), self.stats)
         elif args.signing_passphrase_file:
             raise ValueError("--signing-passphrase-file needs --gcs (signing protects the"
                              " ground-station link)")
-        self.spin_s = float(args.spin_us) * 1e-6
-        if not 0.0 <= self.spin_s <= 0.1:
-            raise ValueError(f"--spin-us must be in [0, 100000], got {args.spin_us!r}")
         self.stop = False
         self.bridge_addr: tuple[str, int] | None = None
         self.last_time: int | None = None
         self.last_reply = b""
         self.pending: dict[int, dict[int, bytes]] = {}
         self.log: BinaryLog | None = None
-        self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0,
-                      "wrong_source": 0, "lost": 0}
         self._last_frame_wall = 0.0
         self._step_s = 0.0
 
@@ -250,9 +275,8 @@ class ControllerNode:
         return True
 
     def failure_ack(self, raw: bytes) -> None:
-        try:
-            msgs = mavlink.MAVLink(None).parse_buffer(raw) or []
-        except mavlink.MAVError:
+        msgs = parse_frames(raw)
+        if msgs is None:
             self.stats["rejected"] += 1
             return
         for m in msgs:
@@ -288,7 +312,6 @@ class ControllerNode:
         self._last_frame_wall = time.monotonic()
         if self.gcs is not None:
             self.gcs.step_load = self._step_s * self.ctrl.config.controller.rate_hz
-            self.gcs.link_stats = self.stats
             self.gcs.set_link_lost(False, self.link_timeout)
             self.gcs.update(Telemetry(
                 log.t_s, state.q_nb, state.v_body_m_s, state.omega_rad_s, state.alt_m,
@@ -386,11 +409,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"x33ftc-ctrl: {exc}", file=sys.stderr)
         return 2
 
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        node.stop = True
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop_on_signals(node)
     return node.run()
 
 

@@ -69,6 +69,10 @@ class WireError(ValueError):
     """A datagram that is not a valid MAVLink 2 frame sequence, or a bad field value."""
 
 
+class CrcError(WireError):
+    """A frame whose checksum does not match (corrupted, or another dialect)."""
+
+
 class StateFrame(NamedTuple):
     """What one state datagram carries (SI units, float32 on the wire)."""
 
@@ -178,7 +182,7 @@ def iter_frames(datagram: bytes, crc_extras: dict[int, int] | None = None) -> It
         if extra is not None:
             (crc,) = struct.unpack_from("<H", raw, HEADER.size + ln)
             if crc != _crc(raw[1 : HEADER.size + ln], extra):
-                raise WireError(f"msg {msgid}: bad CRC")
+                raise CrcError(f"msg {msgid}: bad CRC")
             full = _KNOWN.get(msgid, (0, 0))[1]
             if ln > full > 0:
                 raise WireError(f"msg {msgid}: payload of {ln} bytes exceeds {full}")
