@@ -61,11 +61,13 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.config import Config, ConfigError
+from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.kinematics import quat_to_euler
 from x33ftc_ctrl.wire import (
     MAV_MODE_FLAG_HIL_ENABLED,
     MAV_MODE_FLAG_SAFETY_ARMED,
     CrcError,
+    StateFrame,
     WireError,
     iter_frames,
 )
@@ -286,24 +288,6 @@ non-finite), datagrams from an address other than the flight model's, stale fram
 frames answered again from the cache."""
 
 
-@dataclass
-class Telemetry:
-    """What the node hands over after each frame (SI units, deg for surfaces)."""
-
-    t_s: float
-    q_nb: tuple[float, float, float, float]
-    v_body_m_s: tuple[float, float, float]
-    omega_rad_s: tuple[float, float, float]
-    alt_m: float
-    delta_deg: tuple[float, ...]
-    residual: tuple[float, float, float]
-    threshold: tuple[float, float, float]
-    alarm: bool
-    ftc_engaged: bool
-    saturated: bool
-    detection_time_s: float | None
-
-
 class GroundStation:
     """The ground-station side of the controller node (no control law here).
 
@@ -341,22 +325,23 @@ class GroundStation:
         self._next_slow = 0.0
         self._next_fast = 0.0
         self._out: list[bytes] = []
-        self.last: Telemetry | None = None
+        self.last: tuple[StepLog, StateFrame] | None = None
+        """The newest frame: the controller's terms and the state they came from."""
+        self.detection_time_s: float | None = None
+        """Td: the time of the first frame with the alarm up (the alarm latches at Td)."""
         self.running = False
         self.link_lost = False
         self.step_load = 0.0
         self.link_stats: dict[str, int] = link_stats if link_stats is not None else {}
         """The node's flight-model link counters (its live dict, read when sent)."""
-        self._alarm_sent = False
         self._ftc_sent = False
         self.pending_failure: tuple[float, tuple[str, int], FailureRequest, Any] | None = None
         """(since, requester, request, its COMMAND_LONG) while the flight model decides."""
-        with_ovfl = True
+        self._ovfl = True
         try:
             sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
         except OSError:
-            with_ovfl = False
-        self._ovfl = with_ovfl
+            self._ovfl = False
         sock.setblocking(False)
 
     # -- output ----------------------------------------------------------------------------
@@ -375,27 +360,27 @@ class GroundStation:
         self._flush()
 
     # -- telemetry ---------------------------------------------------------------------------
-    def update(self, tm: Telemetry | None) -> None:
-        """After a frame (or on idle with None): events, then telemetry that is due."""
+    def update(self, log: StepLog | None = None, state: StateFrame | None = None) -> None:
+        """After a frame (or on idle without one): events, then telemetry that is due. The
+        frame is only referenced here; messages are built when they are due."""
         now = self.clock()
-        if tm is not None:
-            self.last, self.running = tm, True
-            if tm.alarm and not self._alarm_sent:
-                self._alarm_sent = True
-                td = tm.detection_time_s if tm.detection_time_s is not None else tm.t_s
+        if log is not None and state is not None:
+            self.last, self.running = (log, state), True
+            if log.alarm and self.detection_time_s is None:
+                self.detection_time_s = log.t_s
                 self.statustext(mavlink.MAV_SEVERITY_CRITICAL,
-                                f"FDO: fault detected at t={td:.3f} s")
-            if tm.ftc_engaged and not self._ftc_sent:
+                                f"FDO: fault detected at t={log.t_s:.3f} s")
+            if log.ftc_engaged and not self._ftc_sent:
                 self._ftc_sent = True
                 self.statustext(mavlink.MAV_SEVERITY_WARNING,
-                                f"FTC: compensation engaged at t={tm.t_s:.3f} s")
+                                f"FTC: compensation engaged at t={log.t_s:.3f} s")
         self._check_failure_timeout(now)
         if now >= self._next_slow:
             self._next_slow = now + 1.0
             self._slow()
         if self.last is not None and now >= self._next_fast:
             self._next_fast = max(self._next_fast + self.fast_period, now)
-            self._fast(self.last)
+            self._fast(*self.last)
         self._flush()
 
     def set_link_lost(self, lost: bool, timeout_s: float) -> None:
@@ -422,13 +407,13 @@ class GroundStation:
                    | S.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
                    | S.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS)
         present = sensors | control | (S.MAV_SYS_STATUS_LOGGING if self.logging else 0)
-        tm = self.last
+        log = self.last[0] if self.last is not None else None
         health = 0
         if armed:
             health |= sensors | S.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
-            if tm is not None and not tm.alarm:
+            if log is not None and not log.alarm:
                 health |= S.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
-            if tm is not None and not tm.saturated:
+            if log is not None and not log.saturated:
                 health |= S.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
         if self.logging:
             health |= S.MAV_SYS_STATUS_LOGGING
@@ -450,40 +435,41 @@ class GroundStation:
             self._queue(S.MAVLink_named_value_int_message(ms, name.encode(),
                                                           _i32(ls.get(key, 0))))
 
-    def _fast(self, tm: Telemetry) -> None:
+    def _fast(self, log: StepLog, st: StateFrame) -> None:
         S = mavlink
-        ms = int(tm.t_s * 1000) & 0xFFFFFFFF
-        w, x, y, z = tm.q_nb
-        roll, pitch, yaw = quat_to_euler(tm.q_nb)
-        p, q, r = tm.omega_rad_s
-        vx, vy, vz = tm.v_body_m_s
+        ms = self._boot_ms()
+        w, x, y, z = st.q_nb
+        roll, pitch, yaw = quat_to_euler(st.q_nb)
+        p, q, r = st.omega_rad_s
+        vx, vy, vz = st.v_body_m_s
         vt = math.sqrt(vx * vx + vy * vy + vz * vz)
+        alt = st.alt_m
         self._queue(S.MAVLink_attitude_message(ms, roll, pitch, yaw, p, q, r))
         self._queue(S.MAVLink_attitude_quaternion_message(ms, w, x, y, z, p, q, r))
-        self._queue(S.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(yaw)) % 360, 0,
-                                              tm.alt_m, 0.0))
-        self._queue(S.MAVLink_local_position_ned_message(ms, 0.0, 0.0, -tm.alt_m, vx, vy, vz))
-        us = int(tm.t_s * 1e6)
-        self._queue(S.MAVLink_altitude_message(us, tm.alt_m, tm.alt_m, tm.alt_m, tm.alt_m,
-                                               math.nan, math.nan))
-        m = len(tm.delta_deg)
-        self._queue(S.MAVLink_actuator_output_status_message(
-            us, m, [*tm.delta_deg, *([0.0] * (32 - m))]))
+        self._queue(S.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(yaw)) % 360, 0, alt,
+                                              0.0))
+        self._queue(S.MAVLink_local_position_ned_message(ms, 0.0, 0.0, -alt, vx, vy, vz))
+        us = int(log.t_s * 1e6)
+        self._queue(S.MAVLink_altitude_message(us, alt, alt, alt, alt, math.nan, math.nan))
+        delta = log.delta_deg
+        m = len(delta)
+        self._queue(S.MAVLink_actuator_output_status_message(us, m, [*delta, *([0.0] * (32 - m))]))
         pwm = [max(1000, min(2000, round(1500 + 500 * d / s)))
-               for d, s in zip(tm.delta_deg, self.scale, strict=True)]
+               for d, s in zip(delta, self.scale, strict=True)]
         pwm += [0] * (16 - len(pwm))
         self._queue(S.MAVLink_servo_output_raw_message(us & 0xFFFFFFFF, 0, *pwm))
-        vals = (("fdo_res_p", tm.residual[0]), ("fdo_res_q", tm.residual[1]),
-                ("fdo_res_r", tm.residual[2]), ("fdo_thr_p", tm.threshold[0]),
-                ("fdo_thr_q", tm.threshold[1]), ("fdo_thr_r", tm.threshold[2]),
-                ("fdo_alarm", float(tm.alarm)), ("ftc_on", float(tm.ftc_engaged)),
-                ("fdo_td", -1.0 if tm.detection_time_s is None else tm.detection_time_s))
+        res, thr = log.residual, log.threshold
+        td = self.detection_time_s
+        vals = (("fdo_res_p", res[0]), ("fdo_res_q", res[1]), ("fdo_res_r", res[2]),
+                ("fdo_thr_p", thr[0]), ("fdo_thr_q", thr[1]), ("fdo_thr_r", thr[2]),
+                ("fdo_alarm", float(log.alarm)), ("ftc_on", float(log.ftc_engaged)),
+                ("fdo_td", -1.0 if td is None else td))
         for name, v in vals:
             self._queue(S.MAVLink_named_value_float_message(ms, name.encode(), v))
 
     def _boot_ms(self) -> int:
         """time_boot_ms of every message: the simulation time (one clock for the GCS)."""
-        return 0 if self.last is None else int(self.last.t_s * 1000) & 0xFFFFFFFF
+        return 0 if self.last is None else int(self.last[0].t_s * 1000) & 0xFFFFFFFF
 
     # -- input -------------------------------------------------------------------------------
     def poll(self, budget: int) -> int:

@@ -56,7 +56,6 @@ from x33ftc_ctrl.gcs import (
     PARAMS,
     FailureRequest,
     GroundStation,
-    Telemetry,
     load_key,
     param_get,
 )
@@ -313,10 +312,7 @@ class ControllerNode:
         if self.gcs is not None:
             self.gcs.step_load = self._step_s * self.ctrl.config.controller.rate_hz
             self.gcs.set_link_lost(False, self.link_timeout)
-            self.gcs.update(Telemetry(
-                log.t_s, state.q_nb, state.v_body_m_s, state.omega_rad_s, state.alt_m,
-                log.delta_deg, log.residual, log.threshold, log.alarm, log.ftc_engaged,
-                log.saturated, self.ctrl.detection_time_s))
+            self.gcs.update(log, state)
 
     def run(self) -> int:
         print(f"x33ftc-ctrl listening on {self.addr[0]}:{self.addr[1]}", flush=True)
