@@ -4,7 +4,6 @@ test_mavproxy.py for MAVProxy itself."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 import os
@@ -24,6 +23,7 @@ from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.faults import Fault, FaultInjector
+from tests.test_sitl import _csv
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.gcs import (
     PARAMS,
@@ -105,18 +105,10 @@ def vehicle(tmp_path: Path) -> Iterator[Vehicle]:
         v.proc.wait()
 
 
-def _truth(out: Path) -> dict[str, np.ndarray]:
-    with (out / "truth.csv").open() as fh:
-        rows = list(csv.reader(fh))
-    data = np.array(rows[1:], dtype=float)
-    return {n: data[:, i] for i, n in enumerate(rows[0])}
-
-
-def _controller_log(out: Path) -> dict[str, np.ndarray]:
-    with (out / "controller.csv").open() as fh:
-        rows = list(csv.reader(fh))
-    data = np.array(rows[1:], dtype=float)
-    return {n: data[:, i] for i, n in enumerate(rows[0])}
+def read_columns(path: Path) -> dict[str, np.ndarray]:
+    """A CSV log (truth.csv, controller.csv) as columns by name."""
+    cols, data = _csv(path)
+    return {n: data[:, i] for i, n in enumerate(cols)}
 
 
 def test_a_ground_station_session(vehicle: Vehicle) -> None:
@@ -229,14 +221,14 @@ def test_a_ground_station_session(vehicle: Vehicle) -> None:
             counters[m.name] = m.value
     summary = v.finish()
 
-    truth = _truth(v.out)
+    truth = read_columns(v.out / "truth.csv")
     t, eff = truth["t_s"], truth["rft_effectiveness"]
     first = t[np.argmax(eff < 1.0)]
     assert abs(first - t_inj) < 1e-6  # applied at the frame the ACK reports
     assert np.all(eff[(t >= t_inj - 1e-9) & (t < t_inj + 0.4)] == 0.5)
     assert eff[-1] == 1.0 and np.all(truth["lft_effectiveness"] == 1.0)
     assert t_inj < t_alarm < t_inj + 1.5
-    log = _controller_log(v.out)
+    log = read_columns(v.out / "controller.csv")
     bank_cmd = log["bank_cmd_deg"]
     assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(5.0)
     assert np.all(log["aoa_cmd_deg"] == pytest.approx(4.0))  # the wrong-target set ignored

@@ -4,7 +4,6 @@ applies, and shows the FDO alarm; with signing, it is refused without the key.""
 
 from __future__ import annotations
 
-import csv
 import json
 import shutil
 import subprocess
@@ -16,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.test_gcs import ROOT, free_port
+from tests.test_gcs import ROOT, free_port, read_columns
 
 MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent))
 MAVLOGDUMP = shutil.which("mavlogdump.py", path=str(Path(sys.executable).parent))
@@ -104,15 +103,11 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
     out = tmp_path / "run"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["final_params"]["DSC_K1"] == 1.5  # the controller runs with the new gain
-    with (out / "controller.csv").open() as fh:
-        rows = list(csv.reader(fh))
-    bank_cmd = np.array([float(r[rows[0].index("bank_cmd_deg")]) for r in rows[1:]])
+    bank_cmd = read_columns(out / "controller.csv")["bank_cmd_deg"]
     assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(3.0)
-    with (out / "truth.csv").open() as fh:
-        rows = list(csv.reader(fh))
-    eff = np.array([float(r[rows[0].index("rft_effectiveness")]) for r in rows[1:]])
+    truth = read_columns(out / "truth.csv")
+    eff, t = truth["rft_effectiveness"], truth["t_s"]
     t_inj = float(injected.split("t=")[1].split(":")[0])
-    t = np.array([float(r[0]) for r in rows[1:]])
     assert np.all(eff[t < t_inj - 1e-9] == 1.0) and np.all(eff[t >= t_inj - 1e-9] == 0.5)
     # MAVProxy's own telemetry log, read by pymavlink's mavlogdump
     assert MAVLOGDUMP is not None

@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import importlib.metadata
 import math
 import socket
 import struct
@@ -595,7 +596,7 @@ class GroundStation:
             self._ack(msg, S.MAV_RESULT_ACCEPTED)
             self._queue(S.MAVLink_autopilot_version_message(
                 S.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | S.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT,
-                (0 << 24) | (1 << 16) | (0 << 8) | 255, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8,
+                _flight_sw_version(), 0, 0, 0, [0] * 8, [0] * 8, [0] * 8,
                 0, 0, 0x33F7C000 + self.sysid))
         elif cmd == S.MAV_CMD_INJECT_FAILURE:
             self._inject(msg, params, src)
@@ -648,6 +649,18 @@ class GroundStation:
             self._flush(src)
             self.statustext(mavlink.MAV_SEVERITY_WARNING,
                             "INJECT_FAILURE: flight model did not confirm")
+
+
+def _flight_sw_version() -> int:
+    """AUTOPILOT_VERSION.flight_sw_version from the installed package's version
+    (major << 24 | minor << 16 | patch << 8 | 255 = release); 0 when it is unknown."""
+    try:
+        parts = importlib.metadata.version("x33ftc").split(".")[:3]
+        major, minor, patch = (int("".join(ch for ch in x if ch.isdigit()) or 0)
+                               for x in (*parts, "0", "0")[:3])
+    except (importlib.metadata.PackageNotFoundError, ValueError):
+        return 0
+    return (major & 0xFF) << 24 | (minor & 0xFF) << 16 | (patch & 0xFF) << 8 | 255
 
 
 def _name(raw: Any) -> str:
