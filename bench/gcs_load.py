@@ -21,6 +21,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from statistics import median
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -40,7 +41,6 @@ class Listener:
         self.sock.settimeout(0.2)
         self.port = self.sock.getsockname()[1]
         self.datagrams = 0
-        self.bytes = 0
         self.stop = False
         self.mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
         self.thread = threading.Thread(target=self._loop, daemon=True)
@@ -51,9 +51,8 @@ class Listener:
         next_req = 0.0
         while not self.stop:
             try:
-                data, vehicle = self.sock.recvfrom(65535)
+                _, vehicle = self.sock.recvfrom(65535)
                 self.datagrams += 1
-                self.bytes += len(data)
             except TimeoutError:
                 pass
             now = time.monotonic()
@@ -95,7 +94,7 @@ def main() -> dict[str, float]:
     r: dict[str, float] = {"controller_compiled": float(bool(x33ftc_ctrl.COMPILED))}
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
-        ls = {False: [], True: []}  # type: dict[bool, list[float]]
+        ls: dict[bool, list[float]] = {False: [], True: []}
         dg: list[float] = []
         for k in range(args.repeats):  # alternate, so that machine drift hits both
             for g in (False, True):
@@ -103,17 +102,16 @@ def main() -> dict[str, float]:
                 ls[g].append(o["cycles_per_s"])
                 if g:
                     dg.append(o["gcs_datagrams_per_s"])
-        rt = {False: [], True: []}  # type: dict[bool, list[float]]
+        rt: dict[bool, list[float]] = {False: [], True: []}
         for k in range(args.repeats):
             for g in (False, True):
                 rt[g].append(one(tmp, f"rt{k}{g}", "realtime", args.rt_seconds, g)["p99_ms"])
-    med = sorted
-    without, with_ = med(ls[False])[len(ls[False]) // 2], med(ls[True])[len(ls[True]) // 2]
+    without, with_ = median(ls[False]), median(ls[True])
     r["lockstep_cycles_per_s_without_gcs"] = round(without, 1)
     r["lockstep_cycles_per_s_with_gcs"] = round(with_, 1)
     r["lockstep_throughput_cost"] = round(1.0 - with_ / without, 4)
-    r["gcs_datagrams_per_s_lockstep"] = round(sorted(dg)[len(dg) // 2], 1)
-    p_without, p_with = med(rt[False])[len(rt[False]) // 2], med(rt[True])[len(rt[True]) // 2]
+    r["gcs_datagrams_per_s_lockstep"] = round(median(dg), 1)
+    p_without, p_with = median(rt[False]), median(rt[True])
     r["rt_p99_ms_without_gcs"] = p_without
     r["rt_p99_ms_with_gcs"] = p_with
     r["rt_p99_increase_ms"] = round(p_with - p_without, 4)

@@ -58,21 +58,24 @@ def _experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _given(args: argparse.Namespace, *names: str) -> list[str]:
+    """The options among ``names`` given on the command line, as arguments to pass on."""
+    out: list[str] = []
+    for name in names:
+        v = getattr(args, name, None)
+        if v is not None:
+            out += [f"--{name.replace('_', '-')}", str(v)]
+    return out
+
+
 def _run(args: argparse.Namespace) -> int:
     from bridge.faults import ScenarioError
     from bridge.sitl import run
     from x33ftc_ctrl.config import ConfigError
 
-    extra: list[str] = []
-    for flag in ("physics_ratio", "duration", "link_timeout", "resend_timeout", "spin_us"):
-        v = getattr(args, flag, None)
-        if v is not None:
-            extra += [f"--{flag.replace('_', '-')}", str(v)]
-    extra_ctrl: list[str] = []
-    for flag in ("sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file"):
-        v = getattr(args, flag, None)
-        if v is not None:
-            extra_ctrl += [f"--{flag.replace('_', '-')}", str(v)]
+    extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
+                   "spin_us")
+    extra_ctrl = _given(args, "sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file")
     try:
         rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
