@@ -34,6 +34,15 @@ def plot_case(res: CaseResult, out: Path, surfaces: Sequence[str], onset_s: floa
         plt.close(fig)
         paths.append(p)
 
+    def finish(fig: Figure, ax: Axes, ylabel: str, what: str, stem: str, ncol: int = 1) -> None:
+        """A single-axes figure: fault line, labels, title, legend, saved."""
+        _fault_line(ax, onset_s, res.name)
+        ax.set_ylabel(ylabel)
+        ax.set_xlabel("time [s]")
+        ax.set_title(f"{what} ({title})")
+        ax.legend(fontsize=7, ncol=ncol)
+        save(fig, stem)
+
     fig, axs = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
     for ax, a, lab in zip(axs, ("bank", "aoa", "beta"), ("bank", "angle of attack", "sideslip"),
                           strict=True):
@@ -49,34 +58,19 @@ def plot_case(res: CaseResult, out: Path, surfaces: Sequence[str], onset_s: floa
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for a in ("x", "y", "z"):
         ax.plot(t, res.col(f"x2d_{a}_deg_s"), label=f"x2d_{a}")
-    _fault_line(ax, onset_s, res.name)
-    ax.set_ylabel("virtual control [deg/s]")
-    ax.set_xlabel("time [s]")
-    ax.set_title(f"virtual control x2d ({title})")
-    ax.legend(fontsize=7)
-    save(fig, "virtual_control")
+    finish(fig, ax, "virtual control [deg/s]", "virtual control x2d", "virtual_control")
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for a, lab in zip(("x", "y", "z"), ("L", "M", "N"), strict=True):
         ax.plot(t, res.col(f"u_{a}_ftlbf"), label=f"u {lab}")
         if res.col(f"u_c_{a}_ftlbf").any():
             ax.plot(t, res.col(f"u_c_{a}_ftlbf"), ":", label=f"u_C {lab}")
-    _fault_line(ax, onset_s, res.name)
-    ax.set_ylabel("torque [ft lbf]")
-    ax.set_xlabel("time [s]")
-    ax.set_title(f"control torques ({title})")
-    ax.legend(fontsize=7, ncol=2)
-    save(fig, "torques")
+    finish(fig, ax, "torque [ft lbf]", "control torques", "torques", ncol=2)
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for s in surfaces:
         ax.plot(t, res.col(f"{s}_pos_deg"), label=s)
-    _fault_line(ax, onset_s, res.name)
-    ax.set_ylabel("deflection [deg]")
-    ax.set_xlabel("time [s]")
-    ax.set_title(f"surface deflections ({title})")
-    ax.legend(fontsize=7, ncol=4)
-    save(fig, "deflections")
+    finish(fig, ax, "deflection [deg]", "surface deflections", "deflections", ncol=4)
 
     fig, axs = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
     for ax, a, lab in zip(axs, ("x", "y", "z"), ("p", "q", "r"), strict=True):
