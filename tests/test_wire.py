@@ -19,8 +19,11 @@ from x33ftc_ctrl.wire import (
     StateFrame,
     WireError,
     decode_command,
+    decode_state,
     iter_frames,
     measurement,
+    parse_command_datagram,
+    parse_state_datagram,
     round_trip_command,
     round_trip_state,
 )
@@ -129,6 +132,80 @@ def test_command_out_of_range_or_non_finite_is_rejected(bad: float) -> None:
     (f,) = iter_frames(Packer(1, 1).command(CommandFrame(1, tuple(controls), 0, 1)))
     with pytest.raises(WireError, match="control 3"):
         decode_command(f.payload, 8)
+
+
+def _general_state(data: bytes) -> StateFrame | None:
+    """What the general path makes of a datagram: the state, or None if it is rejected."""
+    try:
+        frames = list(iter_frames(data))
+        if [f.msgid for f in frames] != [331, 107]:
+            return None
+        return decode_state(frames[0].payload, frames[1].payload)
+    except WireError:
+        return None
+
+
+def _general_command(data: bytes) -> CommandFrame | None:
+    try:
+        frames = list(iter_frames(data))
+        if [f.msgid for f in frames] != [93]:
+            return None
+        return decode_command(frames[0].payload, 8)
+    except WireError:
+        return None
+
+
+def test_fast_paths_accept_what_the_general_path_accepts() -> None:
+    data = Packer(1, 200).state(STATE)
+    assert parse_state_datagram(data) == _general_state(data) == round_trip_state(
+        Packer(1, 200), STATE)
+    cmd = Packer(1, 1).command(CommandFrame(7, (0.5, -0.25) + (0.0,) * 14, 160, 1))
+    assert parse_command_datagram(cmd, 8) == _general_command(cmd)
+    assert parse_command_datagram(cmd, 8).controls[:2] == (0.5, -0.25)
+
+
+def test_fast_paths_never_accept_what_the_general_path_rejects() -> None:
+    """Random mutations of good datagrams: the fast path either agrees with the general
+    path or declines (None), so every rejection is still counted by the general path."""
+    rng = random.Random(11)
+    good = [(Packer(1, 200).state(STATE), parse_state_datagram, _general_state),
+            (Packer(1, 1).command(CommandFrame(9, (0.1,) * 8, 160, 1)),
+             lambda d: parse_command_datagram(d, 8), _general_command)]
+    declined = 0
+    for data, fast, general in good:
+        for _ in range(3000):
+            b = bytearray(data)
+            for _ in range(rng.randrange(1, 4)):
+                b[rng.randrange(len(b))] = rng.randrange(256)
+            if rng.random() < 0.2:
+                b = b[: rng.randrange(len(b))]
+            got = fast(bytes(b))
+            if got is None:
+                declined += 1
+            else:
+                assert got == general(bytes(b))
+    assert declined > 5000
+
+
+def test_fast_paths_decline_signed_wrong_and_non_finite_frames() -> None:
+    s = STATE._replace(omega_rad_s=(0.0, 0.0, math.nan))  # the yaw rate is checked too
+    bad = Packer(1, 200).state(s)
+    assert parse_state_datagram(bad) is None
+    odo, sen = iter_frames(bad)
+    with pytest.raises(WireError, match="non-finite"):
+        decode_state(odo.payload, sen.payload)
+    mv = mavlink.MAVLink(None, srcSystem=1, srcComponent=1)
+    mv.signing.secret_key = bytes(32)
+    mv.signing.sign_outgoing = True
+    signed = mavlink.MAVLink_hil_actuator_controls_message(
+        1, [0.0] * 16, 0, 1).pack(mv)
+    assert parse_command_datagram(signed, 8) is None  # the general path checks signatures
+    cmd = Packer(1, 1).command(CommandFrame(7, (0.5,) * 8, 160, 1))
+    assert parse_command_datagram(cmd + cmd, 8) is None  # two frames: general path
+    assert parse_state_datagram(cmd) is None and parse_command_datagram(
+        Packer(1, 200).state(STATE), 8) is None
+    over = Packer(1, 1).command(CommandFrame(7, (1.5,) * 8, 160, 1))
+    assert parse_command_datagram(over, 8) is None
 
 
 def test_binary_log_round_trips_exactly_and_in_chunks(tmp_path) -> None:

@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 import struct
 from collections.abc import Iterator, Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from fastcrc import crc16
 
@@ -51,6 +51,11 @@ COMMAND_LONG_ID = 76
 _ODOMETRY = struct.Struct("<Q3f4f3f3f21f21fBBBBb")
 _HIL_SENSOR = struct.Struct("<Q13fIB")
 _HIL_ACTUATOR_CONTROLS = struct.Struct("<QQ16fB")
+# the leading fields the state uses (time, position, q, velocity, rates; time, 13 floats):
+# the rest of both payloads is the same in every frame the bridge sends
+_ODOMETRY_HEAD = struct.Struct("<Q3f4f3f3f")
+_HIL_SENSOR_HEAD = struct.Struct("<Q13f")
+_CRC16 = struct.Struct("<H")
 
 MAV_FRAME_LOCAL_NED = 1
 MAV_FRAME_BODY_FRD = 12
@@ -112,8 +117,28 @@ _KNOWN = {
 }
 
 
-def _crc(data: bytes, extra: int) -> int:
-    return int(crc16.mcrf4xx(data + bytes((extra,)), 0xFFFF))
+_EXTRA = [bytes((k,)) for k in range(256)]
+
+
+def _crc(data: bytes | memoryview, extra: int) -> int:
+    """X.25 CRC of a frame (header after the magic byte, and payload), then its CRC_EXTRA."""
+    return int(crc16.mcrf4xx(_EXTRA[extra], crc16.mcrf4xx(data, 0xFFFF)))
+
+
+def _truncated(payload: bytes) -> bytes:
+    """MAVLink 2 payload truncation: trailing zero bytes are not sent (at least one is)."""
+    n = len(payload)
+    while n > 1 and payload[n - 1] == 0:
+        n -= 1
+    return payload if n == len(payload) else payload[:n]
+
+
+# Every state frame the bridge sends ends with the same bytes: unknown covariances (NaN
+# first element), the frame ids and quality 100 (ODOMETRY); fields_updated and id 0, which
+# truncation drops (HIL_SENSOR). They are packed once.
+_ODOMETRY_TAIL = _ODOMETRY.pack(0, *(0.0,) * 13, *_NAN_COV, *_NAN_COV, MAV_FRAME_LOCAL_NED,
+                                MAV_FRAME_BODY_FRD, 0, 0, 100)[_ODOMETRY_HEAD.size:]
+_HIL_SENSOR_TAIL = _truncated(struct.pack("<IB", HIL_SENSOR_FIELDS, 0))
 
 
 class Packer:
@@ -123,13 +148,14 @@ class Packer:
         self.sysid, self.compid, self.seq = sysid, compid, 0
 
     def frame(self, msgid: int, crc_extra: int, payload: bytes) -> bytes:
-        n = len(payload)
-        while n > 1 and payload[n - 1] == 0:  # MAVLink 2 payload truncation
-            n -= 1
-        body = HEADER.pack(MAVLINK2_MAGIC, n, 0, 0, self.seq, self.sysid, self.compid,
-                           msgid & 0xFFFF, msgid >> 16) + payload[:n]
+        return self._frame(msgid, crc_extra, _truncated(payload))
+
+    def _frame(self, msgid: int, crc_extra: int, payload: bytes) -> bytes:
+        """Header, an already truncated payload, and the CRC."""
+        body = HEADER.pack(MAVLINK2_MAGIC, len(payload), 0, 0, self.seq, self.sysid,
+                           self.compid, msgid & 0xFFFF, msgid >> 16) + payload
         self.seq = (self.seq + 1) & 0xFF
-        return body + struct.pack("<H", _crc(body[1:], crc_extra))
+        return body + _CRC16.pack(_crc(memoryview(body)[1:], crc_extra))
 
     def state(self, s: StateFrame) -> bytes:
         """The two-frame state datagram."""
@@ -141,14 +167,13 @@ class Packer:
         w, x, y, z = s.q_nb
         vx, vy, vz = s.v_body_m_s
         p, q, r = s.omega_rad_s
-        odo = _ODOMETRY.pack(s.time_usec, _NAN, _NAN, -s.alt_m, w, x, y, z, vx, vy, vz, p, q, r,
-                             *_NAN_COV, *_NAN_COV, MAV_FRAME_LOCAL_NED, MAV_FRAME_BODY_FRD, 0,
-                             0, 100)
-        sen = _HIL_SENSOR.pack(s.time_usec, 0.0, 0.0, 0.0, p, q, r, 0.0, 0.0, 0.0,
-                               s.pressure_pa / 100.0, s.qbar_pa / 100.0, _NAN,
-                               s.temperature_k - 273.15, HIL_SENSOR_FIELDS, 0)
-        return (self.frame(ODOMETRY_ID, ODOMETRY_CRC, odo),
-                self.frame(HIL_SENSOR_ID, HIL_SENSOR_CRC, sen))
+        odo = _ODOMETRY_HEAD.pack(s.time_usec, _NAN, _NAN, -s.alt_m, w, x, y, z, vx, vy, vz,
+                                  p, q, r) + _ODOMETRY_TAIL
+        sen = _HIL_SENSOR_HEAD.pack(s.time_usec, 0.0, 0.0, 0.0, p, q, r, 0.0, 0.0, 0.0,
+                                    s.pressure_pa / 100.0, s.qbar_pa / 100.0, _NAN,
+                                    s.temperature_k - 273.15) + _HIL_SENSOR_TAIL
+        return (self._frame(ODOMETRY_ID, ODOMETRY_CRC, odo),
+                self._frame(HIL_SENSOR_ID, HIL_SENSOR_CRC, sen))
 
     def command(self, c: CommandFrame) -> bytes:
         controls = tuple(c.controls) + (0.0,) * (16 - len(c.controls))
@@ -180,8 +205,8 @@ def iter_frames(datagram: bytes, crc_extras: dict[int, int] | None = None) -> It
             extra = crc_extras.get(msgid)
         payload = raw[HEADER.size : HEADER.size + ln]
         if extra is not None:
-            (crc,) = struct.unpack_from("<H", raw, HEADER.size + ln)
-            if crc != _crc(raw[1 : HEADER.size + ln], extra):
+            (crc,) = _CRC16.unpack_from(raw, HEADER.size + ln)
+            if crc != _crc(memoryview(raw)[1 : HEADER.size + ln], extra):
                 raise CrcError(f"msg {msgid}: bad CRC")
             full = _KNOWN.get(msgid, (0, 0))[1]
             if ln > full > 0:
@@ -192,17 +217,36 @@ def iter_frames(datagram: bytes, crc_extras: dict[int, int] | None = None) -> It
 
 
 def decode_state(odo: bytes, sensor: bytes) -> StateFrame:
-    o = _ODOMETRY.unpack(odo)
-    s = _HIL_SENSOR.unpack(sensor)
-    if o[0] != s[0]:
-        raise WireError(f"ODOMETRY time {o[0]} and HIL_SENSOR time {s[0]} differ")
-    vals = (*o[3:13], s[10], s[11], s[13])
-    if not all(map(math.isfinite, vals)):
-        raise WireError(f"non-finite state field at time_usec {o[0]}")
-    return StateFrame(
-        o[0], (o[4], o[5], o[6], o[7]), (o[8], o[9], o[10]), (o[11], o[12], o[13]), -o[3],
-        s[11] * 100.0, s[10] * 100.0, s[13] + 273.15,
-    )
+    """The state from full-length (zero-padded) ODOMETRY and HIL_SENSOR payloads."""
+    return _state(_ODOMETRY_HEAD.unpack_from(odo), _HIL_SENSOR_HEAD.unpack_from(sensor))
+
+
+def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
+    """From the leading ODOMETRY and HIL_SENSOR fields (the two ``_HEAD`` structs)."""
+    t: int = o[0]
+    z: float = o[3]
+    qw: float = o[4]
+    qx: float = o[5]
+    qy: float = o[6]
+    qz: float = o[7]
+    vx: float = o[8]
+    vy: float = o[9]
+    vz: float = o[10]
+    p: float = o[11]
+    q: float = o[12]
+    r: float = o[13]
+    p_abs: float = s[10]
+    p_diff: float = s[11]
+    temp: float = s[13]
+    if t != s[0]:
+        raise WireError(f"ODOMETRY time {t} and HIL_SENSOR time {s[0]} differ")
+    # float32 values: the sum of these 14 cannot overflow a double, so it is finite exactly
+    # when all of them are
+    total = z + qw + qx + qy + qz + vx + vy + vz + p + q + r + p_abs + p_diff + temp
+    if not math.isfinite(total):
+        raise WireError(f"non-finite state field at time_usec {t}")
+    return StateFrame(t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z, p_diff * 100.0,
+                      p_abs * 100.0, temp + 273.15)
 
 
 def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
@@ -212,6 +256,60 @@ def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
         if not (math.isfinite(c) and -1.0 <= c <= 1.0):
             raise WireError(f"control {k} = {c!r} at time_usec {v[0]} is outside [-1, 1]")
     return CommandFrame(v[0], tuple(controls), v[18], v[1])
+
+
+def _head_ok(d: bytes, i: int, msgid: int, crc_extra: int, full: int) -> int:
+    """Length of the payload of the unsigned frame ``msgid`` at ``d[i]`` if its header and
+    CRC check out and the payload holds at least ``full`` bytes' worth of the fields read;
+    else -1."""
+    n = len(d)
+    if n < i + HEADER.size + 2 or d[i] != MAVLINK2_MAGIC or d[i + 2] != 0:
+        return -1
+    if d[i + 7] | (d[i + 8] << 8) | (d[i + 9] << 16) != msgid:
+        return -1
+    ln = d[i + 1]
+    end = i + HEADER.size + ln
+    if ln < full or n < end + 2:
+        return -1
+    if d[end] | (d[end + 1] << 8) != _crc(memoryview(d)[i + 1 : end], crc_extra):
+        return -1
+    return ln
+
+
+def parse_state_datagram(d: bytes) -> StateFrame | None:
+    """The fast path for the expected state datagram: exactly one ODOMETRY and one
+    HIL_SENSOR, unsigned, checksums good, one time, finite fields. Anything else gives
+    None, and the caller takes the general path (:func:`iter_frames`, which says what is
+    wrong)."""
+    ln = _head_ok(d, 0, ODOMETRY_ID, ODOMETRY_CRC, _ODOMETRY_HEAD.size)
+    if ln < 0:
+        return None
+    i = HEADER.size + ln + 2
+    ln2 = _head_ok(d, i, HIL_SENSOR_ID, HIL_SENSOR_CRC, _HIL_SENSOR_HEAD.size)
+    if ln2 < 0 or len(d) != i + HEADER.size + ln2 + 2 or ln2 > _HIL_SENSOR.size:
+        return None
+    if ln > _ODOMETRY.size:
+        return None
+    try:
+        return _state(_ODOMETRY_HEAD.unpack_from(d, HEADER.size),
+                      _HIL_SENSOR_HEAD.unpack_from(d, i + HEADER.size))
+    except WireError:
+        return None
+
+
+def parse_command_datagram(d: bytes, n_surfaces: int) -> CommandFrame | None:
+    """The fast path for the expected command datagram: exactly one full-length, unsigned
+    HIL_ACTUATOR_CONTROLS with a good checksum and controls in [-1, 1]; else None (the
+    caller takes the general path)."""
+    size = _HIL_ACTUATOR_CONTROLS.size
+    if len(d) != HEADER.size + size + 2:
+        return None
+    if _head_ok(d, 0, HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC, size) < 0:
+        return None
+    try:
+        return decode_command(d[HEADER.size : HEADER.size + size], n_surfaces)
+    except WireError:
+        return None
 
 
 def time_usec(t_s: float) -> int:
