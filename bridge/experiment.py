@@ -323,7 +323,7 @@ def run_case(
     last_print = wall0
     for k in range(n):
         t = plant.t_s
-        injector.apply(plant, t, plant.applied_deg())
+        injector.apply(plant, t, plant.applied_deg)
         if wire:
             assert isinstance(plant, JSBSimAdapter)
             meas, tc = wire_measurement(round_trip_state(packer, plant.wire_state()))

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -122,7 +122,10 @@ class FaultInjector:
     def _log(self, t: float, msg: str) -> None:
         self.events.append((t, msg))
 
-    def apply(self, plant: FaultablePlant, t: float, positions: Sequence[float]) -> None:
+    def apply(self, plant: FaultablePlant, t: float,
+              positions: Callable[[], Sequence[float]]) -> None:
+        """Start and clear the faults due at ``t``. ``positions`` reads the surface positions
+        [deg]; it is called only when a stuck fault needs them."""
         eps = 1e-9
         for i, f in enumerate(self.faults):
             on = not self._cancelled[i] and f.onset_s - eps <= t < f.end_s - eps
@@ -138,11 +141,12 @@ class FaultInjector:
             elif not on and self._active[i]:
                 self._active[i] = False
                 self._clear(plant, f, t)
+        now = positions() if self._override else ()
         for s, pos in list(self._override.items()):
             k = self.surfaces.index(s)
             stuck = [f for i, f in enumerate(self.faults)
                      if self._active[i] and f.kind == "stuck" and f.surface == s]
-            if stuck and abs(positions[k] - pos) < 1e-6:
+            if stuck and abs(now[k] - pos) < 1e-6:
                 plant.set_malfunction(s, "fail_stuck", True)
 
     def inject(self, fault: Fault) -> None:
@@ -164,15 +168,15 @@ class FaultInjector:
                 n += 1
         return n
 
-    def _start(self, plant: FaultablePlant, f: Fault, t: float, positions: Sequence[float]
-               ) -> None:
+    def _start(self, plant: FaultablePlant, f: Fault, t: float,
+               positions: Callable[[], Sequence[float]]) -> None:
         if f.kind == "loe":
             self._log(t, f"{f.surface}: loss of effectiveness {100 * (f.magnitude or 0):.0f} %"
                       + (f" over {f.ramp_s:g} s" if f.ramp_s else ""))
         elif f.kind == "stuck":
             if f.magnitude is None:
                 plant.set_malfunction(f.surface, "fail_stuck", True)
-                pos = positions[self.surfaces.index(f.surface)]
+                pos = positions()[self.surfaces.index(f.surface)]
                 self._log(t, f"{f.surface}: stuck at {pos:.3f} deg")
             else:
                 self._override[f.surface] = f.magnitude
@@ -201,6 +205,10 @@ class FaultInjector:
         elif f.kind == "bias":
             plant.set_bias(f.surface, 0.0)
         self._log(t, f"{f.surface}: {f.kind} cleared")
+
+    def effectiveness_now(self) -> tuple[float, ...]:
+        """Each surface's effectiveness, in surface order."""
+        return tuple(self.effectiveness.values())  # keys were made in surface order
 
     def commands(self, delta_deg: Sequence[float]) -> list[float]:
         """The controller's commands with any stuck-at-position override applied."""

@@ -44,6 +44,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from bridge.experiment import ExperimentSpec, JSBSimAdapter, state_frame
 from bridge.faults import Fault, FaultInjector, ScenarioError, load_scenario
 from bridge.histogram import Histogram
+from bridge.plant import PlantState
 from x33ftc_ctrl.binlog import BinaryLog
 from x33ftc_ctrl.gcs import FailureRefusedError, parse_inject_failure
 from x33ftc_ctrl.node import (
@@ -64,6 +65,7 @@ from x33ftc_ctrl.wire import (
     decode_command,
     deflections_from_controls,
     iter_frames,
+    parse_command_datagram,
 )
 
 DEG = 180.0 / math.pi
@@ -141,6 +143,10 @@ class Bridge:
         if src[:2] != self.ctrl_addr:
             self.counters["wrong_source"] += 1
             return []
+        cmd = parse_command_datagram(data, len(self.names))
+        if cmd is not None:  # the usual datagram: one valid command
+            self.tlog.write_frames((data,))
+            return [cmd]
         try:
             frames = list(iter_frames(data))
         except WireError:
@@ -193,7 +199,7 @@ class Bridge:
         """At a frame boundary: ground-station requests become faults, the injector applies
         every fault to JSBSim, and only then are the requests acknowledged."""
         acks = self._take_injections(t) if self.injections else []
-        self.injector.apply(self.plant, t, self.plant.applied_deg())
+        self.injector.apply(self.plant, t, self.plant.applied_deg)
         if acks:
             self._ack_injections(acks, t)
 
@@ -277,43 +283,50 @@ class Bridge:
             (self.out / "events.json").write_text(json.dumps(events, indent=2) + "\n")
         return rc
 
-    def _row(self, received: Sequence[float], applied: Sequence[float], failsafe: bool,
-             age: int, perr: float, lat: float) -> list[float]:
-        s = self._state
-        eff = self.injector.effectiveness
+    @staticmethod
+    def _row(s: PlantState, eff: Sequence[float], received: Sequence[float],
+             applied: Sequence[float], failsafe: bool, age: int, perr: float, lat: float
+             ) -> list[float]:
+        """One truth row: frame state ``s``, effectiveness ``eff`` (surface order)."""
         return [s.t_s, s.bank_rad, s.aoa_rad, s.beta_rad, *s.omega_rad_s, s.alt_m, s.qbar_pa,
-                s.mach, *received, *applied, *s.surface_pos_deg, *(eff[x] for x in self.names),
+                s.mach, *received, *applied, *s.surface_pos_deg, *eff,
                 float(failsafe), float(age), perr, lat]
 
     def _recv_spin(self) -> tuple[bytes, Any] | None:
-        """Poll the socket for up to ``--spin-us`` (the command is due within ~0.1 ms in
-        lockstep; a spinning CPU takes it sooner than a halted one wakes)."""
+        """Poll the (non-blocking) socket for up to ``--spin-us`` (the command is due within
+        ~0.1 ms in lockstep; a spinning CPU takes it sooner than a halted one wakes)."""
         sock, clock = self.sock, time.perf_counter
         end = clock() + self.spin_s
-        sock.setblocking(False)
+        while True:
+            try:
+                return sock.recvfrom(65535)
+            except (BlockingIOError, InterruptedError):
+                if clock() >= end:
+                    return None
+
+    def _recv_wait(self) -> tuple[bytes, Any] | None:
+        """Block for up to ``--resend-timeout`` for a datagram on the non-blocking socket."""
+        ready, _, _ = select.select([self.sock], [], [], self.resend_timeout)
+        if not ready:
+            return None
         try:
-            while clock() < end:
-                try:
-                    return sock.recvfrom(65535)
-                except (BlockingIOError, InterruptedError):
-                    pass
-        finally:
-            sock.setblocking(True)
-        return None
+            return self.sock.recvfrom(65535)
+        except (BlockingIOError, InterruptedError):
+            return None
 
     def _lockstep(self, n: int, writer: Any) -> int:
-        rows: list[list[float]] = []
+        rows: list[Any] = []
         try:
             return self._lockstep_loop(n, writer, rows)
         finally:  # the last frame's row, held back while waiting, is never lost
-            for row in rows:
-                writer.append(row)
+            for args in rows:
+                writer.append(self._row(*args))
 
-    def _lockstep_loop(self, n: int, writer: Any, rows: list[list[float]]) -> int:
-        """Frame k's truth row is written after frame k+1's state has gone out (off the
-        critical path: while the controller computes); ``rows`` holds it until then."""
-        sock = self.sock
-        sock.settimeout(self.resend_timeout)
+    def _lockstep_loop(self, n: int, writer: Any, rows: list[Any]) -> int:
+        """Frame k's truth row is built and written after frame k+1's state has gone out
+        (off the critical path: while the controller computes); ``rows`` holds what it is
+        made of until then."""
+        self.sock.setblocking(False)
         for k in range(n):
             if self.stop:
                 return k
@@ -322,16 +335,14 @@ class Bridge:
             self._state = self.plant.plant.state()
             t_usec, sent = self._send_state()
             while rows:  # the previous frame's row, while the controller works
-                writer.append(rows.pop())
+                writer.append(self._row(*rows.pop()))
             cmd = None
             resends = 0
             while cmd is None:
                 got = self._recv_spin() if self.spin_s > 0.0 else None
-                try:
-                    if got is None:
-                        sock.settimeout(self.resend_timeout)
-                        got = sock.recvfrom(65535)
-                except TimeoutError:
+                if got is None:
+                    got = self._recv_wait()
+                if got is None:
                     if self.stop:
                         return k
                     resends += 1
@@ -341,7 +352,7 @@ class Bridge:
                         raise LinkError(
                             f"no command for frame {k} (t = {t:.6f} s, time_usec {t_usec}) after"
                             f" {self.max_resends} resends in"
-                            f" {self.max_resends * self.resend_timeout:.2f} s") from None
+                            f" {self.max_resends * self.resend_timeout:.2f} s")
                     t_usec, _ = self._send_state()
                     continue
                 for c in self._commands_in(*got):
@@ -360,7 +371,8 @@ class Bridge:
             received = deflections_from_controls(cmd.controls[: len(self.names)], self.scale)
             applied = self.injector.commands(received)
             self.plant.set_commands(applied)
-            rows.append(self._row(received, applied, False, 0, 0.0, lat))
+            rows.append((self._state, self.injector.effectiveness_now(), received,
+                         applied, False, 0, 0.0, lat))
             self.plant.advance(self.ratio)
         return n
 
@@ -439,7 +451,8 @@ class Bridge:
             self._apply_faults(t)
             applied = self.injector.commands(neutral if failsafe else held)
             self.plant.set_commands(applied)
-            writer.append(self._row(received, applied, failsafe, k - last_cmd_frame - 1,
+            writer.append(self._row(self._state, self.injector.effectiveness_now(),
+                                    received, applied, failsafe, k - last_cmd_frame - 1,
                                     perr, lat))
             self.plant.advance(self.ratio)
             self._state = self.plant.plant.state()

@@ -19,7 +19,7 @@ def _fly(faults: list[Fault], cmd: list[float], seconds: float = 3.0,
     ts, pos, eff, moment = [], [], [], []
     for _k in range(round(seconds * 250)):
         t = p.t_s
-        inj.apply(p, t, p.surface_positions_deg())
+        inj.apply(p, t, p.surface_positions_deg)
         c = cmd_after if (cmd_after is not None and t >= 1.5) else cmd
         p.set_commands(inj.commands(c))
         p.step(4)

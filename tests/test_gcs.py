@@ -290,12 +290,12 @@ def test_run_time_faults_start_and_clear() -> None:
     pos = [0.0] * 8
     inj.inject(Fault("rft", "loe", onset_s=1.0, magnitude=0.5))
     inj.inject(Fault("lei", "stuck", onset_s=1.0))
-    inj.apply(plant, 1.0, pos)
+    inj.apply(plant, 1.0, lambda: pos)
     assert plant.eff == {"rft": 0.5} and plant.malf == {("lei", "fail_stuck"): True}
     assert inj.clear_surface("rft", 2.0) == 1 and inj.clear_surface("lei", 2.0) == 1
-    inj.apply(plant, 2.0, pos)
+    inj.apply(plant, 2.0, lambda: pos)
     assert plant.eff == {"rft": 1.0} and plant.malf == {("lei", "fail_stuck"): False}
-    inj.apply(plant, 3.0, pos)  # stays cleared
+    inj.apply(plant, 3.0, lambda: pos)  # stays cleared
     assert plant.eff == {"rft": 1.0} and inj.effectiveness["rft"] == 1.0
 
 

@@ -74,6 +74,7 @@ from x33ftc_ctrl.wire import (
     decode_state,
     iter_frames,
     measurement,
+    parse_state_datagram,
 )
 
 GCS_BATCH = 8
@@ -226,6 +227,14 @@ class ControllerNode:
         if self.bridge_addr is not None and src != self.bridge_addr:
             self.stats["wrong_source"] += 1
             return True
+        state = parse_state_datagram(data)
+        if state is not None and (self.last_time is None or state.time_usec > self.last_time):
+            # the usual datagram: one whole, new state frame
+            self.bridge_addr = src
+            self.step(state, src)
+            if self.pending:
+                self._drop_answered()
+            return True
         try:
             frames = list(iter_frames(data))
         except WireError:
@@ -267,11 +276,14 @@ class ControllerNode:
                 self.stats["rejected"] += 1
                 continue
             self.step(state, src)
-        # drop incomplete frames older than the newest answered one
+        self._drop_answered()
+        return True
+
+    def _drop_answered(self) -> None:
+        """Drop incomplete frames older than the newest answered one."""
         if self.last_time is not None:
             for t in [t for t in self.pending if t <= self.last_time]:
                 del self.pending[t]
-        return True
 
     def failure_ack(self, raw: bytes) -> None:
         msgs = parse_frames(raw)
@@ -334,10 +346,12 @@ class ControllerNode:
                 got = None
                 end = clock() + spin
                 while True:
-                    with contextlib.suppress(BlockingIOError, InterruptedError):
+                    try:
                         got = sock.recvfrom(65535)
-                    if got is not None or clock() >= end:
                         break
+                    except (BlockingIOError, InterruptedError):
+                        if clock() >= end:
+                            break
                 if got is not None:
                     if not self.handle(*got):
                         told_to_stop = True
