@@ -2,9 +2,18 @@
 
 In one run:
   (a) raw UDP ping-pong between two processes with the SITL's message sizes (state datagram
-      319 bytes, command 93 bytes): the practical limit of this machine;
+      319 bytes, command 93 bytes), each end blocking in recv: the practical limit of this
+      machine (``pingpong_per_s``, before and after (b)); also with both ends polling, as
+      the lockstep SITL does (``pingpong_spin_per_s``);
   (b) lockstep SITL control cycles per second (paper-fault-ftc, 250 Hz, 1 kHz physics) and
-      their ratio to (a);
+      their ratio to (a); the same at 1 kHz control and 1 kHz physics (``lockstep1k_*``).
+      The compute that no transport can hide is timed in this process too: one JSBSim step
+      (``jsbsim_step_us``) and one controller step (``controller_step_us``). A lockstep cycle
+      holds ``physics_ratio`` JSBSim steps, one controller step and one round trip in
+      sequence (``lockstep_compute_us`` is the first two), so ``lockstep_ratio_ceiling`` =
+      (1 / ping-pong rate) / (that compute + one polled round trip) is the ratio that
+      processes spending nothing else would reach; ``lockstep_overhead_us`` is what each
+      cycle spends beyond those (encoding, decoding, logging, the other system calls);
   (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
       p99 period error, deadline-miss fraction, real-time factor;
   (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep.
@@ -28,10 +37,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+sys.path.insert(0, str(ROOT / "bench"))
+
+import statistics  # noqa: E402
+
 import numpy as np  # noqa: E402
+from controller_step import record  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
+from bridge.plant import JSBSimPlant  # noqa: E402
 from bridge.sitl import run  # noqa: E402
+from x33ftc_ctrl.config import Config  # noqa: E402
+from x33ftc_ctrl.controller import Controller  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
 
@@ -57,6 +74,68 @@ def pingpong(n: int = 20000) -> float:
     dt = time.perf_counter() - t0
     os.waitpid(pid, 0)
     return n / dt
+
+
+def pingpong_spin(n: int = 40000) -> float:
+    """The same exchange with both ends polling their non-blocking sockets."""
+    a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    a.bind(("127.0.0.1", 0))
+    b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    b.bind(("127.0.0.1", 0))
+    a.setblocking(False)
+    b.setblocking(False)
+    pid = os.fork()
+    if pid == 0:
+        reply = b"c" * COMMAND_BYTES
+        for _ in range(n):
+            while True:
+                try:
+                    _, src = b.recvfrom(2048)
+                    break
+                except BlockingIOError:
+                    pass
+            b.sendto(reply, src)
+        os._exit(0)
+    msg = b"s" * STATE_BYTES
+    dst = b.getsockname()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        a.sendto(msg, dst)
+        while True:
+            try:
+                a.recv(2048)
+                break
+            except BlockingIOError:
+                pass
+    dt = time.perf_counter() - t0
+    os.waitpid(pid, 0)
+    return n / dt
+
+
+def compute_us() -> tuple[float, float, float]:
+    """Median microseconds of one JSBSim step (the X-33 at the reentry condition, 1 kHz),
+    of one controller step at 250 Hz and at 1 kHz (replaying a fault_ftc run's
+    measurements), timed in this process."""
+    plant = JSBSimPlant(physics_hz=1000.0)
+    run_step = plant.step
+    per: list[float] = []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        run_step(500)
+        per.append((time.perf_counter() - t0) / 500 * 1e6)
+    frames = record(12.0)  # the fault at 10 s, and detection after it
+    steps: dict[float, list[float]] = {}
+    for rate in (250.0, 1000.0):
+        steps[rate] = []
+        for _ in range(2):
+            step = Controller(Config().with_overrides(
+                ftc={"enabled": True}, controller={"rate_hz": rate})).step
+            for m, t in frames:
+                t0_ns = time.perf_counter_ns()
+                step(m, t)
+                steps[rate].append((time.perf_counter_ns() - t0_ns) / 1000.0)
+    return (statistics.median(per), statistics.median(steps[250.0]),
+            statistics.median(steps[1000.0]))
 
 
 def rss_kb(pid: int) -> int:
@@ -143,6 +222,27 @@ def main() -> dict[str, float]:
         result["lockstep_cycles_per_s"] = round(ls, 1)
         result["lockstep_ratio"] = round(ls / ((pp + pp_after) / 2), 4)
         result["lockstep_command_latency_ms_p50"] = loop["command_latency_ms_p50"]
+        _, s = run("paper-fault-ftc", "lockstep", tmp / "lockstep1k", figures=False,
+                   quiet=True, rate_hz=1000.0,
+                   extra_bridge=["--duration", str(args.lockstep_seconds),
+                                 "--physics-ratio", "1"])
+        loop1k = s["loop"]
+        ls1k = loop1k["control_cycles"] / loop1k["wall_s"]
+        spin = pingpong_spin()
+        jsb_us, ctrl_us, ctrl1k_us = compute_us()
+        pp_mean = (pp + pp_after) / 2
+        result["pingpong_spin_per_s"] = round(spin, 1)
+        result["lockstep1k_cycles_per_s"] = round(ls1k, 1)
+        result["lockstep1k_ratio"] = round(ls1k / pp_mean, 4)
+        result["jsbsim_step_us"] = round(jsb_us, 2)
+        result["controller_step_us"] = round(ctrl_us, 2)
+        result["controller_step_us_1k"] = round(ctrl1k_us, 2)
+        for key, cycles, physics, c_us in (("lockstep", ls, 4, ctrl_us),
+                                           ("lockstep1k", ls1k, 1, ctrl1k_us)):
+            floor_us = physics * jsb_us + c_us
+            result[f"{key}_compute_us"] = round(floor_us, 2)
+            result[f"{key}_ratio_ceiling"] = round(1e6 / pp_mean / (floor_us + 1e6 / spin), 4)
+            result[f"{key}_overhead_us"] = round(1e6 / cycles - floor_us - 1e6 / spin, 2)
         for key, rate, ratio in (("rt250", 250.0, 4), ("rt1k", 1000.0, 1)):
             _, s = run("paper-fault-ftc", "realtime", tmp / key, figures=False, quiet=True,
                        extra_bridge=["--duration", str(args.rt_seconds),
@@ -161,7 +261,9 @@ def main() -> dict[str, float]:
             result.update(memory_soak(args.rss_hours, tmp / "soak"))
     r = result
     print(f"ping-pong {r['pingpong_per_s']:.0f}/s; lockstep {r['lockstep_cycles_per_s']:.0f}"
-          f" cycles/s (ratio {r['lockstep_ratio']:.3f}); real-time p99 period error"
+          f" cycles/s (ratio {r['lockstep_ratio']:.3f}, ceiling"
+          f" {r['lockstep_ratio_ceiling']:.3f} with {r['lockstep_compute_us']:.1f} us of JSBSim"
+          " and controller per cycle); real-time p99 period error"
           f" {r['rt250_period_error_ms_p99']} ms at 250 Hz, {r['rt1k_period_error_ms_p99']} ms"
           " at 1 kHz")
     print(json.dumps(result))
