@@ -16,7 +16,8 @@ In one run:
       cycle spends beyond those (encoding, decoding, logging, the other system calls);
   (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
       p99 period error, deadline-miss fraction, real-time factor;
-  (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep.
+  (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep,
+      and the loop's rate in the first and the last tenth of that soak.
 
 Options shorten the run (``--rt-seconds``, ``--rss-hours``); the figures printed say what
 was run. One JSON object on the last line.
@@ -173,7 +174,8 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
     # both processes do after it; growth from the sample at 10 % of that span to its end
     running = [i for i in range(1, len(samples)) if samples[i][3] > samples[i - 1][3]]
     # the last growth is the bridge's final flush, when both processes start converting
-    live = samples[: running[-2] + 1] if len(running) > 1 else samples
+    # and from the first sample at which the loop had started writing (not the start-up)
+    live = samples[running[0] : running[-2] + 1] if len(running) > 2 else samples
     first = live[max(0, len(live) // 10)]
     last = live[-1]
     span = live[len(live) // 10:]
@@ -187,7 +189,18 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
         per_wall_s = float(np.polyfit(t, y, 1)[0])
         return round(per_wall_s * loop["wall_s"] / (loop["simulated_s"] / 3600.0), 2)
 
+    # the loop's own rate over the soak, from the truth log's growth (one row per cycle):
+    # the first and the last tenth of the span, to show whether it decays
+    with (out / "truth.csv").open() as fh:  # the raw log holds float64 rows of these
+        row_bytes = 8 * len(fh.readline().split(","))
+    tenth = max(1, len(live) // 10)
+
+    def cycles_per_s(a: tuple[float, int, int, int], b: tuple[float, int, int, int]) -> float:
+        return round((b[3] - a[3]) / row_bytes / (b[0] - a[0]), 1)
+
     return {
+        "soak_cycles_per_s_first_tenth": cycles_per_s(live[0], live[tenth]),
+        "soak_cycles_per_s_last_tenth": cycles_per_s(live[-1 - tenth], live[-1]),
         "rss_hours_simulated": round(loop["simulated_s"] / 3600.0, 4),
         "rss_wall_s": loop["wall_s"],
         "rss_samples": len(live),
