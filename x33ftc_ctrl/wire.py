@@ -24,7 +24,10 @@ order (rei lei rft lft rvr lvr reo leo), the other 8 are 0; ``flags`` bit 0 = lo
 
 The three hot-path messages are encoded and decoded here with ``struct`` (the bytes equal
 pymavlink's, tested); anything else goes through pymavlink. Malformed input raises
-:class:`WireError`, which the receivers count.
+:class:`WireError`, which the receivers count. Each receiver first tries the datagram it
+expects (:func:`parse_state_datagram`, :func:`parse_command_datagram`: checked and decoded
+in place); whatever those decline goes through :func:`iter_frames`, which says what is
+wrong.
 """
 
 from __future__ import annotations
