@@ -17,7 +17,8 @@ In one run:
   (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
       p99 period error, deadline-miss fraction, real-time factor;
   (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep,
-      and the loop's rate in the first and the last tenth of that soak.
+      and the loop's rate in each tenth of that soak (the vehicle is on the ground from the
+      first tenth on, so the last against the second compares like with like).
 
 Options shorten the run (``--rt-seconds``, ``--rss-hours``); the figures printed say what
 was run. One JSON object on the last line.
@@ -26,6 +27,7 @@ was run. One JSON object on the last line.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import socket
@@ -34,6 +36,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -43,6 +46,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 import statistics  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _calibration import calibration_us  # noqa: E402
 from controller_step import record  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
@@ -146,7 +150,7 @@ def rss_kb(pid: int) -> int:
     return 0
 
 
-def memory_soak(hours: float, out: Path) -> dict[str, float]:
+def memory_soak(hours: float, out: Path) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
                              "--log", str(out / "controller.csv")], stdout=subprocess.PIPE,
@@ -187,20 +191,25 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
         t = np.array([x[0] for x in span])
         y = np.array([x[col] for x in span]) / 1024.0
         per_wall_s = float(np.polyfit(t, y, 1)[0])
-        return round(per_wall_s * loop["wall_s"] / (loop["simulated_s"] / 3600.0), 2)
+        return round(per_wall_s * float(loop["wall_s"]) / (float(loop["simulated_s"]) / 3600.0), 2)
 
-    # the loop's own rate over the soak, from the truth log's growth (one row per cycle):
-    # the first and the last tenth of the span, to show whether it decays
+    # the loop's own rate over the soak, from the truth log's growth (one row per cycle),
+    # in each tenth of the span: does it decay? (The healthy reentry without guidance
+    # reaches the ground after about 200 s simulated, in the first tenth; JSBSim's ground
+    # contact then costs more per step.)
     with (out / "truth.csv").open() as fh:  # the raw log holds float64 rows of these
         row_bytes = 8 * len(fh.readline().split(","))
-    tenth = max(1, len(live) // 10)
-
     def cycles_per_s(a: tuple[float, int, int, int], b: tuple[float, int, int, int]) -> float:
         return round((b[3] - a[3]) / row_bytes / (b[0] - a[0]), 1)
 
+    edges = [round(i * (len(live) - 1) / 10) for i in range(11)]
+    by_tenth = [cycles_per_s(live[a], live[b]) for a, b in itertools.pairwise(edges)
+                if b > a]
+
     return {
-        "soak_cycles_per_s_first_tenth": cycles_per_s(live[0], live[tenth]),
-        "soak_cycles_per_s_last_tenth": cycles_per_s(live[-1 - tenth], live[-1]),
+        "soak_cycles_per_s_by_tenth": by_tenth,
+        "soak_cycles_per_s_last_over_second_tenth": (
+            round(by_tenth[-1] / by_tenth[1], 3) if len(by_tenth) > 2 else None),
         "rss_hours_simulated": round(loop["simulated_s"] / 3600.0, 4),
         "rss_wall_s": loop["wall_s"],
         "rss_samples": len(live),
@@ -215,13 +224,13 @@ def memory_soak(hours: float, out: Path) -> dict[str, float]:
     }
 
 
-def main() -> dict[str, float]:
+def main() -> dict[str, Any]:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lockstep-seconds", type=float, default=60.0)
     ap.add_argument("--rt-seconds", type=float, default=60.0)
     ap.add_argument("--rss-hours", type=float, default=1.0)
     args = ap.parse_args()
-    result: dict[str, float] = {"controller_compiled": float(bool(x33ftc_ctrl.COMPILED))}
+    result: dict[str, Any] = {"controller_compiled": float(bool(x33ftc_ctrl.COMPILED))}
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
         pp = pingpong()
@@ -271,7 +280,12 @@ def main() -> dict[str, float]:
             result[f"{key}_command_latency_ms_p99"] = lp["command_latency_ms_p99"]
             result[f"{key}_packets_lost"] = lp["packets_lost"]
         if args.rss_hours > 0:
+            # the machine's own speed before and after the soak (it swings by 2-4x from
+            # minute to minute): a change of the loop rate within the soak is the code's
+            # only where the calibration did not change with it
+            result["soak_calibration_us_before"] = calibration_us()
             result.update(memory_soak(args.rss_hours, tmp / "soak"))
+            result["soak_calibration_us_after"] = calibration_us()
     r = result
     print(f"ping-pong {r['pingpong_per_s']:.0f}/s; lockstep {r['lockstep_cycles_per_s']:.0f}"
           f" cycles/s (ratio {r['lockstep_ratio']:.3f}, ceiling"
