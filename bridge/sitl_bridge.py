@@ -52,8 +52,9 @@ from x33ftc_ctrl.node import (
     COMP_BRIDGE,
     command_long,
     is_shutdown,
+    packed,
     parse_hostport,
-    shutdown_frame,
+    shutdown_command,
     spin_seconds,
     stop_on_signals,
 )
@@ -208,7 +209,7 @@ class Bridge:
             ack = mavlink.MAVLink_command_ack_message(
                 mavlink.MAV_CMD_INJECT_FAILURE, result, 0, round(t * 1000),
                 msg.get_srcSystem(), msg.get_srcComponent())
-            data = bytes(ack.pack(self.mav))
+            data = packed(self.packer, self.mav, ack)
             self.sock.sendto(data, self.ctrl_addr)
             self.tlog.write_frames([data])
 
@@ -250,7 +251,7 @@ class Bridge:
             wall = time.perf_counter() - wall0
             if not self.stopped_by_peer:
                 try:
-                    data = shutdown_frame(self.mav, 1, COMP_AUTOPILOT)
+                    data = packed(self.packer, self.mav, shutdown_command(1, COMP_AUTOPILOT))
                     self.sock.sendto(data, self.ctrl_addr)
                     self.tlog.write_frames([data])
                 except OSError:

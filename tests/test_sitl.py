@@ -93,6 +93,20 @@ def test_tlog_is_readable_by_mavlogdump(lockstep_run) -> None:
     assert sum("HIL_SENSOR {" in ln for ln in lines) == n
     assert sum("HIL_ACTUATOR_CONTROLS {" in ln for ln in lines) == n
     assert "vx : 2" in next(ln for ln in lines if "ODOMETRY" in ln)  # ~2500 m/s
+    # one sequence per sender, with no gap: the hot-path frames and the rest (the final
+    # shutdown) share it, so a reader's loss count is zero
+    from pymavlink import mavutil
+
+    log = mavutil.mavlink_connection(str(out / "traffic.tlog"))
+    last: dict[tuple[int, int], int] = {}
+    gaps = frames = 0
+    while (m := log.recv_match()) is not None:
+        key = (m.get_srcSystem(), m.get_srcComponent())
+        if key in last and (m.get_seq() - last[key]) % 256 != 1:
+            gaps += 1
+        last[key] = m.get_seq()
+        frames += 1
+    assert frames == 3 * n + 1 and gaps == 0 and set(last) == {(1, 1), (1, 200)}
 
 
 def test_lockstep_survives_drops_duplicates_and_reordering(lockstep_run, tmp_path: Path) -> None:

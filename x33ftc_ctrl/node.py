@@ -107,8 +107,17 @@ def parse_gcs(text: str) -> tuple[str, int]:
     return parse_hostport(text, "--gcs")
 
 
-def failure_frame(mav: mavlink.MAVLink, req: FailureRequest, surfaces: tuple[str, ...]
-                  ) -> bytes:
+def packed(packer: Packer, mav: mavlink.MAVLink, msg: Any) -> bytes:
+    """``msg`` packed by pymavlink as the next frame of ``packer``'s sequence: one sender
+    (system, component) keeps one sequence number, by which a receiver counts losses.
+    ``mav`` has the packer's system and component."""
+    mav.seq = packer.seq
+    data = bytes(msg.pack(mav))
+    packer.seq = (packer.seq + 1) & 0xFF
+    return data
+
+
+def failure_command(req: FailureRequest, surfaces: tuple[str, ...]) -> Any:
     """MAV_CMD_INJECT_FAILURE to the flight model, one surface or all."""
     inst = 0 if len(req.surfaces) == len(surfaces) else surfaces.index(req.surfaces[0]) + 1
     ftype = {"clear": 0, "stuck": 2}.get(req.action, 4)
@@ -116,14 +125,14 @@ def failure_frame(mav: mavlink.MAVLink, req: FailureRequest, surfaces: tuple[str
     msg = mavlink.MAVLink_command_long_message(
         1, COMP_BRIDGE, mavlink.MAV_CMD_INJECT_FAILURE, 0, FAILURE_UNIT_SYSTEM_SERVO, ftype,
         inst, frac or 0.0, 0, 0, 0)
-    return bytes(msg.pack(mav))
+    return msg
 
 
-def shutdown_frame(mav: mavlink.MAVLink, target_system: int, target_component: int) -> bytes:
-    msg = mavlink.MAVLink_command_long_message(
+def shutdown_command(target_system: int, target_component: int) -> Any:
+    """The COMMAND_LONG by which either process tells the other that the run ends."""
+    return mavlink.MAVLink_command_long_message(
         target_system, target_component, MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN, 0, SHUTDOWN_PARAM1,
         0, 0, 0, 0, 0, 0)
-    return bytes(msg.pack(mav))
 
 
 def parse_frames(raw: bytes) -> list[Any] | None:
@@ -217,7 +226,8 @@ class ControllerNode:
         comes back on the flight-model link)."""
         if self.bridge_addr is None:
             return False
-        self.sock.sendto(failure_frame(self.mav, req, self.ctrl.vehicle.surface_names),
+        self.sock.sendto(packed(self.packer, self.mav,
+                                failure_command(req, self.ctrl.vehicle.surface_names)),
                          self.bridge_addr)
         return True
 
@@ -373,7 +383,8 @@ class ControllerNode:
         finally:
             if not told_to_stop and self.bridge_addr is not None:
                 with contextlib.suppress(OSError):  # tell the bridge, so that both stop
-                    self.sock.sendto(shutdown_frame(self.mav, 1, COMP_BRIDGE), self.bridge_addr)
+                    bye = packed(self.packer, self.mav, shutdown_command(1, COMP_BRIDGE))
+                    self.sock.sendto(bye, self.bridge_addr)
             if self.log is not None:
                 self.log.close()
             self.sock.close()
