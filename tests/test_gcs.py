@@ -4,6 +4,7 @@ test_mavproxy.py for MAVProxy itself."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -184,6 +185,10 @@ def test_a_ground_station_session(vehicle: Vehicle) -> None:
     g.mission_request_list_send(1, 1)
     mc = v.recv("MISSION_COUNT")
     assert mc is not None and mc.count == 0
+    g.command_long_send(1, 1, mavlink.MAV_CMD_GET_MESSAGE_INTERVAL, 0,
+                        mavlink.MAVLINK_MSG_ID_ATTITUDE, 0, 0, 0, 0, 0, 0)
+    mi = v.recv("MESSAGE_INTERVAL")
+    assert mi is not None and mi.interval_us == 100_000  # --telemetry-hz 10
 
     # fault injection: refused ones, then a real one
     def inject(*p: float) -> Any:
@@ -315,6 +320,134 @@ def test_param_set_checks_ranges_and_keeps_echoed_values() -> None:
         with pytest.raises(ConfigError, match=p.name):
             param_set(cfg, p, bad)
     assert all(len(p.name) <= 16 for p in PARAMS)
+
+
+class _Station:
+    """A GroundStation on a real loopback socket, a pymavlink ground station on another,
+    and a clock the test moves; frames come from a real controller step."""
+
+    def __init__(self) -> None:
+        from x33ftc_ctrl.controller import Controller
+        from x33ftc_ctrl.gcs import GroundStation
+        from x33ftc_ctrl.wire import StateFrame, measurement
+
+        self.now = 0.0
+        self.vsock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.vsock.bind(("127.0.0.1", 0))
+        self.gsock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.gsock.bind(("127.0.0.1", 0))
+        self.gsock.settimeout(2.0)
+        cfg = Config()
+        self.station = GroundStation(self.vsock, self.gsock.getsockname(), 1, lambda: cfg,
+                                     lambda c: None, lambda r: True, SURFACES, (30.0,) * 8,
+                                     10.0, clock=lambda: self.now)
+        self.state = StateFrame(5_000_000, (0.99, 0.01, 0.07, 0.0), (2490.0, 0.0, 175.0),
+                                (0.001, 0.0, 0.0), 40000.0, 12486.0, 287.8, 250.3)
+        m, t = measurement(self.state)
+        self.log = Controller(cfg).step(m, t)
+        self.mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
+        self.rx = mavlink.MAVLink(None)
+
+    def run(self, seconds: float, frames: bool = True, hz: float = 200.0) -> list[Any]:
+        """Advance the clock, a frame (or an idle update) every 1/hz s; what arrived."""
+        for _ in range(round(seconds * hz)):
+            self.now += 1.0 / hz
+            if frames:
+                self.station.update(self.log, self.state)
+            else:
+                self.station.update(None)
+        return self.drain()
+
+    def drain(self) -> list[Any]:
+        out: list[Any] = []
+        self.gsock.setblocking(False)
+        try:
+            while True:
+                out += self.rx.parse_buffer(self.gsock.recv(65535)) or []
+        except BlockingIOError:
+            pass
+        finally:
+            self.gsock.settimeout(2.0)
+        return out
+
+    def command(self, cmd: int, *params: float) -> list[Any]:
+        p = [*params, *([0.0] * (7 - len(params)))]
+        self.gsock.sendto(mavlink.MAVLink_command_long_message(1, 1, cmd, 0, *p).pack(self.mav),
+                          self.vsock.getsockname())
+        deadline = time.monotonic() + 2.0
+        while not self.station.poll(8) and time.monotonic() < deadline:
+            time.sleep(0.001)
+        time.sleep(0.01)  # the answers, on loopback
+        return self.drain()
+
+    def close(self) -> None:
+        self.vsock.close()
+        self.gsock.close()
+
+
+def _count(msgs: list[Any], kind: str) -> int:
+    return sum(1 for m in msgs if m.get_type() == kind)
+
+
+def _ack(msgs: list[Any], cmd: int) -> int:
+    (ack,) = [m for m in msgs if m.get_type() == "COMMAND_ACK" and m.command == cmd]
+    return int(ack.result)
+
+
+def test_message_intervals_from_the_ground_station() -> None:
+    S = mavlink
+    st = _Station()
+    try:
+        # before the first frame: the 1 Hz streams only; a frame's message cannot be had yet
+        idle = st.run(2.0, frames=False)
+        assert _count(idle, "HEARTBEAT") == 2 and _count(idle, "ATTITUDE") == 0
+        got = st.command(S.MAV_CMD_REQUEST_MESSAGE, S.MAVLINK_MSG_ID_ATTITUDE)
+        assert _ack(got, S.MAV_CMD_REQUEST_MESSAGE) == S.MAV_RESULT_TEMPORARILY_REJECTED
+        # the defaults: 10 Hz fast streams
+        base = st.run(2.0)
+        seqs = [m.get_seq() for m in idle + got + base]
+        assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(seqs))  # no gaps
+        assert 19 <= _count(base, "ATTITUDE") <= 21 and 19 <= _count(base, "VFR_HUD") <= 21
+        assert 2 <= _count(base, "HEARTBEAT") <= 3
+        # ATTITUDE at 50 Hz, VFR_HUD off; the others keep their rates
+        got = st.command(S.MAV_CMD_SET_MESSAGE_INTERVAL, S.MAVLINK_MSG_ID_ATTITUDE, 20000)
+        assert _ack(got, S.MAV_CMD_SET_MESSAGE_INTERVAL) == S.MAV_RESULT_ACCEPTED
+        got = st.command(S.MAV_CMD_SET_MESSAGE_INTERVAL, S.MAVLINK_MSG_ID_VFR_HUD, -1)
+        assert _ack(got, S.MAV_CMD_SET_MESSAGE_INTERVAL) == S.MAV_RESULT_ACCEPTED
+        fast = st.run(2.0)
+        assert 99 <= _count(fast, "ATTITUDE") <= 101 and _count(fast, "VFR_HUD") == 0
+        assert 19 <= _count(fast, "ALTITUDE") <= 21
+        assert 9 * 19 <= _count(fast, "NAMED_VALUE_FLOAT") <= 9 * 21  # one stream of 9
+        # read back: the interval, -1 for off, 0 for a message that is not streamed
+        for mid, want in ((S.MAVLINK_MSG_ID_ATTITUDE, 20000), (S.MAVLINK_MSG_ID_VFR_HUD, -1),
+                          (S.MAVLINK_MSG_ID_SYS_STATUS, 1_000_000), (9999, 0)):
+            got = st.command(S.MAV_CMD_GET_MESSAGE_INTERVAL, mid)
+            (mi,) = [m for m in got if m.get_type() == "MESSAGE_INTERVAL"]
+            assert (mi.message_id, mi.interval_us) == (mid, want)
+        # 0: back to the default; a single message on request
+        got = st.command(S.MAV_CMD_SET_MESSAGE_INTERVAL, S.MAVLINK_MSG_ID_ATTITUDE, 0)
+        assert _ack(got, S.MAV_CMD_SET_MESSAGE_INTERVAL) == S.MAV_RESULT_ACCEPTED
+        assert 19 <= _count(st.run(2.0), "ATTITUDE") <= 21
+        got = st.command(S.MAV_CMD_REQUEST_MESSAGE, S.MAVLINK_MSG_ID_VFR_HUD)
+        assert _ack(got, S.MAV_CMD_REQUEST_MESSAGE) == S.MAV_RESULT_ACCEPTED
+        (hud,) = [m for m in got if m.get_type() == "VFR_HUD"]
+        assert hud.airspeed == pytest.approx(math.hypot(2490.0, 175.0), rel=1e-6)
+        # refusals, each with its reason
+        before = st.station.counters["rx_value"]
+        for params, result, reason in (
+                ((S.MAVLINK_MSG_ID_HEARTBEAT, 100000), S.MAV_RESULT_DENIED, "HEARTBEAT stays"),
+                ((S.MAVLINK_MSG_ID_ATTITUDE, 500), S.MAV_RESULT_DENIED, "interval 500 us"),
+                ((S.MAVLINK_MSG_ID_ATTITUDE, math.nan), S.MAV_RESULT_DENIED, "interval nan"),
+                ((S.MAVLINK_MSG_ID_ATTITUDE, -2), S.MAV_RESULT_DENIED, "interval -2 us"),
+                ((9999, 100000), S.MAV_RESULT_UNSUPPORTED, "message 9999 is not streamed"),
+                ((30.5, 100000), S.MAV_RESULT_UNSUPPORTED, "message 30.5 is not streamed")):
+            got = st.command(S.MAV_CMD_SET_MESSAGE_INTERVAL, *params)
+            assert _ack(got, S.MAV_CMD_SET_MESSAGE_INTERVAL) == result
+            assert any(m.get_type() == "STATUSTEXT" and reason in m.text for m in got), reason
+        assert st.station.counters["rx_value"] == before + 3
+        assert 19 <= _count(st.run(2.0), "ATTITUDE") <= 21  # unchanged by the refusals
+    finally:
+        st.close()
 
 
 def _signed_frame(key: bytes | None, ts_offset: int = 0, link_id: int = 0) -> bytes:

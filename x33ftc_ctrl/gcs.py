@@ -7,7 +7,9 @@ control frame: the node drains at most a few datagrams at a time and checks the 
 link between them, and telemetry is packed into one datagram per tick after the frame's
 command has gone out.
 
-Telemetry (rates on the wall clock; ``--telemetry-hz`` sets the fast group):
+Telemetry (rates on the wall clock; ``--telemetry-hz`` sets the fast group's default, and
+MAV_CMD_SET_MESSAGE_INTERVAL each message's; NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one
+stream each):
 
 - 1 Hz: HEARTBEAT (MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_GENERIC; SAFETY_ARMED while frames
   flow; state STANDBY before the first frame, ACTIVE, CRITICAL when the flight-model link
@@ -34,9 +36,13 @@ present when the node logs.
 Requests: PARAM_REQUEST_LIST / PARAM_REQUEST_READ / PARAM_SET (the gains and FDO settings of
 :data:`PARAMS`, REAL32; an out-of-range or non-finite set is refused with a STATUSTEXT and
 the current value echoed); MISSION_REQUEST_LIST (MISSION_COUNT 0); COMMAND_LONG
-MAV_CMD_REQUEST_MESSAGE for AUTOPILOT_VERSION (also MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES);
-MAV_CMD_INJECT_FAILURE (see :func:`parse_inject_failure`), forwarded to the flight model and
-acknowledged only by its answer. Other commands: COMMAND_ACK UNSUPPORTED.
+MAV_CMD_REQUEST_MESSAGE for AUTOPILOT_VERSION (also MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES)
+or any streamed message (sent once; TEMPORARILY_REJECTED for a frame's message before the
+first frame); MAV_CMD_SET_MESSAGE_INTERVAL for a streamed message (param2: interval [us]
+>= 1000, -1 off, 0 the default; HEARTBEAT stays at 1 Hz, DENIED);
+MAV_CMD_GET_MESSAGE_INTERVAL (answered with MESSAGE_INTERVAL: -1 off, 0 not streamed);
+MAV_CMD_INJECT_FAILURE (see :func:`parse_inject_failure`), forwarded to the flight model
+and acknowledged only by its answer. Other commands: COMMAND_ACK UNSUPPORTED.
 
 Signing (``--signing-passphrase-file``): key = SHA-256 of the passphrase (MAVProxy's
 ``signing key``). Outgoing frames are signed; an incoming message that changes state must
@@ -289,6 +295,18 @@ non-finite), datagrams from an address other than the flight model's, stale fram
 frames answered again from the cache."""
 
 
+SLOW_STREAMS = (mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_SYS_STATUS,
+                mavlink.MAVLINK_MSG_ID_NAMED_VALUE_INT)
+"""Streamed at 1 Hz by default."""
+FAST_STREAMS = (mavlink.MAVLINK_MSG_ID_ATTITUDE, mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION,
+                mavlink.MAVLINK_MSG_ID_VFR_HUD, mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+                mavlink.MAVLINK_MSG_ID_ALTITUDE, mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS,
+                mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT)
+"""Streamed at ``--telemetry-hz`` by default, once frames flow."""
+MIN_INTERVAL_US = 1000
+"""The shortest interval MAV_CMD_SET_MESSAGE_INTERVAL accepts (1 kHz, as --telemetry-hz)."""
+
+
 class GroundStation:
     """The ground-station side of the controller node (no control law here).
 
@@ -323,8 +341,27 @@ class GroundStation:
             self.verifier = Verifier(key)
         self.counters = dict.fromkeys(COUNTERS, 0)
         self._crc_extra = {k: v.crc_extra for k, v in mavlink.mavlink_map.items()}
-        self._next_slow = 0.0
-        self._next_fast = 0.0
+        self.default_interval: dict[int, float] = {
+            **dict.fromkeys(SLOW_STREAMS, 1.0), **dict.fromkeys(FAST_STREAMS, self.fast_period)}
+        self.interval: dict[int, float | None] = dict(self.default_interval)
+        """Seconds between two sends of each streamed message id (None: disabled), set by
+        MAV_CMD_SET_MESSAGE_INTERVAL."""
+        self._due = dict.fromkeys(self.interval, 0.0)
+        self._next_due = 0.0
+        self._builders: tuple[tuple[int, Callable[[], bool]], ...] = (
+            (mavlink.MAVLINK_MSG_ID_HEARTBEAT, self._heartbeat),
+            (mavlink.MAVLINK_MSG_ID_SYS_STATUS, self._sys_status),
+            (mavlink.MAVLINK_MSG_ID_NAMED_VALUE_INT, self._named_ints),
+            (mavlink.MAVLINK_MSG_ID_ATTITUDE, self._attitude),
+            (mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION, self._attitude_quaternion),
+            (mavlink.MAVLINK_MSG_ID_VFR_HUD, self._vfr_hud),
+            (mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED, self._local_position),
+            (mavlink.MAVLINK_MSG_ID_ALTITUDE, self._altitude),
+            (mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS, self._actuator_outputs),
+            (mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, self._servo_outputs),
+            (mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT, self._named_floats),
+        )
+        self._builder_by_id = dict(self._builders)
         self._out: list[bytes] = []
         self.last: tuple[StepLog, StateFrame] | None = None
         """The newest frame: the controller's terms and the state they came from."""
@@ -348,6 +385,7 @@ class GroundStation:
     # -- output ----------------------------------------------------------------------------
     def _queue(self, msg: Any) -> None:
         self._out.append(msg.pack(self.tx))
+        self.tx.seq = (self.tx.seq + 1) & 0xFF  # pymavlink advances it only in send()
 
     def _flush(self, addr: tuple[str, int] | None = None) -> None:
         if not self._out:
@@ -376,13 +414,23 @@ class GroundStation:
                 self.statustext(mavlink.MAV_SEVERITY_WARNING,
                                 f"FTC: compensation engaged at t={log.t_s:.3f} s")
         self._check_failure_timeout(now)
-        if now >= self._next_slow:
-            self._next_slow = now + 1.0
-            self._slow()
-        if self.last is not None and now >= self._next_fast:
-            self._next_fast = max(self._next_fast + self.fast_period, now)
-            self._fast(*self.last)
+        if now >= self._next_due:
+            self._send_due(now)
         self._flush()
+
+    def _send_due(self, now: float) -> None:
+        """Build every stream that is due (a frame's streams wait for the first frame). A
+        stream's next time counts from when it was due, so its rate is kept."""
+        nxt = math.inf
+        for mid, build in self._builders:
+            iv = self.interval[mid]
+            if iv is None:
+                continue
+            due = self._due[mid]
+            if now >= due and build():
+                due = self._due[mid] = max(due + iv, now)
+            nxt = min(nxt, due)
+        self._next_due = nxt
 
     def set_link_lost(self, lost: bool, timeout_s: float) -> None:
         if lost == self.link_lost:
@@ -394,14 +442,18 @@ class GroundStation:
         else:
             self.statustext(mavlink.MAV_SEVERITY_NOTICE, "flight-model link restored")
 
-    def _slow(self) -> None:
+    def _heartbeat(self) -> bool:
         armed = self.running and not self.link_lost
         state = (mavlink.MAV_STATE_STANDBY if not self.running else
                  mavlink.MAV_STATE_CRITICAL if self.link_lost else mavlink.MAV_STATE_ACTIVE)
         self._queue(mavlink.MAVLink_heartbeat_message(
             mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_GENERIC,
             (MAV_MODE_FLAG_SAFETY_ARMED if armed else 0) | MAV_MODE_FLAG_HIL_ENABLED, 0, state, 3))
+        return True
+
+    def _sys_status(self) -> bool:
         S = mavlink
+        armed = self.running and not self.link_lost
         sensors = (S.MAV_SYS_STATUS_SENSOR_3D_GYRO | S.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
                    | S.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE)
         control = (S.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
@@ -429,36 +481,92 @@ class GroundStation:
             min(drop, 10000), _u16(rejected), _u16(ls.get("rejected", 0)),
             _u16(c["rx_nosig"] + c["rx_badsig"] + c["rx_replay"]), _u16(c["rx_value"]),
             _u16(c["rx_dropped"])))
-        ms = self._boot_ms()
-        for name in COUNTERS:
-            self._queue(S.MAVLink_named_value_int_message(ms, name.encode(), _i32(c[name])))
-        for name, key in LINK_COUNTERS:
-            self._queue(S.MAVLink_named_value_int_message(ms, name.encode(),
-                                                          _i32(ls.get(key, 0))))
+        return True
 
-    def _fast(self, log: StepLog, st: StateFrame) -> None:
-        S = mavlink
-        ms = self._boot_ms()
-        w, x, y, z = st.q_nb
+    def _named_ints(self) -> bool:
+        ms, c, ls = self._boot_ms(), self.counters, self.link_stats
+        for name in COUNTERS:
+            self._queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(), _i32(c[name])))
+        for name, key in LINK_COUNTERS:
+            self._queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(),
+                                                                _i32(ls.get(key, 0))))
+        return True
+
+    # the frame's streams: False (not sent) before the first frame
+    def _attitude(self) -> bool:
+        if self.last is None:
+            return False
+        st = self.last[1]
         roll, pitch, yaw = quat_to_euler(st.q_nb)
         p, q, r = st.omega_rad_s
+        self._queue(mavlink.MAVLink_attitude_message(self._boot_ms(), roll, pitch, yaw, p, q, r))
+        return True
+
+    def _attitude_quaternion(self) -> bool:
+        if self.last is None:
+            return False
+        st = self.last[1]
+        w, x, y, z = st.q_nb
+        p, q, r = st.omega_rad_s
+        self._queue(mavlink.MAVLink_attitude_quaternion_message(self._boot_ms(), w, x, y, z,
+                                                                p, q, r))
+        return True
+
+    def _vfr_hud(self) -> bool:
+        if self.last is None:
+            return False
+        st = self.last[1]
         vx, vy, vz = st.v_body_m_s
         vt = math.sqrt(vx * vx + vy * vy + vz * vz)
+        yaw = quat_to_euler(st.q_nb)[2]
+        self._queue(mavlink.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(yaw)) % 360, 0,
+                                                    st.alt_m, 0.0))
+        return True
+
+    def _local_position(self) -> bool:
+        if self.last is None:
+            return False
+        st = self.last[1]
+        vx, vy, vz = st.v_body_m_s
+        self._queue(mavlink.MAVLink_local_position_ned_message(self._boot_ms(), 0.0, 0.0,
+                                                               -st.alt_m, vx, vy, vz))
+        return True
+
+    def _altitude(self) -> bool:
+        if self.last is None:
+            return False
+        log, st = self.last
         alt = st.alt_m
-        self._queue(S.MAVLink_attitude_message(ms, roll, pitch, yaw, p, q, r))
-        self._queue(S.MAVLink_attitude_quaternion_message(ms, w, x, y, z, p, q, r))
-        self._queue(S.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(yaw)) % 360, 0, alt,
-                                              0.0))
-        self._queue(S.MAVLink_local_position_ned_message(ms, 0.0, 0.0, -alt, vx, vy, vz))
-        us = int(log.t_s * 1e6)
-        self._queue(S.MAVLink_altitude_message(us, alt, alt, alt, alt, math.nan, math.nan))
+        self._queue(mavlink.MAVLink_altitude_message(int(log.t_s * 1e6), alt, alt, alt, alt,
+                                                     math.nan, math.nan))
+        return True
+
+    def _actuator_outputs(self) -> bool:
+        if self.last is None:
+            return False
+        log = self.last[0]
         delta = log.delta_deg
         m = len(delta)
-        self._queue(S.MAVLink_actuator_output_status_message(us, m, [*delta, *([0.0] * (32 - m))]))
+        self._queue(mavlink.MAVLink_actuator_output_status_message(
+            int(log.t_s * 1e6), m, [*delta, *([0.0] * (32 - m))]))
+        return True
+
+    def _servo_outputs(self) -> bool:
+        if self.last is None:
+            return False
+        log = self.last[0]
         pwm = [max(1000, min(2000, round(1500 + 500 * d / s)))
-               for d, s in zip(delta, self.scale, strict=True)]
+               for d, s in zip(log.delta_deg, self.scale, strict=True)]
         pwm += [0] * (16 - len(pwm))
-        self._queue(S.MAVLink_servo_output_raw_message(us & 0xFFFFFFFF, 0, *pwm))
+        self._queue(mavlink.MAVLink_servo_output_raw_message(
+            int(log.t_s * 1e6) & 0xFFFFFFFF, 0, *pwm))
+        return True
+
+    def _named_floats(self) -> bool:
+        if self.last is None:
+            return False
+        log = self.last[0]
+        ms = self._boot_ms()
         res, thr = log.residual, log.threshold
         td = self.detection_time_s
         vals = (("fdo_res_p", res[0]), ("fdo_res_q", res[1]), ("fdo_res_r", res[2]),
@@ -466,7 +574,8 @@ class GroundStation:
                 ("fdo_alarm", float(log.alarm)), ("ftc_on", float(log.ftc_engaged)),
                 ("fdo_td", -1.0 if td is None else td))
         for name, v in vals:
-            self._queue(S.MAVLink_named_value_float_message(ms, name.encode(), v))
+            self._queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), v))
+        return True
 
     def _boot_ms(self) -> int:
         """time_boot_ms of every message: the simulation time (one clock for the GCS)."""
@@ -589,7 +698,15 @@ class GroundStation:
         cmd = msg.command
         params = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6,
                   msg.param7)
-        if cmd in (S.MAV_CMD_REQUEST_MESSAGE, S.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES):
+        mid = _message_id(params[0])
+        if cmd == S.MAV_CMD_REQUEST_MESSAGE and mid in self._builder_by_id:
+            # a streamed message, once, now (a frame's message only once frames flow)
+            if mid in FAST_STREAMS and self.last is None:
+                self._ack(msg, S.MAV_RESULT_TEMPORARILY_REJECTED)
+            else:
+                self._ack(msg, S.MAV_RESULT_ACCEPTED)
+                self._builder_by_id[mid]()
+        elif cmd in (S.MAV_CMD_REQUEST_MESSAGE, S.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES):
             if cmd == S.MAV_CMD_REQUEST_MESSAGE and params[0] != S.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
                 self._ack(msg, S.MAV_RESULT_UNSUPPORTED)
                 return
@@ -600,8 +717,46 @@ class GroundStation:
                 0, 0, 0x33F7C000 + self.sysid))
         elif cmd == S.MAV_CMD_INJECT_FAILURE:
             self._inject(msg, params, src)
+        elif cmd == S.MAV_CMD_SET_MESSAGE_INTERVAL:
+            self._set_interval(msg, params)
+        elif cmd == S.MAV_CMD_GET_MESSAGE_INTERVAL:
+            iv = self.interval.get(mid, 0.0) if mid is not None else 0.0
+            self._ack(msg, S.MAV_RESULT_ACCEPTED)
+            # MESSAGE_INTERVAL: -1 disabled, 0 not available, else the interval [us]
+            self._queue(S.MAVLink_message_interval_message(
+                mid if mid is not None else 0, -1 if iv is None else round(iv * 1e6)))
         else:
             self._ack(msg, S.MAV_RESULT_UNSUPPORTED)
+
+    def _set_interval(self, msg: Any, params: tuple[float, ...]) -> None:
+        """MAV_CMD_SET_MESSAGE_INTERVAL: param1 message id, param2 interval [us] (-1 off,
+        0 the default); the new interval starts with a send at the next frame."""
+        S = mavlink
+        mid = _message_id(params[0])
+        us = params[1]
+        if mid is None or mid not in self.interval:
+            self._ack(msg, S.MAV_RESULT_UNSUPPORTED)
+            self.statustext(S.MAV_SEVERITY_WARNING, f"message {params[0]:g} is not streamed")
+            return
+        if mid == S.MAVLINK_MSG_ID_HEARTBEAT:  # a ground station's link check: keep it
+            self._ack(msg, S.MAV_RESULT_DENIED)
+            self.statustext(S.MAV_SEVERITY_WARNING, "HEARTBEAT stays at 1 Hz")
+            return
+        if us == -1:
+            iv: float | None = None
+        elif us == 0:
+            iv = self.default_interval[mid]
+        elif math.isfinite(us) and us >= MIN_INTERVAL_US:
+            iv = us * 1e-6
+        else:
+            self.counters["rx_value"] += 1
+            self._ack(msg, S.MAV_RESULT_DENIED)
+            self.statustext(S.MAV_SEVERITY_WARNING,
+                            f"interval {us:g} us refused: -1, 0 or >= {MIN_INTERVAL_US}")
+            return
+        self.interval[mid] = iv
+        self._due[mid] = self._next_due = self.clock()
+        self._ack(msg, S.MAV_RESULT_ACCEPTED)
 
     def _inject(self, msg: Any, params: tuple[float, ...], src: tuple[str, int]) -> None:
         S = mavlink
@@ -661,6 +816,13 @@ def _flight_sw_version() -> int:
     except (importlib.metadata.PackageNotFoundError, ValueError):
         return 0
     return (major & 0xFF) << 24 | (minor & 0xFF) << 16 | (patch & 0xFF) << 8 | 255
+
+
+def _message_id(p: float) -> int | None:
+    """A message id given as a COMMAND_LONG float parameter, or None if it is not one."""
+    if not (math.isfinite(p) and p == int(p) and 0 <= p < 1 << 24):
+        return None
+    return int(p)
 
 
 def _name(raw: Any) -> str:
