@@ -88,7 +88,15 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
         n = len(mp.lines)
         mp.send("param show DSC_K1")
         assert mp.wait_for("DSC_K1           1.5", after=n) is not None, mp.lines[n:]
-        time.sleep(4.5)  # past the FDO's arm time (3 s of simulation)
+        n = len(mp.lines)
+        mp.send("long SET_MESSAGE_INTERVAL 30 20000")  # ATTITUDE at 50 Hz
+        assert mp.wait_for("SET_MESSAGE_INTERVAL: ACCEPTED", after=n) is not None, mp.lines[n:]
+        n = len(mp.lines)
+        mp.send("link")  # MAVProxy counts losses by sequence number
+        stats = mp.wait_for("% loss", after=n)
+        assert stats is not None and " 0 lost, 0.0% loss" in stats, stats  # 99.6 % when
+        # every telemetry frame carried sequence number 0
+        time.sleep(3.5)  # past the FDO's arm time (3 s of simulation)
         n = len(mp.lines)
         mp.send("long INJECT_FAILURE 102 4 3 0.5 0 0 0")
         assert mp.wait_for("INJECT_FAILURE: ACCEPTED", after=n) is not None, mp.lines[n:]
