@@ -348,7 +348,7 @@ class GroundStation:
         MAV_CMD_SET_MESSAGE_INTERVAL."""
         self._due = dict.fromkeys(self.interval, 0.0)
         self._next_due = 0.0
-        self._builders: tuple[tuple[int, Callable[[], bool]], ...] = (
+        self._builders: tuple[tuple[int, Callable[[], None]], ...] = (
             (mavlink.MAVLINK_MSG_ID_HEARTBEAT, self._heartbeat),
             (mavlink.MAVLINK_MSG_ID_SYS_STATUS, self._sys_status),
             (mavlink.MAVLINK_MSG_ID_NAMED_VALUE_INT, self._named_ints),
@@ -427,7 +427,8 @@ class GroundStation:
             if iv is None:
                 continue
             due = self._due[mid]
-            if now >= due and build():
+            if now >= due and (self.last is not None or mid not in FAST_STREAMS):
+                build()
                 due = self._due[mid] = max(due + iv, now)
             nxt = min(nxt, due)
         self._next_due = nxt
@@ -442,16 +443,15 @@ class GroundStation:
         else:
             self.statustext(mavlink.MAV_SEVERITY_NOTICE, "flight-model link restored")
 
-    def _heartbeat(self) -> bool:
+    def _heartbeat(self) -> None:
         armed = self.running and not self.link_lost
         state = (mavlink.MAV_STATE_STANDBY if not self.running else
                  mavlink.MAV_STATE_CRITICAL if self.link_lost else mavlink.MAV_STATE_ACTIVE)
         self._queue(mavlink.MAVLink_heartbeat_message(
             mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_GENERIC,
             (MAV_MODE_FLAG_SAFETY_ARMED if armed else 0) | MAV_MODE_FLAG_HIL_ENABLED, 0, state, 3))
-        return True
 
-    def _sys_status(self) -> bool:
+    def _sys_status(self) -> None:
         S = mavlink
         armed = self.running and not self.link_lost
         sensors = (S.MAV_SYS_STATUS_SENSOR_3D_GYRO | S.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
@@ -481,91 +481,71 @@ class GroundStation:
             min(drop, 10000), _u16(rejected), _u16(ls.get("rejected", 0)),
             _u16(c["rx_nosig"] + c["rx_badsig"] + c["rx_replay"]), _u16(c["rx_value"]),
             _u16(c["rx_dropped"])))
-        return True
 
-    def _named_ints(self) -> bool:
+    def _named_ints(self) -> None:
         ms, c, ls = self._boot_ms(), self.counters, self.link_stats
         for name in COUNTERS:
             self._queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(), _i32(c[name])))
         for name, key in LINK_COUNTERS:
             self._queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(),
                                                                 _i32(ls.get(key, 0))))
-        return True
 
-    # the frame's streams: False (not sent) before the first frame
-    def _attitude(self) -> bool:
+    def _frame(self) -> tuple[StepLog, StateFrame]:
+        """The newest frame, for the frame's streams (their callers check there is one)."""
         if self.last is None:
-            return False
-        st = self.last[1]
+            raise RuntimeError("a frame's telemetry before the first frame")
+        return self.last
+
+    def _attitude(self) -> None:
+        st = self._frame()[1]
         roll, pitch, yaw = quat_to_euler(st.q_nb)
         p, q, r = st.omega_rad_s
         self._queue(mavlink.MAVLink_attitude_message(self._boot_ms(), roll, pitch, yaw, p, q, r))
-        return True
 
-    def _attitude_quaternion(self) -> bool:
-        if self.last is None:
-            return False
-        st = self.last[1]
+    def _attitude_quaternion(self) -> None:
+        st = self._frame()[1]
         w, x, y, z = st.q_nb
         p, q, r = st.omega_rad_s
         self._queue(mavlink.MAVLink_attitude_quaternion_message(self._boot_ms(), w, x, y, z,
                                                                 p, q, r))
-        return True
 
-    def _vfr_hud(self) -> bool:
-        if self.last is None:
-            return False
-        st = self.last[1]
+    def _vfr_hud(self) -> None:
+        st = self._frame()[1]
         vx, vy, vz = st.v_body_m_s
         vt = math.sqrt(vx * vx + vy * vy + vz * vz)
         yaw = quat_to_euler(st.q_nb)[2]
         self._queue(mavlink.MAVLink_vfr_hud_message(vt, vt, int(math.degrees(yaw)) % 360, 0,
                                                     st.alt_m, 0.0))
-        return True
 
-    def _local_position(self) -> bool:
-        if self.last is None:
-            return False
-        st = self.last[1]
+    def _local_position(self) -> None:
+        st = self._frame()[1]
         vx, vy, vz = st.v_body_m_s
         self._queue(mavlink.MAVLink_local_position_ned_message(self._boot_ms(), 0.0, 0.0,
                                                                -st.alt_m, vx, vy, vz))
-        return True
 
-    def _altitude(self) -> bool:
-        if self.last is None:
-            return False
-        log, st = self.last
+    def _altitude(self) -> None:
+        log, st = self._frame()
         alt = st.alt_m
         self._queue(mavlink.MAVLink_altitude_message(int(log.t_s * 1e6), alt, alt, alt, alt,
                                                      math.nan, math.nan))
-        return True
 
-    def _actuator_outputs(self) -> bool:
-        if self.last is None:
-            return False
-        log = self.last[0]
+    def _actuator_outputs(self) -> None:
+        log = self._frame()[0]
         delta = log.delta_deg
         m = len(delta)
         self._queue(mavlink.MAVLink_actuator_output_status_message(
             int(log.t_s * 1e6), m, [*delta, *([0.0] * (32 - m))]))
-        return True
 
-    def _servo_outputs(self) -> bool:
-        if self.last is None:
-            return False
-        log = self.last[0]
+    def _servo_outputs(self) -> None:
+        log = self._frame()[0]
         pwm = [max(1000, min(2000, round(1500 + 500 * d / s)))
                for d, s in zip(log.delta_deg, self.scale, strict=True)]
         pwm += [0] * (16 - len(pwm))
         self._queue(mavlink.MAVLink_servo_output_raw_message(
             int(log.t_s * 1e6) & 0xFFFFFFFF, 0, *pwm))
-        return True
 
-    def _named_floats(self) -> bool:
-        if self.last is None:
-            return False
-        log = self.last[0]
+    def _named_floats(self) -> None:
+        log = self._frame()[0]
         ms = self._boot_ms()
         res, thr = log.residual, log.threshold
         td = self.detection_time_s
@@ -575,7 +555,6 @@ class GroundStation:
                 ("fdo_td", -1.0 if td is None else td))
         for name, v in vals:
             self._queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), v))
-        return True
 
     def _boot_ms(self) -> int:
         """time_boot_ms of every message: the simulation time (one clock for the GCS)."""
