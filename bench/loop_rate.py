@@ -58,16 +58,29 @@ from x33ftc_ctrl.controller import Controller  # noqa: E402
 STATE_BYTES, COMMAND_BYTES = 319, 93
 
 
-def pingpong(n: int = 20000) -> float:
+def _recvfrom(sock: socket.socket) -> tuple[bytes, Any]:
+    """One datagram; a non-blocking socket is polled until it has one."""
+    while True:
+        try:
+            return sock.recvfrom(2048)
+        except BlockingIOError:
+            pass
+
+
+def pingpong(n: int = 20000, spin: bool = False) -> float:
+    """Round trips per second between two processes; ``spin``: both ends poll their
+    non-blocking sockets (as the lockstep SITL does) instead of blocking in recv."""
     a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     a.bind(("127.0.0.1", 0))
     b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     b.bind(("127.0.0.1", 0))
+    a.setblocking(not spin)
+    b.setblocking(not spin)
     pid = os.fork()
     if pid == 0:
         reply = b"c" * COMMAND_BYTES
         for _ in range(n):
-            _, src = b.recvfrom(2048)
+            _, src = _recvfrom(b)
             b.sendto(reply, src)
         os._exit(0)
     msg = b"s" * STATE_BYTES
@@ -75,43 +88,7 @@ def pingpong(n: int = 20000) -> float:
     t0 = time.perf_counter()
     for _ in range(n):
         a.sendto(msg, dst)
-        a.recv(2048)
-    dt = time.perf_counter() - t0
-    os.waitpid(pid, 0)
-    return n / dt
-
-
-def pingpong_spin(n: int = 40000) -> float:
-    """The same exchange with both ends polling their non-blocking sockets."""
-    a = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    a.bind(("127.0.0.1", 0))
-    b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    b.bind(("127.0.0.1", 0))
-    a.setblocking(False)
-    b.setblocking(False)
-    pid = os.fork()
-    if pid == 0:
-        reply = b"c" * COMMAND_BYTES
-        for _ in range(n):
-            while True:
-                try:
-                    _, src = b.recvfrom(2048)
-                    break
-                except BlockingIOError:
-                    pass
-            b.sendto(reply, src)
-        os._exit(0)
-    msg = b"s" * STATE_BYTES
-    dst = b.getsockname()
-    t0 = time.perf_counter()
-    for _ in range(n):
-        a.sendto(msg, dst)
-        while True:
-            try:
-                a.recv(2048)
-                break
-            except BlockingIOError:
-                pass
+        _recvfrom(a)
     dt = time.perf_counter() - t0
     os.waitpid(pid, 0)
     return n / dt
@@ -250,7 +227,7 @@ def main() -> dict[str, Any]:
                                  "--physics-ratio", "1"])
         loop1k = s["loop"]
         ls1k = loop1k["control_cycles"] / loop1k["wall_s"]
-        spin = pingpong_spin()
+        spin = pingpong(40000, spin=True)
         jsb_us, ctrl_us, ctrl1k_us = compute_us()
         pp_mean = (pp + pp_after) / 2
         result["pingpong_spin_per_s"] = round(spin, 1)
