@@ -16,6 +16,7 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -45,17 +46,24 @@ def record(seconds: float = 30.0) -> list[tuple[Measurement, float]]:
     return out
 
 
-def main() -> dict[str, float]:
-    cal0 = calibration_us()
-    frames = record()
+def step_times_us(make: Callable[[], Controller], frames: list[tuple[Measurement, float]],
+                  repeats: int) -> list[float]:
+    """Microseconds of each ``Controller.step`` over ``frames``, a fresh controller from
+    ``make`` for each of ``repeats`` replays."""
     samples = []
-    for _ in range(3):
-        ctrl = Controller()
-        step = ctrl.step
+    for _ in range(repeats):
+        step = make().step
         for m, t in frames:
             t0 = time.perf_counter_ns()
             step(m, t)
             samples.append((time.perf_counter_ns() - t0) / 1000.0)
+    return samples
+
+
+def main() -> dict[str, float]:
+    cal0 = calibration_us()
+    frames = record()
+    samples = step_times_us(Controller, frames, 3)
     med = statistics.median(samples)
     vehicle = load_vehicle()
     spec = ExperimentSpec()

@@ -47,7 +47,7 @@ import statistics  # noqa: E402
 
 import numpy as np  # noqa: E402
 from _calibration import calibration_us  # noqa: E402
-from controller_step import record  # noqa: E402
+from controller_step import record, step_times_us  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
 from bridge.plant import JSBSimPlant  # noqa: E402
@@ -106,18 +106,11 @@ def compute_us() -> tuple[float, float, float]:
         run_step(500)
         per.append((time.perf_counter() - t0) / 500 * 1e6)
     frames = record(12.0)  # the fault at 10 s, and detection after it
-    steps: dict[float, list[float]] = {}
-    for rate in (250.0, 1000.0):
-        steps[rate] = []
-        for _ in range(2):
-            step = Controller(Config().with_overrides(
-                ftc={"enabled": True}, controller={"rate_hz": rate})).step
-            for m, t in frames:
-                t0_ns = time.perf_counter_ns()
-                step(m, t)
-                steps[rate].append((time.perf_counter_ns() - t0_ns) / 1000.0)
-    return (statistics.median(per), statistics.median(steps[250.0]),
-            statistics.median(steps[1000.0]))
+    def at(rate: float) -> float:
+        cfg = Config().with_overrides(ftc={"enabled": True}, controller={"rate_hz": rate})
+        return statistics.median(step_times_us(lambda: Controller(cfg), frames, 2))
+
+    return statistics.median(per), at(250.0), at(1000.0)
 
 
 def rss_kb(pid: int) -> int:
