@@ -58,6 +58,7 @@ from x33ftc_ctrl.node import (
     spin_seconds,
     stop_on_signals,
 )
+from x33ftc_ctrl.udp import kernel_drops, udp_socket
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_ID,
@@ -115,8 +116,7 @@ class Bridge:
             raise ValueError(f"--ctrl {args.ctrl}: {exc.strerror}") from None
         self.injections: list[Any] = []
         host, port = parse_hostport(args.listen, "--listen")
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind((host, port))
+        self.sock = udp_socket((host, port))
         self.packer = Packer(1, COMP_BRIDGE)
         self.mav = mavlink.MAVLink(None, srcSystem=1, srcComponent=COMP_BRIDGE)
         self.resend_timeout = float(args.resend_timeout)
@@ -129,11 +129,16 @@ class Bridge:
         self.stopped_by_peer = False
         self.counters = {"packets_lost": 0, "packets_rejected": 0, "stale": 0, "resends": 0,
                          "duplicates": 0, "wrong_source": 0, "faults_injected": 0,
-                         "faults_refused": 0}
+                         "faults_refused": 0, "datagrams": 0, "datagrams_sent": 0,
+                         "kernel_dropped": 0}
+        """packets_* ... faults_*: see loop.json in the README; datagrams read (any source),
+        sent to the controller, and dropped by the kernel before they were read."""
         self.period_err_ms = Histogram()
         self.latency_ms = Histogram()
         self._last_latency_ms = math.nan
         self.deadline_misses = 0
+        self._loop_end = 0.0
+        """When the realtime loop's last frame ended (before the wait for its last answer)."""
         self.events: list[dict[str, Any]] = []
 
     # -- receiving -----------------------------------------------------------------------
@@ -141,6 +146,7 @@ class Bridge:
         """Valid HIL_ACTUATOR_CONTROLS in a datagram; counts the rest (malformed datagrams
         are counted and not logged as MAVLink). Only the controller's address is heard; its
         MAV_CMD_INJECT_FAILURE requests are queued for the next frame."""
+        self.counters["datagrams"] += 1
         if src[:2] != self.ctrl_addr:
             self.counters["wrong_source"] += 1
             return []
@@ -210,14 +216,19 @@ class Bridge:
                 mavlink.MAV_CMD_INJECT_FAILURE, result, 0, round(t * 1000),
                 msg.get_srcSystem(), msg.get_srcComponent())
             data = packed(self.packer, self.mav, ack)
-            self.sock.sendto(data, self.ctrl_addr)
+            self._send(data)
             self.tlog.write_frames([data])
+
+    def _send(self, data: bytes) -> None:
+        self.sock.sendto(data, self.ctrl_addr)
+        self.counters["datagrams_sent"] += 1
 
     def _send_state(self) -> tuple[int, float]:
         sf = state_frame(self._state)
         frames = self.packer.state_frames(sf)
         self.sock.sendto(frames[0] + frames[1], self.ctrl_addr)
         t = time.perf_counter()
+        self.counters["datagrams_sent"] += 1
         self.tlog.write_frames(frames)
         return sf.time_usec, t
 
@@ -248,16 +259,17 @@ class Bridge:
             print(f"x33-bridge: {exc}", file=sys.stderr)
             rc = 3
         finally:
-            wall = time.perf_counter() - wall0
+            wall = (self._loop_end or time.perf_counter()) - wall0
             if not self.stopped_by_peer:
                 try:
                     data = packed(self.packer, self.mav, shutdown_command(1, COMP_AUTOPILOT))
-                    self.sock.sendto(data, self.ctrl_addr)
+                    self._send(data)
                     self.tlog.write_frames([data])
                 except OSError:
                     pass
             writer.close()
             self.tlog.close()
+            self.counters["kernel_dropped"] = kernel_drops(self.sock)
             self.sock.close()
             sim = frames * self.period
             loop = {
@@ -465,7 +477,19 @@ class Bridge:
                 self.counters["packets_lost"] += 1
             if time.perf_counter() > deadline + self.period:
                 self.deadline_misses += 1
-        self.counters["packets_lost"] += len(sent_at) - 1 if sent_at else 0
+        self._loop_end = time.perf_counter()
+        # the controller answers the state after the last frame too: wait for that answer
+        # (at most --link-timeout), so that nothing it sent is in flight when the socket
+        # closes; a state still unanswered then is lost
+        end = time.perf_counter() + self.link_timeout
+        while t_usec in sent_at and not self.stop:
+            wait = end - time.perf_counter()
+            if wait <= 0:
+                break
+            ready, _, _ = select.select([sock], [], [], wait)
+            if ready:
+                drain(time.perf_counter())
+        self.counters["packets_lost"] += len(sent_at)
         return n
 
 

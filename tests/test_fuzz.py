@@ -118,10 +118,18 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
     exit_line = json.loads(out.strip().splitlines()[-1])
     c, g = exit_line["controller"], exit_line["gcs"]
     loop = json.loads((tmp_path / "out" / "loop.json").read_text())
-    # every datagram accounted for
-    assert c["wrong_source"] == sent["ctrl_link"]
-    assert loop["wrong_source"] == sent["bridge"]
+    # every datagram accounted for, on every port: read + dropped by the kernel == sent
+    # (the fuzzer's and the peer's); on a busy machine the kernel drops some of the flood
+    assert c["datagrams"] + c["kernel_dropped"] == sent["ctrl_link"] + loop["datagrams_sent"]
+    assert loop["datagrams"] + loop["kernel_dropped"] == sent["bridge"] + c["datagrams_sent"]
     assert g["rx_dgram"] + g["rx_dropped"] == sent["gcs"]
+    # what of the flood was read was refused as coming from the wrong source
+    assert sent["ctrl_link"] - c["kernel_dropped"] <= c["wrong_source"] <= sent["ctrl_link"]
+    assert sent["bridge"] - loop["kernel_dropped"] <= loop["wrong_source"] <= sent["bridge"]
+    # the peer's datagrams the kernel dropped (states at the controller, commands at the
+    # bridge) are exactly the frames the bridge counts as lost
+    dropped_states = loop["datagrams_sent"] - (c["datagrams"] - c["wrong_source"])
+    dropped_commands = c["datagrams_sent"] - (loop["datagrams"] - loop["wrong_source"])
     classified = sum(g[k] for k in ("rx_ok", "rx_bad", "rx_crc", "rx_unknown", "rx_target"))
     assert classified >= g["rx_dgram"]  # no datagram passed unclassified
     assert g["rx_bad"] + g["rx_crc"] > N_PER_PORT // 3 and g["rx_target"] > 100
@@ -130,8 +138,9 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
     assert loop["completed"] and loop["control_cycles"] == round(duration * 250)
     assert abs(loop["real_time_factor"] - 1.0) < 0.01
     assert loop["deadline_misses"] < 0.02 * loop["control_cycles"]
-    assert loop["packets_lost"] == 0 and loop["packets_rejected"] == 0
-    assert c["frames"] == loop["control_cycles"] + 1 or c["frames"] == loop["control_cycles"]
+    assert loop["packets_lost"] == dropped_states + dropped_commands
+    assert loop["packets_rejected"] == 0
+    assert c["frames"] == loop["control_cycles"] + 1 - dropped_states  # + the state after the last
     events = json.loads((tmp_path / "out" / "events.json").read_text())
     assert not any("failsafe" in e["event"] for e in events)
 

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import random
+import socket
 import struct
 
 import pytest
@@ -251,3 +253,30 @@ def test_histogram_quantiles_within_a_tenth_of_a_percent() -> None:
         exact = float(np.quantile(v, q, method="inverted_cdf"))
         assert exact <= h.quantile(q) <= exact * 1.0011
     assert Histogram().quantile(0.5) is None
+
+
+def test_kernel_drops_account_for_every_datagram_of_a_flood() -> None:
+    """read + kernel_drops == sent on a socket that overflows (its queue holds few datagrams
+    and nobody reads until the flood is over); a socket that never overflowed counts 0."""
+    from x33ftc_ctrl.udp import kernel_drops, udp_socket
+
+    rx = udp_socket(("127.0.0.1", 0), rcvbuf=4096)
+    tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        assert kernel_drops(rx) == 0
+        n = 2000
+        for _ in range(n):
+            tx.sendto(b"\x00" * 200, rx.getsockname())
+        rx.setblocking(False)
+        read = 0
+        with contextlib.suppress(BlockingIOError):
+            while True:
+                rx.recv(65535)
+                read += 1
+        dropped = kernel_drops(rx)
+        assert 0 < read < n and dropped > 0
+        assert read + dropped == n
+    finally:
+        rx.close()
+        tx.close()
+    assert kernel_drops(rx) == 0  # closed: nothing to read

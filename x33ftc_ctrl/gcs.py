@@ -17,7 +17,8 @@ stream each):
   [per mille]; ``drop_rate_comm`` = flight-model frames lost [c%]; ``errors_comm`` =
   ground-station datagrams rejected; ``errors_count1..4`` = flight-model datagrams
   rejected, unsigned / badly signed / replayed commands, bad values, datagrams the kernel
-  dropped in a flood); NAMED_VALUE_INT for :data:`COUNTERS` and :data:`LINK_COUNTERS`.
+  dropped in a flood on the ground-station and flight-model sockets); NAMED_VALUE_INT for
+  :data:`COUNTERS` and :data:`LINK_COUNTERS`.
 - fast: ATTITUDE and ATTITUDE_QUATERNION (body w.r.t. NED, body rates); VFR_HUD (airspeed
   = groundspeed = |v| as floats, heading, altitude); LOCAL_POSITION_NED (z = -altitude,
   body-axis velocity) and ALTITUDE, all float fields (no overflow at 2500 m/s);
@@ -70,6 +71,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.kinematics import quat_to_euler
+from x33ftc_ctrl.udp import kernel_drops
 from x33ftc_ctrl.wire import (
     MAV_MODE_FLAG_HIL_ENABLED,
     MAV_MODE_FLAG_SAFETY_ARMED,
@@ -81,8 +83,6 @@ from x33ftc_ctrl.wire import (
 
 COMP_AUTOPILOT = 1
 DEFAULT_GCS_PORT = 14550
-SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)
-"""Linux: each datagram carries the socket's count of datagrams dropped for lack of room."""
 
 # -- parameters ----------------------------------------------------------------------------
 
@@ -288,11 +288,12 @@ state-changing messages (signing on); datagrams the kernel dropped before they w
 
 
 LINK_COUNTERS = (("ln_frames", "frames"), ("ln_lost", "lost"), ("ln_rej", "rejected"),
-                 ("ln_source", "wrong_source"), ("ln_stale", "stale"), ("ln_resent", "resent"))
+                 ("ln_source", "wrong_source"), ("ln_stale", "stale"), ("ln_resent", "resent"),
+                 ("ln_dropped", "kernel_dropped"))
 """Flight-model link counters (NAMED_VALUE_INT name, node counter): state frames answered,
 frames lost (gaps in the frame sequence), datagrams rejected (malformed, bad CRC, unknown,
 non-finite), datagrams from an address other than the flight model's, stale frames,
-frames answered again from the cache."""
+frames answered again from the cache, datagrams the kernel dropped before they were read."""
 
 
 SLOW_STREAMS = (mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_SYS_STATUS,
@@ -321,7 +322,8 @@ class GroundStation:
                  scale_deg: tuple[float, ...], telemetry_hz: float = 10.0,
                  key: bytes | None = None, logging: bool = False,
                  link_stats: dict[str, int] | None = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 link_drops: Callable[[], int] | None = None) -> None:
         if not 0.0 < telemetry_hz <= 1000.0:
             raise ValueError(f"--telemetry-hz must be in (0, 1000], got {telemetry_hz!r}")
         self.sock, self.gcs_addr, self.sysid = sock, gcs_addr, sysid
@@ -375,11 +377,8 @@ class GroundStation:
         self._ftc_sent = False
         self.pending_failure: tuple[float, tuple[str, int], FailureRequest, Any] | None = None
         """(since, requester, request, its COMMAND_LONG) while the flight model decides."""
-        self._ovfl = True
-        try:
-            sock.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
-        except OSError:
-            self._ovfl = False
+        self.link_drops = link_drops
+        """Reads the flight-model socket's kernel drop count (into ``link_stats``)."""
         sock.setblocking(False)
 
     # -- output ----------------------------------------------------------------------------
@@ -451,8 +450,15 @@ class GroundStation:
             mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_GENERIC,
             (MAV_MODE_FLAG_SAFETY_ARMED if armed else 0) | MAV_MODE_FLAG_HIL_ENABLED, 0, state, 3))
 
+    def count_drops(self) -> None:
+        """Read both sockets' kernel drop counts now (rx_dropped, the link's kernel_dropped)."""
+        self.counters["rx_dropped"] = kernel_drops(self.sock)
+        if self.link_drops is not None:
+            self.link_drops()
+
     def _sys_status(self) -> None:
         S = mavlink
+        self.count_drops()
         armed = self.running and not self.link_lost
         sensors = (S.MAV_SYS_STATUS_SENSOR_3D_GYRO | S.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
                    | S.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE)
@@ -480,9 +486,10 @@ class GroundStation:
             present, present, health, min(1000, int(self.step_load * 1000)), 65535, -1, -1,
             min(drop, 10000), _u16(rejected), _u16(ls.get("rejected", 0)),
             _u16(c["rx_nosig"] + c["rx_badsig"] + c["rx_replay"]), _u16(c["rx_value"]),
-            _u16(c["rx_dropped"])))
+            _u16(c["rx_dropped"] + ls.get("kernel_dropped", 0))))
 
     def _named_ints(self) -> None:
+        self.count_drops()
         ms, c, ls = self._boot_ms(), self.counters, self.link_stats
         for name in COUNTERS:
             self._queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(), _i32(c[name])))
@@ -566,13 +573,7 @@ class GroundStation:
         n = 0
         while n < budget:
             try:
-                if self._ovfl:
-                    data, anc, _flags, src = self.sock.recvmsg(65535, socket.CMSG_SPACE(4))
-                    for level, kind, payload in anc:
-                        if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(payload) >= 4:
-                            self.counters["rx_dropped"] = int.from_bytes(payload[:4], "little")
-                else:
-                    data, src = self.sock.recvfrom(65535)
+                data, src = self.sock.recvfrom(65535)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:

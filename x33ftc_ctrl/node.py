@@ -59,6 +59,7 @@ from x33ftc_ctrl.gcs import (
     load_key,
     param_get,
 )
+from x33ftc_ctrl.udp import kernel_drops, udp_socket
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
@@ -182,8 +183,7 @@ class ControllerNode:
         surfaces = self.ctrl.vehicle.surfaces
         self.scale = [s.max_abs_deg for s in surfaces]
         host, port = parse_hostport(args.listen, "--listen")
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind((host, port))
+        self.sock = udp_socket((host, port))
         self.addr = self.sock.getsockname()
         self.packer = Packer(args.sysid, COMP_AUTOPILOT)
         self.mav = mavlink.MAVLink(None, srcSystem=args.sysid, srcComponent=COMP_AUTOPILOT)
@@ -196,19 +196,21 @@ class ControllerNode:
             raise ValueError(f"--link-timeout must be > 0, got {args.link_timeout!r}")
         self.spin_s = spin_seconds(args.spin_us)
         self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0,
-                      "wrong_source": 0, "lost": 0}
+                      "wrong_source": 0, "lost": 0, "kernel_dropped": 0, "datagrams_sent": 0}
+        """Flight-model link: frames answered, answered again from the cache, stale, rejected;
+        datagrams read (any source), from a wrong source, dropped by the kernel before they
+        were read, and sent; frames lost (gaps in the sequence)."""
         self.gcs: GroundStation | None = None
         self.gcs_sock: socket.socket | None = None
         if args.gcs:
             key = load_key(args.signing_passphrase_file) if args.signing_passphrase_file else None
             gcs_addr = parse_gcs(args.gcs)
-            self.gcs_sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            self.gcs_sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 21)
-            self.gcs_sock.bind(parse_hostport(args.gcs_bind, "--gcs-bind"))
+            self.gcs_sock = udp_socket(parse_hostport(args.gcs_bind, "--gcs-bind"))
             self.gcs = GroundStation(
                 self.gcs_sock, gcs_addr, self.sysid, lambda: self.ctrl.config,
                 self.ctrl.reconfigure, self.forward_failure, self.ctrl.vehicle.surface_names,
-                tuple(self.scale), float(args.telemetry_hz), key, bool(args.log), self.stats)
+                tuple(self.scale), float(args.telemetry_hz), key, bool(args.log), self.stats,
+                link_drops=self.link_drops)
         elif args.signing_passphrase_file:
             raise ValueError("--signing-passphrase-file needs --gcs (signing protects the"
                              " ground-station link)")
@@ -221,14 +223,24 @@ class ControllerNode:
         self._last_frame_wall = 0.0
         self._step_s = 0.0
 
+    def send(self, data: bytes, addr: tuple[str, int]) -> None:
+        """Everything the node sends to the flight model goes here (and is counted)."""
+        self.sock.sendto(data, addr)
+        self.stats["datagrams_sent"] += 1
+
+    def link_drops(self) -> int:
+        """The flight-model socket's kernel drop count, read now (also kept in stats)."""
+        n = self.stats["kernel_dropped"] = kernel_drops(self.sock)
+        return n
+
     def forward_failure(self, req: FailureRequest) -> bool:
         """Send a ground station's failure request to the flight model (its COMMAND_ACK
         comes back on the flight-model link)."""
         if self.bridge_addr is None:
             return False
-        self.sock.sendto(packed(self.packer, self.mav,
-                                failure_command(req, self.ctrl.vehicle.surface_names)),
-                         self.bridge_addr)
+        self.send(packed(self.packer, self.mav,
+                         failure_command(req, self.ctrl.vehicle.surface_names)),
+                  self.bridge_addr)
         return True
 
     def handle(self, data: bytes, src: tuple[str, int]) -> bool:
@@ -278,7 +290,7 @@ class ControllerNode:
             self.bridge_addr = src
             if t_usec == self.last_time:
                 self.stats["resent"] += 1
-                self.sock.sendto(self.last_reply, src)
+                self.send(self.last_reply, src)
                 continue
             try:
                 state = decode_state(parts[ODOMETRY_ID], parts[HIL_SENSOR_ID])
@@ -326,6 +338,7 @@ class ControllerNode:
             MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED,
             HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP))
         self.sock.sendto(reply, src)
+        self.stats["datagrams_sent"] += 1
         self.last_time, self.last_reply = state.time_usec, reply
         self.stats["frames"] += 1
         if self.log is not None:
@@ -384,12 +397,14 @@ class ControllerNode:
             if not told_to_stop and self.bridge_addr is not None:
                 with contextlib.suppress(OSError):  # tell the bridge, so that both stop
                     bye = packed(self.packer, self.mav, shutdown_command(1, COMP_BRIDGE))
-                    self.sock.sendto(bye, self.bridge_addr)
+                    self.send(bye, self.bridge_addr)
             if self.log is not None:
                 self.log.close()
+            self.link_drops()
             self.sock.close()
             out: dict[str, Any] = {"controller": self.stats}
             if self.gcs is not None and self.gcs_sock is not None:
+                self.gcs.count_drops()
                 out["gcs"] = self.gcs.counters
                 out["params"] = {p.name: param_get(self.ctrl.config, p) for p in PARAMS}
                 self.gcs_sock.close()
