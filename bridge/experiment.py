@@ -22,6 +22,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from bridge.faults import Fault, FaultInjector
+from bridge.metrics import CaseResult, summarise
 from bridge.plant import JSBSimPlant, PlantState
 from bridge.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config
@@ -252,45 +253,6 @@ def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
         log_scales(surfaces))
     return np.hstack([ctrl, np.array(applied, dtype=float), np.array(eff, dtype=float)[:, None],
                       np.array(cond, dtype=float)])
-
-
-@dataclass
-class CaseResult:
-    name: str
-    columns: list[str]
-    data: np.ndarray
-    summary: dict[str, Any]
-    wall_s: float
-
-    def col(self, name: str) -> np.ndarray:
-        return self.data[:, self.columns.index(name)]
-
-
-def summarise(res_cols: list[str], data: np.ndarray, fault: FaultSpec | Fault | None,
-              onset_s: float, arm_time_s: float, detection_time_s: float | None,
-              surfaces: Sequence[str]) -> dict[str, Any]:
-    c = {n: i for i, n in enumerate(res_cols)}
-    t = data[:, c["t_s"]]
-    after = t >= onset_s - 1e-9
-    z1 = data[:, [c["z1_bank_deg"], c["z1_aoa_deg"], c["z1_beta_deg"]]]
-    exc = data[:, c["exceeded"]] > 0.5
-    edges = exc & ~np.concatenate(([False], exc[:-1]))
-    window = (t > arm_time_s) & ((t < onset_s - 1e-9) if fault is not None else True)
-    pos = data[:, [c[f"{s}_pos_deg"] for s in surfaces]]
-    has_after = bool(np.any(after))
-    return {
-        "detection_time_s": detection_time_s,
-        "detection_delay_s": (None if detection_time_s is None or fault is None
-                              else round(detection_time_s - onset_s, 6)),
-        "false_alarms_before_fault": int(np.count_nonzero(edges & window)),
-        "rms_error_deg_after_fault": (np.sqrt(np.mean(z1[after] ** 2, axis=0)).tolist()
-                                      if has_after else None),
-        "max_abs_error_deg_after_fault": (np.max(np.abs(z1[after]), axis=0).tolist()
-                                          if has_after else None),
-        "final_error_deg": z1[-1].tolist(),
-        "peak_deflection_deg": float(np.max(np.abs(pos))),
-        "saturated_fraction": float(np.mean(data[:, c["saturated"]] > 0.5)),
-    }
 
 
 def run_case(

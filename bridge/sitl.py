@@ -22,8 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from bridge.experiment import CaseResult, results_table, summarise
+from bridge.experiment import results_table
 from bridge.faults import Scenario, load_scenario
+from bridge.metrics import CaseResult, summarise
 from x33ftc_ctrl.config import Config, load_config
 from x33ftc_ctrl.vehicle import load_vehicle
 
