@@ -76,6 +76,8 @@ def _run(args: argparse.Namespace) -> int:
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
                    "spin_us")
     extra_ctrl = _given(args, "sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file")
+    if getattr(args, "signing_allow_unsigned_reads", False):
+        extra_ctrl.append("--signing-allow-unsigned-reads")
     try:
         rc, _ = run(args.scenario, args.mode, Path(args.out), gcs=args.gcs,
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
@@ -128,7 +130,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rate of the fast telemetry group [Hz] (default 10)")
     p.add_argument("--signing-passphrase-file",
                    help="MAVLink 2 signing on the ground-station link (key = SHA-256 of the"
-                        " passphrase)")
+                        " passphrase); every unsigned message is then refused but RADIO_STATUS")
+    p.add_argument("--signing-allow-unsigned-reads", action="store_true",
+                   help="with signing: let in unsigned parameter and mission reads (anyone"
+                        " on the link can read the parameters)")
     p.add_argument("--spin-us", type=float,
                    help="bridge: poll instead of blocking for the last N us of each wait"
                         " (default 2000)")

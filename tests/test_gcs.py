@@ -326,7 +326,7 @@ class _Station:
     """A GroundStation on a real loopback socket, a pymavlink ground station on another,
     and a clock the test moves; frames come from a real controller step."""
 
-    def __init__(self) -> None:
+    def __init__(self, key: bytes | None = None, allow_unsigned_reads: bool = False) -> None:
         from x33ftc_ctrl.controller import Controller
         from x33ftc_ctrl.gcs import GroundStation
         from x33ftc_ctrl.wire import StateFrame, measurement
@@ -340,7 +340,8 @@ class _Station:
         cfg = Config()
         self.station = GroundStation(self.vsock, self.gsock.getsockname(), 1, lambda: cfg,
                                      lambda c: None, lambda r: True, SURFACES, (30.0,) * 8,
-                                     10.0, clock=lambda: self.now)
+                                     10.0, key=key, clock=lambda: self.now,
+                                     allow_unsigned_reads=allow_unsigned_reads)
         self.state = StateFrame(5_000_000, (0.99, 0.01, 0.07, 0.0), (2490.0, 0.0, 175.0),
                                 (0.001, 0.0, 0.0), 40000.0, 12486.0, 287.8, 250.3)
         m, t = measurement(self.state)
@@ -359,25 +360,26 @@ class _Station:
         return self.drain()
 
     def drain(self) -> list[Any]:
+        """Everything the station has sent: read up to a marker the test sends after it on
+        the same path (loopback keeps the order), so nothing in flight is missed."""
+        mark = b"x33ftc-test-mark"
+        self.vsock.sendto(mark, self.gsock.getsockname())
         out: list[Any] = []
-        self.gsock.setblocking(False)
-        try:
-            while True:
-                out += self.rx.parse_buffer(self.gsock.recv(65535)) or []
-        except BlockingIOError:
-            pass
-        finally:
-            self.gsock.settimeout(2.0)
+        self.gsock.settimeout(30.0)
+        while (data := self.gsock.recv(65535)) != mark:
+            out += self.rx.parse_buffer(data) or []
         return out
 
     def command(self, cmd: int, *params: float) -> list[Any]:
         p = [*params, *([0.0] * (7 - len(params)))]
-        self.gsock.sendto(mavlink.MAVLink_command_long_message(1, 1, cmd, 0, *p).pack(self.mav),
-                          self.vsock.getsockname())
-        deadline = time.monotonic() + 2.0
+        return self.send(mavlink.MAVLink_command_long_message(1, 1, cmd, 0, *p))
+
+    def send(self, msg: Any) -> list[Any]:
+        """One message from the ground station (unsigned), handled; what came back."""
+        self.gsock.sendto(msg.pack(self.mav), self.vsock.getsockname())
+        deadline = time.monotonic() + 30.0
         while not self.station.poll(8) and time.monotonic() < deadline:
             time.sleep(0.001)
-        time.sleep(0.01)  # the answers, on loopback
         return self.drain()
 
     def close(self) -> None:
@@ -481,18 +483,28 @@ def test_signature_verification() -> None:
 
 
 def test_signing_on_the_live_link(tmp_path: Path) -> None:
-    """With --signing-passphrase-file: unsigned and wrongly signed PARAM_SETs are refused and
-    counted, a signed one is applied, and replaying its exact bytes is refused."""
+    """With --signing-passphrase-file: unsigned and wrongly signed messages are refused and
+    counted (reads too), a signed one is applied, and replaying its exact bytes is refused."""
     pf = tmp_path / "pass.txt"
     pf.write_text("x33 ground secret\n")
     key = key_from_passphrase("x33 ground secret")
     v = Vehicle(tmp_path / "run", duration=8.0,
                 extra=["--signing-passphrase-file", str(pf)])
+    reader = mavlink.MAVLink(None, srcSystem=255, srcComponent=192)
+    reader.signing.secret_key, reader.signing.sign_outgoing = key, True
+    reader.signing.timestamp = signing_timestamp(time.time())
+
+    def signed_read() -> Any:
+        sock.sendto(bytes(mavlink.MAVLink_param_request_read_message(1, 1, b"DSC_K1", -1)
+                          .pack(reader)), addr)
+        return v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+
     try:
         hb = v.recv("HEARTBEAT", timeout=20)
         assert hb is not None
         raw = v.gcs.mav  # unsigned sender
         raw.param_set_send(1, 1, b"DSC_K1", 2.0, 9)
+        raw.param_request_read_send(1, 1, b"DSC_K1", -1)  # a read: refused unsigned too
         bad = mavlink.MAVLink(None, srcSystem=255, srcComponent=191)
         bad.signing.secret_key = key_from_passphrase("guess")
         bad.signing.sign_outgoing = True
@@ -501,11 +513,10 @@ def test_signing_on_the_live_link(tmp_path: Path) -> None:
         (addr,) = v.gcs.clients  # the vehicle's ground-station socket
         sock.sendto(bytes(mavlink.MAVLink_param_set_message(1, 1, b"DSC_K1", 2.0, 9)
                           .pack(bad)), addr)
-        time.sleep(0.5)
-        raw.param_request_read_send(1, 1, b"DSC_K1", -1)  # read-only: allowed unsigned
-        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        m = signed_read()  # answered after the three before it were handled, in order
         assert m is not None and m.param_value == 1.0
         assert m.get_msgbuf()[2] & 1  # the vehicle signs what it sends (incompat flag)
+        assert not any(x.get_type() == "PARAM_VALUE" for x in v.seen[:-1])
         good = _signed_frame(key)
         sock.sendto(good, addr)
         m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
@@ -519,9 +530,7 @@ def test_signing_on_the_live_link(tmp_path: Path) -> None:
         m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
         assert m is not None and m.param_value == 1.0
         sock.sendto(good, addr)  # replay of the 2.0 set
-        time.sleep(0.5)
-        raw.param_request_read_send(1, 1, b"DSC_K1", -1)
-        m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
+        m = signed_read()
         assert m is not None and m.param_value == 1.0
         counters: dict[str, int] = {}
         end = time.monotonic() + 3
@@ -529,12 +538,39 @@ def test_signing_on_the_live_link(tmp_path: Path) -> None:
             m = v.recv("NAMED_VALUE_INT", timeout=1)
             if m is not None:
                 counters[m.name] = m.value
-        assert counters["rx_nosig"] == 1 and counters["rx_badsig"] == 1
+        assert counters["rx_nosig"] == 2 and counters["rx_badsig"] == 1
         assert counters["rx_replay"] == 1
     finally:
         if v.proc.poll() is None:
             v.proc.kill()
             v.proc.wait()
+
+
+def test_unsigned_reads_only_when_allowed() -> None:
+    """Signing on: unsigned reads get nothing, unless --signing-allow-unsigned-reads; an
+    unsigned PARAM_SET is refused either way; RADIO_STATUS is let in unsigned, as ArduPilot
+    does."""
+    key = key_from_passphrase("x33 ground secret")
+    for allow in (False, True):
+        st = _Station(key=key, allow_unsigned_reads=allow)
+        try:
+            st.run(1.0)
+            got = st.send(mavlink.MAVLink_param_request_list_message(1, 1))
+            assert _count(got, "PARAM_VALUE") == (len(PARAMS) if allow else 0)
+            got = st.send(mavlink.MAVLink_mission_request_list_message(1, 1, 0))
+            assert _count(got, "MISSION_COUNT") == (1 if allow else 0)
+            got = st.send(mavlink.MAVLink_param_set_message(1, 1, b"DSC_K1", 2.0, 9))
+            assert _count(got, "PARAM_VALUE") == 0
+            got = st.send(mavlink.MAVLink_command_long_message(
+                1, 1, mavlink.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0))
+            assert _count(got, "COMMAND_ACK") == 0 and _count(got, "AUTOPILOT_VERSION") == 0
+            ok = st.station.counters["rx_ok"]
+            st.send(mavlink.MAVLink_radio_status_message(200, 180, 100, 0, 0, 0, 0))
+            c = st.station.counters
+            assert c["rx_ok"] == ok + 1
+            assert c["rx_nosig"] == (2 if allow else 4) and c["rx_badsig"] == 0
+        finally:
+            st.close()
 
 
 def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:

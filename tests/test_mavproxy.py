@@ -127,6 +127,11 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
 
 
 def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
+    """Signing on: a keyless MAVProxy sees the vehicle (its heartbeat and telemetry) but gets
+    no parameters, and its requests are counted as unsigned; with the key they come, and a
+    set is applied."""
+    from pymavlink import mavutil
+
     passphrase = "reentry-at-mach-8"  # MAVProxy takes the passphrase as one word
     pf = tmp_path / "passphrase"
     pf.write_text(passphrase + "\n")
@@ -135,24 +140,29 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     run = _sitl(tmp_path / "run", port, 18.0, ["--signing-passphrase-file", str(pf)])
     try:
         assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
-        assert mp.wait_for("Received 19 parameters") is not None, mp.lines[-20:]
-        mp.send("param set DSC_K1 1.5")  # no key: refused by the vehicle, MAVProxy gives up
-        assert mp.wait_for("Failed to set DSC_K1", timeout=12) is not None, mp.lines[-10:]
-        n = len(mp.lines)
-        mp.send("param show DSC_K1")
-        assert mp.wait_for("DSC_K1           1.0", after=n) is not None, mp.lines[n:]
+        assert mp.wait_for("ARMED") is not None  # telemetry reaches a keyless station
+        mp.send("param fetch")  # no key: refused (MAVProxy also fetched on connecting)
+        keyed_at = time.time()
         mp.send(f"signing key {passphrase}")
-        time.sleep(0.5)
-        mp.send("param set DSC_K2 3000000")  # with the key: accepted
-        time.sleep(1.5)
         n = len(mp.lines)
-        mp.send("param show DSC_K2")
-        assert mp.wait_for("DSC_K2           3000000.0", after=n) is not None, mp.lines[n:]
+        mp.send("param fetch")
+        assert mp.wait_for("Received 19 parameters", after=n) is not None, mp.lines[n:]
+        mp.send("param set DSC_K2 3000000")  # with the key: accepted (final_params below)
         assert run.wait(timeout=60) == 0
     finally:
         run.kill() if run.poll() is None else None
         mp.close()
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["final_params"]["DSC_K1"] == 1.0
     assert summary["final_params"]["DSC_K2"] == 3.0e6
-    assert summary["gcs_stats"]["rx_nosig"] >= 1
+    stats = summary["gcs_stats"]
+    assert stats["rx_nosig"] >= 3 and stats["rx_badsig"] == 0  # two fetches, heartbeats
+    # MAVProxy's log: the vehicle was heard all along, and no parameter came before the
+    # key was set (the keyless fetches, sent earlier on the same path, got nothing)
+    log = mavutil.mavlink_connection(str(mp.tlog))
+    got: list[tuple[str, float]] = []
+    while (m := log.recv_match()) is not None:
+        got.append((m.get_type(), m._timestamp))
+    params = [t for kind, t in got if kind == "PARAM_VALUE"]
+    assert len(params) >= 19 and min(params) > keyed_at
+    assert any(k == "HEARTBEAT" and t < keyed_at for k, t in got)
+    assert any(k == "ATTITUDE" and t < keyed_at for k, t in got)

@@ -210,10 +210,14 @@ class ControllerNode:
                 self.gcs_sock, gcs_addr, self.sysid, lambda: self.ctrl.config,
                 self.ctrl.reconfigure, self.forward_failure, self.ctrl.vehicle.surface_names,
                 tuple(self.scale), float(args.telemetry_hz), key, bool(args.log), self.stats,
-                link_drops=self.link_drops)
+                link_drops=self.link_drops,
+                allow_unsigned_reads=bool(args.signing_allow_unsigned_reads))
         elif args.signing_passphrase_file:
             raise ValueError("--signing-passphrase-file needs --gcs (signing protects the"
                              " ground-station link)")
+        if args.signing_allow_unsigned_reads and not args.signing_passphrase_file:
+            raise ValueError("--signing-allow-unsigned-reads needs --signing-passphrase-file"
+                             " (without signing every message is let in)")
         self.stop = False
         self.bridge_addr: tuple[str, int] | None = None
         self.last_time: int | None = None
@@ -426,7 +430,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="rate of the fast telemetry group [Hz] (default 10)")
     ap.add_argument("--signing-passphrase-file",
                     help="MAVLink 2 signing on the ground-station link, key = SHA-256 of the"
-                         " passphrase in this file")
+                         " passphrase in this file; every unsigned message is then refused but"
+                         " RADIO_STATUS")
+    ap.add_argument("--signing-allow-unsigned-reads", action="store_true",
+                    help="with signing: also let in unsigned HEARTBEAT, PARAM_REQUEST_LIST/READ"
+                         " and MISSION_REQUEST_LIST (anyone on the link can read the"
+                         " parameters; off by default)")
     ap.add_argument("--link-timeout", type=float, default=0.5,
                     help="report the flight-model link lost after this many seconds without"
                          " a state frame (default 0.5)")

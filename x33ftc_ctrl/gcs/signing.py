@@ -1,10 +1,15 @@
 """MAVLink 2 signing on the ground-station link (``--signing-passphrase-file``).
 
 The key is the SHA-256 of the passphrase, as MAVProxy's ``signing key PASSPHRASE`` makes it.
-The vehicle signs everything it sends. An incoming message must carry a valid signature
-whose timestamp is newer than the last one of its stream (link id, system, component); a
-new stream may start at most 60 s in the past. The signature is checked before the
-timestamp is recorded, so forged frames cannot lock a stream out.
+The vehicle signs everything it sends. Once signing is on, every incoming message must
+carry a valid signature, as ArduPilot does: the one exception is RADIO_STATUS (a radio's
+own report, which cannot be signed). ``--signing-allow-unsigned-reads`` also lets in the
+requests that change nothing (:data:`READ_ONLY`): anyone on the link can then read the
+parameters. The signature's timestamp must be newer than the last one of its stream (link
+id, system, component); a new stream may start at most 60 s in the past. The signature is
+checked before the timestamp is recorded, so forged frames cannot lock a stream out.
+Unsigned, badly signed and replayed messages are counted (rx_nosig, rx_badsig, rx_replay)
+and never answered.
 """
 
 from __future__ import annotations
@@ -17,11 +22,14 @@ from pathlib import Path
 from pymavlink.dialects.v20 import common as mavlink
 
 SIGNING_EPOCH = 1420070400  # 2015-01-01, the MAVLink signing epoch
+UNSIGNED_ALWAYS = frozenset({mavlink.MAVLINK_MSG_ID_RADIO_STATUS})
+"""Let in unsigned even with signing on (as ArduPilot does)."""
 READ_ONLY = frozenset({
     mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_PARAM_REQUEST_LIST,
     mavlink.MAVLINK_MSG_ID_PARAM_REQUEST_READ, mavlink.MAVLINK_MSG_ID_MISSION_REQUEST_LIST,
 })
-"""Messages that change nothing on the vehicle."""
+"""Requests that change nothing on the vehicle: let in unsigned only with
+``--signing-allow-unsigned-reads``."""
 
 
 def key_from_passphrase(passphrase: str) -> bytes:
@@ -57,9 +65,9 @@ class Verifier:
     """Checks incoming signatures: key, then per-stream timestamps (replay)."""
 
     def __init__(self, key: bytes, clock: Callable[[], float] = time.time,
-                 unsigned_ok: frozenset[int] = READ_ONLY) -> None:
+                 allow_unsigned_reads: bool = False) -> None:
         self.key, self.clock = key, clock
-        self.unsigned_ok = unsigned_ok
+        self.unsigned_ok = UNSIGNED_ALWAYS | (READ_ONLY if allow_unsigned_reads else frozenset())
         """Message ids let in without a signature."""
         self.streams: dict[tuple[int, int, int], int] = {}
 

@@ -59,14 +59,15 @@ class GroundStation:
                  key: bytes | None = None, logging: bool = False,
                  link_stats: dict[str, int] | None = None,
                  clock: Callable[[], float] = time.monotonic,
-                 link_drops: Callable[[], int] | None = None) -> None:
+                 link_drops: Callable[[], int] | None = None,
+                 allow_unsigned_reads: bool = False) -> None:
         self.sock, self.sysid, self.clock = sock, sysid, clock
         self.tx = mavlink.MAVLink(None, srcSystem=sysid, srcComponent=COMP_AUTOPILOT)
         self.rx = mavlink.MAVLink(None)
         self.verifier: Verifier | None = None
         if key is not None:
             sign_outgoing(self.tx, key)
-            self.verifier = Verifier(key)
+            self.verifier = Verifier(key, allow_unsigned_reads=allow_unsigned_reads)
         self.counters = dict.fromkeys(COUNTERS, 0)
         self.link_stats: dict[str, int] = link_stats if link_stats is not None else {}
         """The node's flight-model link counters (its live dict, read when sent)."""
