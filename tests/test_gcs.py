@@ -452,6 +452,51 @@ def test_message_intervals_from_the_ground_station() -> None:
         st.close()
 
 
+def test_data_streams_from_the_ground_station() -> None:
+    """REQUEST_DATA_STREAM sets a group's rate (ArduPilot's groups), ALL every group, rate 0
+    stops; HEARTBEAT stays at 1 Hz; a sensor that is not present reports no error."""
+    S = mavlink
+    st = _Station()
+    try:
+        st.run(1.0)
+
+        def stream(sid: int, hz: int, start: int = 1) -> list[Any]:
+            return st.send(S.MAVLink_request_data_stream_message(1, 1, sid, hz, start))
+
+        stream(S.MAV_DATA_STREAM_ALL, 20)
+        got = st.run(2.0)
+        for kind in ("ATTITUDE", "SYS_STATUS", "VFR_HUD", "SCALED_PRESSURE", "ALTITUDE",
+                     "SERVO_OUTPUT_RAW", "ACTUATOR_OUTPUT_STATUS"):
+            assert 39 <= _count(got, kind) <= 41, kind
+        assert 1 <= _count(got, "HEARTBEAT") <= 3  # still 1 Hz
+        (sp,) = [m for m in got if m.get_type() == "SCALED_PRESSURE"][:1]
+        assert sp.press_abs == pytest.approx(2.878, rel=1e-6)  # static, 287.8 Pa
+        assert sp.press_diff == pytest.approx(124.86, rel=1e-6)  # qbar, 12486 Pa
+        assert sp.temperature == round((250.3 - 273.15) * 100)
+        stream(S.MAV_DATA_STREAM_EXTRA1, 0)  # ATTITUDE's group off
+        stream(S.MAV_DATA_STREAM_EXTRA2, 5, start=1)
+        got = st.run(2.0)
+        assert _count(got, "ATTITUDE") == 0 and _count(got, "ATTITUDE_QUATERNION") == 0
+        assert _count(got, "NAMED_VALUE_FLOAT") == 0
+        assert 9 <= _count(got, "VFR_HUD") <= 11 and 39 <= _count(got, "ALTITUDE") <= 41
+        stream(S.MAV_DATA_STREAM_POSITION, 50, start=0)  # start_stop 0: stop
+        got = st.run(2.0)
+        assert _count(got, "ALTITUDE") == 0 and _count(got, "LOCAL_POSITION_NED") == 0
+        stream(S.MAV_DATA_STREAM_ALL, 0)
+        got = st.run(2.0)
+        assert {m.get_type() for m in got} == {"HEARTBEAT"}
+        before = st.station.counters["rx_value"]
+        got = stream(99, 10)
+        assert st.station.counters["rx_value"] == before + 1
+        assert any(m.get_type() == "STATUSTEXT" and "data stream 99" in m.text for m in got)
+        stream(S.MAV_DATA_STREAM_EXTENDED_STATUS, 2)
+        (status,) = [m for m in st.run(1.0) if m.get_type() == "SYS_STATUS"][:1]
+        assert status.onboard_control_sensors_health & S.MAV_SYS_STATUS_GEOFENCE
+        assert not status.onboard_control_sensors_present & S.MAV_SYS_STATUS_GEOFENCE
+    finally:
+        st.close()
+
+
 def _signed_frame(key: bytes | None, ts_offset: int = 0, link_id: int = 0) -> bytes:
     mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
     if key is not None:

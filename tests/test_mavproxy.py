@@ -6,11 +6,13 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
 import subprocess
 import sys
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -108,6 +110,7 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
     finally:
         run.kill() if run.poll() is None else None
         mp.close()
+    assert not any("fence breach" in ln for ln in mp.lines), mp.lines
     out = tmp_path / "run"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["final_params"]["DSC_K1"] == 1.5  # the controller runs with the new gain
@@ -124,6 +127,70 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=120, check=True).stdout
     assert "FDO: fault detected" in dump and "fault injected" in dump
     assert "ATTITUDE {" in dump and "fdo_res_q" in dump
+
+
+def _tlog(path: Path) -> list[Any]:
+    """MAVProxy's telemetry log so far, each message with ``_timestamp`` (its arrival)."""
+    from pymavlink import mavutil
+
+    log = mavutil.mavlink_connection(str(path))
+    out = []
+    while (m := log.recv_match()) is not None:
+        out.append(m)
+    log.close()
+    return out
+
+
+def _wait_tlog(path: Path, enough: Any, timeout: float = 30.0) -> list[Any]:
+    """Read the log until ``enough(messages)`` holds (or the timeout passes)."""
+    end = time.monotonic() + timeout
+    msgs = _tlog(path)
+    while not enough(msgs) and time.monotonic() < end:
+        time.sleep(0.2)
+        msgs = _tlog(path)
+    return msgs
+
+
+def test_mavproxy_set_streamrate(tmp_path: Path) -> None:
+    """MAVProxy's `set streamrate` (REQUEST_DATA_STREAM ALL): 20 raises ATTITUDE to 20 Hz,
+    0 stops every group but HEARTBEAT; and connecting announces no fence breach."""
+    port = free_port()
+    mp = MavProxy(port, tmp_path / "mp")
+    run = _sitl(tmp_path / "run", port, 60.0)
+    try:
+        assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
+        assert mp.wait_for("ARMED") is not None
+        t20 = time.time()
+        mp.send("set streamrate 20")
+
+        def attitude_after(msgs: list[Any], t: float) -> list[Any]:
+            return [m for m in msgs if m.get_type() == "ATTITUDE" and m._timestamp > t + 0.5]
+
+        msgs = _wait_tlog(mp.tlog, lambda ms: len(attitude_after(ms, t20)) >= 60)
+        att = attitude_after(msgs, t20)
+        assert len(att) >= 60
+        # spacing in simulation time (time_boot_ms; frames every 4 ms): about 50 ms
+        gaps = np.diff([m.time_boot_ms for m in att])
+        assert 44 <= float(np.median(gaps)) <= 56, gaps
+        t0 = time.time()
+        mp.send("set streamrate 0")
+
+        def heartbeats_after(msgs: list[Any], t: float) -> list[float]:
+            return [m._timestamp for m in msgs if m.get_type() == "HEARTBEAT"
+                    and m.get_srcSystem() == 1 and m._timestamp > t]
+
+        msgs = _wait_tlog(mp.tlog, lambda ms: len(heartbeats_after(ms, t0)) >= 3)
+        hb = heartbeats_after(msgs, t0)
+        assert len(hb) >= 3  # HEARTBEAT stays at 1 Hz
+        # once the request was handled (by the second heartbeat after it): nothing else
+        late = {m.get_type() for m in msgs if hb[1] < m._timestamp <= hb[2]}
+        assert late == {"HEARTBEAT"}, late
+        run.send_signal(signal.SIGINT)
+        assert run.wait(timeout=60) == 0
+    finally:
+        run.kill() if run.poll() is None else None
+        mp.close()
+    assert not any("fence breach" in ln for ln in mp.lines), mp.lines
 
 
 def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:

@@ -7,6 +7,7 @@ refused by signing, wrong target, or accepted and handed to its room:
 
 - PARAM_* to :mod:`~x33ftc_ctrl.gcs.params`;
 - MISSION_REQUEST_LIST: MISSION_COUNT 0 (helps QGroundControl connect);
+- REQUEST_DATA_STREAM to :mod:`~x33ftc_ctrl.gcs.telemetry`;
 - COMMAND_LONG: MAV_CMD_REQUEST_MESSAGE, MAV_CMD_SET_MESSAGE_INTERVAL and
   MAV_CMD_GET_MESSAGE_INTERVAL to :mod:`~x33ftc_ctrl.gcs.telemetry`; AUTOPILOT_VERSION
   (also MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES) here; MAV_CMD_INJECT_FAILURE to
@@ -180,6 +181,8 @@ class GroundStation:
                 msg.get_srcSystem(), msg.get_srcComponent(), 0, msg.mission_type))
         elif t == "COMMAND_LONG":
             self._command(msg, src)
+        elif t == "REQUEST_DATA_STREAM":
+            self.telemetry.request_data_stream(msg)
 
     def _command(self, msg: Any, src: tuple[str, int]) -> None:
         S = mavlink

@@ -7,6 +7,11 @@ MAV_CMD_SET_MESSAGE_INTERVAL (param2: interval [us] >= 1000, -1 off, 0 the defau
 HEARTBEAT stays at 1 Hz), reads it with MAV_CMD_GET_MESSAGE_INTERVAL (-1 off, 0 not
 streamed) and asks for one message now with MAV_CMD_REQUEST_MESSAGE.
 
+REQUEST_DATA_STREAM (deprecated, but what MAVProxy's ``set streamrate``, ground stations
+for ArduPilot and many scripts send) sets the rate of a group of streams, grouped as
+ArduPilot groups its messages (:data:`DATA_STREAM_GROUPS`); ALL sets every group. Rate 0,
+or start_stop = 0, stops the group; a rate over 1000 Hz is held at 1000 Hz.
+
 Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
 
 - HEARTBEAT: MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_GENERIC; SAFETY_ARMED while frames flow;
@@ -17,6 +22,7 @@ Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
   badly signed / replayed messages, bad values, datagrams the kernel dropped on the
   ground-station and flight-model sockets.
 - NAMED_VALUE_INT: the ground-station input counters and :data:`LINK_COUNTERS`.
+- SCALED_PRESSURE: static pressure and dynamic pressure [hPa], static temperature [cdegC].
 - ATTITUDE, ATTITUDE_QUATERNION (body w.r.t. NED, body rates); VFR_HUD (airspeed =
   groundspeed = |v| as floats, heading, altitude); LOCAL_POSITION_NED (z = -altitude,
   body-axis velocity) and ALTITUDE, all float fields (no overflow at 2500 m/s);
@@ -30,7 +36,10 @@ Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
 SYS_STATUS health: 3D_GYRO, ABSOLUTE_PRESSURE, DIFFERENTIAL_PRESSURE and
 ANGULAR_RATE_CONTROL healthy while state frames arrive; ATTITUDE_STABILIZATION healthy
 until the FDO alarms; MOTOR_OUTPUTS healthy while no surface is limited; LOGGING present
-when the node logs.
+when the node logs. A sensor that is not present has no error, so its health bit is set
+(MAVLink: 0 = error). Reporting it 0 made MAVProxy announce "fence breach" on connecting:
+its fence module starts from healthy and reads GEOFENCE's health bit even when no fence
+is present.
 """
 
 from __future__ import annotations
@@ -67,8 +76,29 @@ SLOW_STREAMS = (mavlink.MAVLINK_MSG_ID_HEARTBEAT, mavlink.MAVLINK_MSG_ID_SYS_STA
 FAST_STREAMS = (mavlink.MAVLINK_MSG_ID_ATTITUDE, mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION,
                 mavlink.MAVLINK_MSG_ID_VFR_HUD, mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
                 mavlink.MAVLINK_MSG_ID_ALTITUDE, mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS,
-                mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT)
+                mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT,
+                mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE)
 """Streamed at ``--telemetry-hz`` by default, once frames flow."""
+DATA_STREAM_GROUPS: dict[int, tuple[int, ...]] = {
+    mavlink.MAV_DATA_STREAM_RAW_SENSORS: (mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE,),
+    mavlink.MAV_DATA_STREAM_EXTENDED_STATUS: (mavlink.MAVLINK_MSG_ID_SYS_STATUS,),
+    mavlink.MAV_DATA_STREAM_RC_CHANNELS: (mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW,),
+    mavlink.MAV_DATA_STREAM_RAW_CONTROLLER: (mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS,),
+    mavlink.MAV_DATA_STREAM_POSITION: (mavlink.MAVLINK_MSG_ID_LOCAL_POSITION_NED,
+                                       mavlink.MAVLINK_MSG_ID_ALTITUDE),
+    mavlink.MAV_DATA_STREAM_EXTRA1: (mavlink.MAVLINK_MSG_ID_ATTITUDE,
+                                     mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION,
+                                     mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT),
+    mavlink.MAV_DATA_STREAM_EXTRA2: (mavlink.MAVLINK_MSG_ID_VFR_HUD,),
+    mavlink.MAV_DATA_STREAM_EXTRA3: (mavlink.MAVLINK_MSG_ID_NAMED_VALUE_INT,),
+}
+"""REQUEST_DATA_STREAM groups, after ArduPilot's (RAW_SENSORS: RAW_IMU, SCALED_PRESSURE;
+EXTENDED_STATUS: SYS_STATUS; RC_CHANNELS: SERVO_OUTPUT_RAW; RAW_CONTROLLER: servo outputs;
+POSITION: the position messages; EXTRA1: ATTITUDE and the controller's internals, as
+PID_TUNING there (here the FDO's NAMED_VALUE_FLOAT); EXTRA2: VFR_HUD; EXTRA3: status
+reports (here the counters' NAMED_VALUE_INT)). HEARTBEAT is in none: it stays at 1 Hz.
+MAV_DATA_STREAM_ALL is every group."""
+MAX_STREAM_HZ = 1000
 MIN_INTERVAL_US = 1000
 """The shortest interval MAV_CMD_SET_MESSAGE_INTERVAL accepts (1 kHz, as --telemetry-hz)."""
 
@@ -107,6 +137,7 @@ class Telemetry:
             (mavlink.MAVLINK_MSG_ID_ACTUATOR_OUTPUT_STATUS, self._actuator_outputs),
             (mavlink.MAVLINK_MSG_ID_SERVO_OUTPUT_RAW, self._servo_outputs),
             (mavlink.MAVLINK_MSG_ID_NAMED_VALUE_FLOAT, self._named_floats),
+            (mavlink.MAVLINK_MSG_ID_SCALED_PRESSURE, self._scaled_pressure),
         )
         self.builder_by_id = dict(self._builders)
         self.last: tuple[StepLog, StateFrame] | None = None
@@ -199,6 +230,27 @@ class Telemetry:
         self.interval[mid] = iv
         self._due[mid] = self._next_due = self.clock()
 
+    def request_data_stream(self, msg: Any) -> None:
+        """REQUEST_DATA_STREAM: a group's streams at ``req_message_rate`` [Hz]; rate 0 or
+        start_stop 0 stops them (no answer: the message has none)."""
+        S = mavlink
+        sid = msg.req_stream_id
+        if sid == S.MAV_DATA_STREAM_ALL:
+            mids = tuple(m for g in DATA_STREAM_GROUPS.values() for m in g)
+        elif sid in DATA_STREAM_GROUPS:
+            mids = DATA_STREAM_GROUPS[sid]
+        else:
+            self.counters["rx_value"] += 1
+            self.out.statustext(S.MAV_SEVERITY_WARNING, f"data stream {sid} unknown")
+            return
+        hz = msg.req_message_rate if msg.start_stop else 0
+        if hz > MAX_STREAM_HZ:
+            self.out.statustext(S.MAV_SEVERITY_WARNING,
+                                f"data stream rate {hz} Hz held at {MAX_STREAM_HZ} Hz")
+            hz = MAX_STREAM_HZ
+        for mid in mids:
+            self._set(mid, 1.0 / hz if hz > 0 else None)
+
     def get_interval(self, msg: Any, mid: int | None) -> None:
         """MAV_CMD_GET_MESSAGE_INTERVAL, answered with MESSAGE_INTERVAL: -1 disabled, 0 not
         available, else the interval [us]."""
@@ -236,6 +288,7 @@ class Telemetry:
                 health |= S.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
         if self.logging:
             health |= S.MAV_SYS_STATUS_LOGGING
+        health |= ~present & ~S.MAV_SYS_STATUS_EXTENSION_USED & 0xFFFFFFFF  # no error
         c, ls = self.counters, self.link_stats
         frames = ls.get("frames", 0)
         lost = ls.get("lost", 0)
@@ -324,6 +377,12 @@ class Telemetry:
                 ("fdo_td", -1.0 if td is None else td))
         for name, v in vals:
             self.out.queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), v))
+
+    def _scaled_pressure(self) -> None:
+        st = self._frame()[1]
+        temp_cdeg = max(-32768, min(32767, round((st.temperature_k - 273.15) * 100)))
+        self.out.queue(mavlink.MAVLink_scaled_pressure_message(
+            self._boot_ms(), st.pressure_pa / 100.0, st.qbar_pa / 100.0, temp_cdeg))
 
     def _boot_ms(self) -> int:
         """time_boot_ms of every message: the simulation time (one clock for the GCS)."""
