@@ -131,7 +131,7 @@ class Bridge:
                          "duplicates": 0, "wrong_source": 0, "faults_injected": 0,
                          "faults_refused": 0, "datagrams": 0, "datagrams_sent": 0,
                          "kernel_dropped": 0}
-        """packets_* ... faults_*: see loop.json in the README; datagrams read (any source),
+        """packets_* ... faults_*: see loop.json in docs/sitl.md; datagrams read (any source),
         sent to the controller, and dropped by the kernel before they were read."""
         self.period_err_ms = Histogram()
         self.latency_ms = Histogram()
