@@ -255,34 +255,56 @@ def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
                       np.array(cond, dtype=float)])
 
 
-def run_case(
-    plant_name: str, cfg: Config, spec: ExperimentSpec, name: str, fault: bool, ftc: bool,
-    vehicle: Vehicle | None = None, progress: Callable[[str], None] | None = None,
-    wire: bool = False, faults: Sequence[Fault] | None = None,
-) -> CaseResult:
-    """One case. ``fault`` injects the paper's fault (``spec.fault``); ``faults`` replaces it
-    with any list. ``wire`` passes state and commands through the MAVLink codec in memory
-    (float32 quantisation and all), exactly as the SITL bridge and controller exchange them
-    over UDP: the in-process twin of a lockstep run (JSBSim only)."""
-    vehicle = vehicle or load_vehicle()
-    fault_list = list(faults) if faults is not None else ([paper_fault(spec)] if fault else [])
-    injector = FaultInjector(fault_list, vehicle.surface_names)
-    watched = fault_list[0].surface if fault_list else vehicle.surface_names[0]
-    scale = [s.max_abs_deg for s in vehicle.surfaces]
+class FrameObserver(Protocol):
+    def frame(self, k: int, log: StepLog, plant: Plant, injector: FaultInjector) -> bool:
+        """Frame ``k`` was computed and commanded, before the plant steps; False stops the
+        run there."""
+        ...
+
+
+class History:
+    """Keeps every frame (the experiment's CSV and figures)."""
+
+    def __init__(self, watched: str) -> None:
+        self.watched = watched
+        self.logs: list[StepLog] = []
+        self.applied: list[tuple[float, ...]] = []
+        self.effs: list[float] = []
+        self.conds: list[tuple[float, float, float]] = []
+
+    def frame(self, k: int, log: StepLog, plant: Plant, injector: FaultInjector) -> bool:
+        self.logs.append(log)
+        self.applied.append(plant.applied_deg())
+        self.effs.append(injector.effectiveness[self.watched])
+        self.conds.append(plant.condition())
+        return True
+
+    def table(self, surfaces: tuple[str, ...]) -> np.ndarray:
+        return history_table(self.logs, self.applied, self.effs, self.conds, surfaces)
+
+
+def build_case(plant_name: str, cfg: Config, spec: ExperimentSpec, faults: Sequence[Fault],
+               vehicle: Vehicle, ftc: bool | None = None
+               ) -> tuple[Config, Controller, Plant, FaultInjector]:
+    """What one case flies: its configuration (``ftc`` sets FTC on or off; None keeps
+    ``cfg``'s), the controller, the plant and the fault injector."""
+    ccfg = case_config(cfg, plant_name, cfg.ftc.enabled if ftc is None else ftc, spec)
+    injector = FaultInjector(faults, vehicle.surface_names)
+    return ccfg, Controller(ccfg, vehicle), make_plant(plant_name, ccfg, spec, vehicle), injector
+
+
+def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics_ratio: int,
+        observers: Sequence[FrameObserver], wire: bool = False,
+        progress: Callable[[int], None] | None = None) -> int:
+    """The closed loop, ``n`` frames: faults at the frame boundary, measurement, controller
+    step, commands (with any stuck override), the observers, then ``physics_ratio`` plant
+    steps. ``wire`` passes state and commands through the MAVLink codec in memory (float32
+    quantisation and all), exactly as the SITL bridge and controller exchange them over
+    UDP: the in-process twin of a lockstep run (JSBSim only). Returns the frames flown."""
+    scale = [s.max_abs_deg for s in ctrl.vehicle.surfaces]
     packer = Packer(1, 1)
-    ccfg = case_config(cfg, plant_name, ftc, spec)
-    ctrl = Controller(ccfg, vehicle)
-    plant = make_plant(plant_name, ccfg, spec, vehicle)
-    n = round(spec.duration_s * ccfg.controller.rate_hz)
-    cols = columns(vehicle.surface_names)
-    logs: list[StepLog] = []
-    applied: list[tuple[float, ...]] = []
-    effs: list[float] = []
-    conds: list[tuple[float, float, float]] = []
     if wire and not isinstance(plant, JSBSimAdapter):
         raise ValueError("wire quantisation is for the JSBSim plant (the SITL's flight model)")
-    wall0 = time.perf_counter()
-    last_print = wall0
     for k in range(n):
         t = plant.t_s
         injector.apply(plant, t, plant.applied_deg)
@@ -298,18 +320,46 @@ def run_case(
                 time_usec(tc), controls_from_deflections(cmd, scale), 0, 1), len(scale))
             cmd = deflections_from_controls(c.controls[: len(scale)], scale)
         plant.set_commands(injector.commands(cmd))
-        logs.append(log)
-        applied.append(plant.applied_deg())
-        effs.append(injector.effectiveness[watched])
-        conds.append(plant.condition())
-        plant.advance(spec.physics_ratio)
-        if progress is not None and (k % 250 == 0 or k == n - 1):
-            now = time.perf_counter()
-            if now - last_print > (0.2 if sys.stdout.isatty() else 2.0) or k == n - 1:
-                last_print = now
-                progress(f"{plant_name} {name}: t = {t:6.2f} s of {spec.duration_s:g} s"
-                         f" ({100 * (k + 1) / n:5.1f} %)")
-    data = history_table(logs, applied, effs, conds, vehicle.surface_names)
+        go = True
+        for ob in observers:
+            go = ob.frame(k, log, plant, injector) and go
+        if not go:
+            return k + 1
+        plant.advance(physics_ratio)
+        if progress is not None and k % 250 == 0:
+            progress(k)
+    return n
+
+
+def run_case(
+    plant_name: str, cfg: Config, spec: ExperimentSpec, name: str, fault: bool, ftc: bool,
+    vehicle: Vehicle | None = None, progress: Callable[[str], None] | None = None,
+    wire: bool = False, faults: Sequence[Fault] | None = None,
+) -> CaseResult:
+    """One case. ``fault`` injects the paper's fault (``spec.fault``); ``faults`` replaces it
+    with any list. ``wire``: see :func:`fly`."""
+    vehicle = vehicle or load_vehicle()
+    fault_list = list(faults) if faults is not None else ([paper_fault(spec)] if fault else [])
+    watched = fault_list[0].surface if fault_list else vehicle.surface_names[0]
+    ccfg, ctrl, plant, injector = build_case(plant_name, cfg, spec, fault_list, vehicle, ftc)
+    n = round(spec.duration_s * ccfg.controller.rate_hz)
+    cols = columns(vehicle.surface_names)
+    hist = History(watched)
+    wall0 = time.perf_counter()
+    last_print = [wall0]
+
+    def show(k: int) -> None:
+        now = time.perf_counter()
+        if progress is not None and now - last_print[0] > (0.2 if sys.stdout.isatty() else 2.0):
+            last_print[0] = now
+            progress(f"{plant_name} {name}: t = {k / ccfg.controller.rate_hz:6.2f} s of"
+                     f" {spec.duration_s:g} s ({100 * (k + 1) / n:5.1f} %)")
+
+    fly(ctrl, plant, injector, n, spec.physics_ratio, [hist], wire, show)
+    if progress is not None:
+        progress(f"{plant_name} {name}: t = {spec.duration_s:6.2f} s of {spec.duration_s:g} s"
+                 f" (100.0 %)")
+    data = hist.table(vehicle.surface_names)
     wall = time.perf_counter() - wall0
     td = ctrl.detection_time_s
     summary = summarise(cols, data, spec.fault if fault else None, spec.fault.onset_s,
