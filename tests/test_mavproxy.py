@@ -182,9 +182,14 @@ def test_mavproxy_set_streamrate(tmp_path: Path) -> None:
         msgs = _wait_tlog(mp.tlog, lambda ms: len(heartbeats_after(ms, t0)) >= 3)
         hb = heartbeats_after(msgs, t0)
         assert len(hb) >= 3  # HEARTBEAT stays at 1 Hz
-        # once the request was handled (by the second heartbeat after it): nothing else
-        late = {m.get_type() for m in msgs if hb[1] < m._timestamp <= hb[2]}
-        assert late == {"HEARTBEAT"}, late
+        # once the request was handled (by the second heartbeat after it): no stream of any
+        # group from the vehicle (MAVProxy's own requests and their answers may still pass)
+        late = {m.get_type() for m in msgs if hb[1] < m._timestamp <= hb[2]
+                and (m.get_srcSystem(), m.get_srcComponent()) == (1, 1)}
+        streamed = {"ATTITUDE", "ATTITUDE_QUATERNION", "SYS_STATUS", "VFR_HUD", "ALTITUDE",
+                    "LOCAL_POSITION_NED", "ACTUATOR_OUTPUT_STATUS", "SERVO_OUTPUT_RAW",
+                    "NAMED_VALUE_FLOAT", "NAMED_VALUE_INT", "SCALED_PRESSURE"}
+        assert "HEARTBEAT" in late and not late & streamed, late
         run.send_signal(signal.SIGINT)
         assert run.wait(timeout=60) == 0
     finally:

@@ -71,6 +71,10 @@ class ControllerError(ValueError):
     """Bad input to the controller (time not increasing, non-finite measurement)."""
 
 
+class NonFiniteMeasurementError(ControllerError):
+    """A measurement with a NaN or infinite value (a diverged or broken plant)."""
+
+
 class Controller:
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
@@ -135,7 +139,7 @@ class Controller:
     def step(self, m: Measurement, t_s: float) -> StepLog:
         if not all(map(math.isfinite, (*m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa,
                                        m.mach, t_s))):
-            raise ControllerError(f"non-finite measurement at t = {t_s!r}: {m!r}")
+            raise NonFiniteMeasurementError(f"non-finite measurement at t = {t_s!r}: {m!r}")
         cfg = self.config
         omega = m.omega_rad_s
         if self._t_prev is None or self._dsc_state is None or self._fdo_state is None:
