@@ -148,6 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lockstep: resend a frame after this many seconds without answer")
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=_run)
+    from bridge.campaign.cli import add_parser as add_campaign
+
+    add_campaign(sub)
     p = sub.add_parser("main", help="the main job (what `make run` runs)")
     p.add_argument("--out", default="out", help="output directory")
     p.set_defaults(func=_main)

@@ -15,7 +15,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -58,12 +58,8 @@ CASES: tuple[tuple[str, bool, bool], ...] = (
 """(name, fault injected, FTC enabled)."""
 
 
-@dataclass(frozen=True)
-class FaultSpec:
-    surface: str = "rft"
-    onset_s: float = 10.0
-    effectiveness: float = 0.5
-    """Remaining effectiveness after onset (0.5 = 50 % loss)."""
+PAPER_FAULT = Fault(surface="rft", kind="loe", onset_s=10.0, magnitude=0.5)
+"""The paper's fault: the right body flap loses 50 % of its effectiveness at 10 s."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +67,8 @@ class ExperimentSpec:
     duration_s: float = 30.0
     physics_ratio: int = 4
     """Physics steps per control frame (250 Hz control -> 1 kHz physics)."""
-    fault: FaultSpec = field(default_factory=FaultSpec)
+    fault: Fault = PAPER_FAULT
+    """The fault of the fault cases (the fault table of scenarios and campaigns)."""
     eta_amplitude: float = 1.0e3
     """Amplitude of the paper's disturbance, injected into both plants; 0 switches it off."""
     eta_phase_rad: float = 0.0
@@ -94,11 +91,6 @@ def state_frame(s: PlantState) -> StateFrame:
     """What the bridge sends for plant state ``s`` (the wire contract of x33ftc_ctrl.wire)."""
     return StateFrame(time_usec(s.t_s), s.q_nb, s.v_body_m_s, s.omega_rad_s, s.alt_m,
                       s.qbar_pa, s.pressure_pa, s.temperature_k)
-
-
-def paper_fault(spec: ExperimentSpec) -> Fault:
-    f = spec.fault
-    return Fault(surface=f.surface, kind="loe", onset_s=f.onset_s, magnitude=1.0 - f.effectiveness)
 
 
 class Plant(Protocol):
@@ -339,7 +331,7 @@ def run_case(
     """One case. ``fault`` injects the paper's fault (``spec.fault``); ``faults`` replaces it
     with any list. ``wire``: see :func:`fly`."""
     vehicle = vehicle or load_vehicle()
-    fault_list = list(faults) if faults is not None else ([paper_fault(spec)] if fault else [])
+    fault_list = list(faults) if faults is not None else ([spec.fault] if fault else [])
     watched = fault_list[0].surface if fault_list else vehicle.surface_names[0]
     ccfg, ctrl, plant, injector = build_case(plant_name, cfg, spec, fault_list, vehicle, ftc)
     n = round(spec.duration_s * ccfg.controller.rate_hz)
@@ -425,7 +417,8 @@ def run_experiment(plant_name: str, cfg: Config, spec: ExperimentSpec, out: Path
     summary: dict[str, Any] = {
         "plant": plant_name,
         "config": cfg.to_dict(),
-        "experiment": asdict(spec),
+        "experiment": {**asdict(spec), "fault": {k: v for k, v in asdict(spec.fault).items()
+                                                 if not (k == "end_s" and v == math.inf)}},
         "cases": {r.name: r.summary for r in results},
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

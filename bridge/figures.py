@@ -15,12 +15,14 @@ from matplotlib.figure import Figure
 from bridge.metrics import CaseResult
 
 
-def _fault_line(ax: Axes, onset_s: float, name: str) -> None:
-    if name != "healthy_normal":
+def _fault_line(ax: Axes, onset_s: float | None, name: str) -> None:
+    if onset_s is not None and name != "healthy_normal":
         ax.axvline(onset_s, color="tab:red", lw=0.8, ls=":", label="fault")
 
 
-def plot_case(res: CaseResult, out: Path, surfaces: Sequence[str], onset_s: float) -> list[Path]:
+def plot_case(res: CaseResult, out: Path, surfaces: Sequence[str],
+              onset_s: float | None) -> list[Path]:
+    """The five figures of a case (``onset_s`` None: no fault line)."""
     t = res.col("t_s")
     paths: list[Path] = []
     title = res.name.replace("_", " ")

@@ -1,0 +1,111 @@
+"""One campaign run, where a worker runs it: it builds its own JSBSim (or rigid plant) and
+its own compiled controller from the plain :class:`RunSpec`, flies the same closed loop as
+``experiment`` (:func:`bridge.experiment.fly`) and returns one plain row.
+
+A run that raises is returned as status ``error`` with its message; a run past its
+timeout (checked every 250 frames: cooperative, so it works on every engine) as
+``timeout``. Neither is retried: the same id gives the same result, so a retry would only
+repeat it. A worker that dies is the driver's business (see :mod:`bridge.campaign.driver`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+
+from bridge.campaign.accumulate import RunMetrics
+from bridge.campaign.spec import RunSpec
+from bridge.experiment import ExperimentSpec, History, build_case, columns, fly
+from bridge.faults import FaultInjector
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import NonFiniteMeasurementError, StepLog
+from x33ftc_ctrl.kinematics import KinematicsSingularError
+from x33ftc_ctrl.vehicle import Vehicle, load_vehicle
+
+_VEHICLE: list[Vehicle] = []
+
+
+class RunTimeoutError(RuntimeError):
+    pass
+
+
+class _Deadline:
+    """Raises :class:`RunTimeoutError` once the run's wall time passes ``limit_s``."""
+
+    def __init__(self, limit_s: float | None) -> None:
+        self.end = math.inf if limit_s is None else time.perf_counter() + limit_s
+        self.limit = limit_s
+
+    def frame(self, k: int, log: StepLog, plant: Any, injector: FaultInjector) -> bool:
+        if k % 250 == 249 and time.perf_counter() > self.end:
+            raise RunTimeoutError(f"run took longer than --run-timeout {self.limit:g} s"
+                                  f" (stopped at t = {log.t_s:.3f} s)")
+        return True
+
+
+def worker_name() -> str:
+    """The Dask worker's address, or the pool process."""
+    try:
+        from distributed import get_worker
+
+        return str(get_worker().address)
+    except (ImportError, ValueError):
+        return f"pool-{os.getpid()}"
+
+
+def run_config(r: RunSpec) -> Config:
+    return Config().with_overrides(controller={"rate_hz": r.rate_hz}).with_overrides(
+        **r.overlay())
+
+
+def fly_run(r: RunSpec, timeout_s: float | None = None, history: bool = False
+            ) -> tuple[dict[str, Any], np.ndarray | None, list[str]]:
+    """Fly ``r``: its metrics row (status included), and with ``history`` the per-frame
+    table in the experiment's columns."""
+    if not _VEHICLE:
+        _VEHICLE.append(load_vehicle())
+    vehicle = _VEHICLE[0]
+    fault = r.fault()
+    spec = ExperimentSpec(duration_s=r.duration_s, physics_ratio=r.physics_ratio,
+                          eta_amplitude=r.eta_amplitude, eta_phase_rad=r.eta_phase_rad,
+                          gamma0_deg=r.gamma0_deg)
+    faults = [fault] if fault is not None else []
+    ccfg, ctrl, plant, injector = build_case(r.plant, run_config(r), spec, faults, vehicle)
+    onset = None if fault is None else r.onset_s
+    metrics = RunMetrics(onset, ccfg.fdo.arm_time_s, r.settle_s, r.max_error_deg,
+                         r.divergence_deg)
+    hist = History(r.surface or vehicle.surface_names[0]) if history else None
+    observers: list[Any] = [metrics, _Deadline(timeout_s)]
+    if hist is not None:
+        observers.append(hist)
+    n = round(r.duration_s * ccfg.controller.rate_hz)
+    try:
+        fly(ctrl, plant, injector, n, r.physics_ratio, observers)
+    except (NonFiniteMeasurementError, KinematicsSingularError) as exc:
+        metrics.diverged, metrics.diverged_why = True, str(exc)
+    row = metrics.row(ctrl.detection_time_s)
+    table = hist.table(vehicle.surface_names) if hist is not None else None
+    return row, table, columns(vehicle.surface_names)
+
+
+def execute(r: RunSpec, run_id: str, timeout_s: float | None) -> dict[str, Any]:
+    """The worker's entry point: one row, whatever happens inside the run."""
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"run_id": run_id}
+    try:
+        metrics, _, _ = fly_run(r, timeout_s)
+        row.update(metrics, status="ok", error="")
+    except RunTimeoutError as exc:
+        row.update(status="timeout", error=str(exc))
+    except Exception as exc:  # a run that raises is recorded, not fatal
+        tb = traceback.extract_tb(exc.__traceback__)
+        where = f" ({tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}{where}")
+    row["wall_s"] = time.perf_counter() - t0
+    row["worker"] = worker_name()
+    return row

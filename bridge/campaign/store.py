@@ -1,0 +1,187 @@
+"""A campaign's directory: what is recorded, and how it survives a killed driver.
+
+    DIR/campaign.json        the spec, the versions, start and end, the counts
+    DIR/journal.jsonl        each finished run, one JSON line, written as it arrives
+    DIR/runs.parquet/        part files (pyarrow), read as one dataset
+    DIR/series/<id>.parquet  time series of the chosen runs
+
+A run's row goes to the journal the moment the driver has it (one write, flushed), so a
+driver killed with SIGKILL loses only the runs in flight. Rows move from the journal into
+a new part file every :data:`PART_ROWS` rows and at the end (the part is written to a
+temporary name and renamed, then the journal is emptied); reading takes the parts and
+the journal and keeps each run id once, so a kill between the two steps duplicates
+nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+
+from bridge.campaign.accumulate import SCALES, scale_key
+from bridge.campaign.spec import RunSpec
+
+PART_ROWS = 200
+
+AXES = [("run_id", pa.string()), ("index", pa.int64()), ("variant", pa.string()),
+        ("plant", pa.string()), ("surface", pa.string()), ("kind", pa.string()),
+        ("magnitude", pa.float64()), ("onset_s", pa.float64()), ("ramp_s", pa.float64()),
+        ("eta_phase_rad", pa.float64()), ("bank0_deg", pa.float64()),
+        ("aoa0_deg", pa.float64()), ("beta0_deg", pa.float64()), ("seed", pa.int64()),
+        ("healthy", pa.bool_())]
+RUN = [("status", pa.string()), ("error", pa.string()), ("wall_s", pa.float64()),
+       ("worker", pa.string()), ("retries", pa.int64())]
+METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float64()),
+            ("delay_s", pa.float64()), ("false_alarm", pa.bool_()),
+            ("peak_ratio_before", pa.float64())]
+           + [(scale_key(s), pa.float64()) for s in SCALES]
+           + [(f"{m}_err_{ax}_deg", pa.float64()) for ax in ("bank", "aoa", "beta")
+              for m in ("rms", "max", "final")]
+           + [("saturated_fraction", pa.float64()), ("peak_deflection_deg", pa.float64()),
+              ("recovered", pa.bool_()), ("diverged", pa.bool_()),
+              ("diverged_why", pa.string())])
+SCHEMA = pa.schema(AXES + RUN + METRICS)
+METRIC_NAMES = [n for n, _ in METRICS]
+"""What a rerun must reproduce exactly (the run's own figures)."""
+VOLATILE = ("wall_s", "worker", "retries")
+"""Columns that differ between engines and runs of the same id."""
+
+
+def axes_row(r: RunSpec, run_id: str, index: int) -> dict[str, Any]:
+    return {"run_id": run_id, "index": index, "variant": r.variant, "plant": r.plant,
+            "surface": r.surface, "kind": r.kind, "magnitude": r.magnitude,
+            "onset_s": r.onset_s, "ramp_s": r.ramp_s, "eta_phase_rad": r.eta_phase_rad,
+            "bank0_deg": r.gamma0_deg[0], "aoa0_deg": r.gamma0_deg[1],
+            "beta0_deg": r.gamma0_deg[2], "seed": r.seed, "healthy": r.healthy}
+
+
+def versions() -> dict[str, str]:
+    """What a run's result depends on besides its parameters: the flight code, the
+    aircraft data and JSBSim."""
+    import bridge
+    import x33ftc_ctrl
+    from x33ftc_ctrl.vehicle import load_vehicle
+
+    ctrl_dir, bridge_dir = Path(x33ftc_ctrl.__file__).parent, Path(bridge.__file__).parent
+    h = hashlib.sha256()
+    code = sorted(ctrl_dir.glob("*.py")) + [
+        bridge_dir / n for n in ("experiment.py", "plant.py", "rigid.py", "faults.py")
+    ] + [bridge_dir / "campaign" / n for n in ("accumulate.py", "runner.py")]
+    for p in code:
+        h.update(p.name.encode() + b"\0" + p.read_bytes())
+    a = hashlib.sha256()
+    for p in sorted((load_vehicle().root / "aircraft" / "x33").iterdir()):
+        if p.is_file():
+            a.update(p.name.encode() + b"\0" + p.read_bytes())
+    import jsbsim
+
+    try:
+        pkg = importlib.metadata.version("x33ftc")
+    except importlib.metadata.PackageNotFoundError:
+        pkg = "unknown"
+    return {"code": h.hexdigest()[:16], "aircraft": a.hexdigest()[:16],
+            "jsbsim": str(jsbsim.__version__), "x33ftc": pkg}
+
+
+def clean(v: Any) -> Any:
+    """JSON has no NaN: a non-finite float is recorded as null."""
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+class Store:
+    def __init__(self, out: Path) -> None:
+        self.out = out
+        self.parts = out / "runs.parquet"
+        self.journal_path = out / "journal.jsonl"
+        self.series = out / "series"
+        self._journal: Any = None
+        self._pending = 0
+
+    # -- reading -------------------------------------------------------------------------------
+    def rows(self) -> list[dict[str, Any]]:
+        """Every recorded run once (parts first, then the journal), in campaign order."""
+        seen: dict[str, dict[str, Any]] = {}
+        if self.parts.is_dir() and any(self.parts.glob("part-*.parquet")):
+            for row in ds.dataset(self.parts, schema=SCHEMA, format="parquet").to_table(
+            ).to_pylist():
+                seen.setdefault(row["run_id"], row)
+        if self.journal_path.exists():
+            for line in self.journal_path.read_text().splitlines():
+                try:
+                    row = json.loads(line)
+                except json.JSONDecodeError:
+                    continue  # a line cut by a kill mid-write: that run is run again
+                seen.setdefault(row["run_id"], row)
+        return sorted(seen.values(), key=lambda r: r["index"])
+
+    def table(self) -> pa.Table:
+        return pa.Table.from_pylist(self.rows(), schema=SCHEMA)
+
+    # -- writing -------------------------------------------------------------------------------
+    def open(self) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.parts.mkdir(exist_ok=True)
+        self._pending = (len(self.journal_path.read_text().splitlines())
+                         if self.journal_path.exists() else 0)
+        self._journal = self.journal_path.open("a")
+
+    def record(self, row: dict[str, Any]) -> None:
+        full = {name: clean(row.get(name)) for name in SCHEMA.names}
+        self._journal.write(json.dumps(full) + "\n")
+        self._journal.flush()
+        self._pending += 1
+        if self._pending >= PART_ROWS:
+            self.compact()
+
+    def compact(self) -> None:
+        """Journal rows not yet in a part become a new part file; the journal empties."""
+        if self._journal is not None:
+            self._journal.flush()
+        recorded: set[str] = set()
+        if any(self.parts.glob("part-*.parquet")):
+            recorded = set(ds.dataset(self.parts, format="parquet").to_table(
+                columns=["run_id"]).column("run_id").to_pylist())
+        fresh: dict[str, dict[str, Any]] = {}
+        if self.journal_path.exists():
+            for line in self.journal_path.read_text().splitlines():
+                try:
+                    row = json.loads(line)
+                except json.JSONDecodeError:
+                    continue
+                if row["run_id"] not in recorded:
+                    fresh.setdefault(row["run_id"], row)
+        if fresh:
+            n = len(list(self.parts.glob("part-*.parquet")))
+            tmp = self.parts / f".part-{n:05d}.tmp"
+            pq.write_table(pa.Table.from_pylist(list(fresh.values()), schema=SCHEMA), tmp)
+            os.replace(tmp, self.parts / f"part-{n:05d}.parquet")
+        if self._journal is not None:
+            self._journal.close()
+        self.journal_path.write_text("")
+        self._journal = self.journal_path.open("a")
+        self._pending = 0
+
+    def close(self) -> None:
+        if self._journal is not None:
+            self.compact()
+            self._journal.close()
+            self._journal = None
+        if self.journal_path.exists() and not self.journal_path.read_text():
+            self.journal_path.unlink()
+
+    def write_series(self, run_id: str, cols: list[str], data: Any) -> Path:
+        self.series.mkdir(parents=True, exist_ok=True)
+        p = self.series / f"{run_id}.parquet"
+        tmp = self.series / f".{run_id}.tmp"
+        pq.write_table(pa.table({c: data[:, i] for i, c in enumerate(cols)}), tmp)
+        os.replace(tmp, p)
+        return p
