@@ -12,7 +12,7 @@
   before t_f (any alarm on a healthy run);
 - ROC without re-simulating: ``peak_ratio_before`` = max ρ over T0 < t < t_f (a false
   alarm at every scale s below it), and for each s in :data:`SCALES` the first t ≥ t_f
-  with ρ > s (``cross_s_<s>``). Exact where the control does not depend on the alarm
+  (and t > T0, as the FDO) with ρ > s (``cross_s_<s>``, as a delay after t_f). Exact where the control does not depend on the alarm
   (δ_N-only variants); under δ_F the compensation changes ρ after Td;
 - tracking after t_f: RMS and max \\|e_i\\|, the final e_i, the fraction of frames with a
   surface limited, the peak \\|deflection\\| (the plant's surface positions, whole run);
@@ -92,9 +92,10 @@ class RunMetrics:
                 self.peak_ratio_before = rho
         else:
             cross = self.cross
-            for i, s in enumerate(SCALES):
-                if cross[i] is None and rho > s:
-                    cross[i] = t
+            if t > self.arm:  # as the FDO: no alarm before T0
+                for i, s in enumerate(SCALES):
+                    if cross[i] is None and rho > s:
+                        cross[i] = t
             self.after += 1
             sq, peak = self.sq, self.peak
             for i, e in enumerate((e0, e1, e2)):

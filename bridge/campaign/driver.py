@@ -72,7 +72,7 @@ def dask_engine(address: str, workers: int) -> Engine:
     if address == "local":
         dask.config.set({"distributed.scheduler.allowed-failures": 0})
         cluster = LocalCluster(  # type: ignore[no-untyped-call]
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
             silence_logs=40)
         client = Client(cluster)  # type: ignore[no-untyped-call]
         name = f"dask-local ({workers} workers)"
@@ -93,6 +93,15 @@ def dask_engine(address: str, workers: int) -> Engine:
             client.close()  # type: ignore[no-untyped-call]
     executor = client.get_executor(pure=False)  # type: ignore[no-untyped-call]
     return Engine(name, workers, lambda: executor, (KilledWorker,), close)
+
+
+def _stop(executor: Executor) -> None:
+    """Stop at once: cancel what has not started (Dask's executor cancels its futures on
+    shutdown without waiting)."""
+    if isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+    else:
+        executor.shutdown(wait=False)
 
 
 def _now() -> str:
@@ -180,7 +189,7 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
         print(f"x33-sitl campaign: interrupted; {out} keeps every finished run (rerun the"
               " same command to go on)", file=sys.stderr)
     finally:
-        executor.shutdown(wait=False, cancel_futures=True)
+        _stop(executor)
         engine.close()
         store.close()
         rows = store.rows()
@@ -225,7 +234,7 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: 
                 row = fut.result()
             except engine.deaths as exc:
                 if isinstance(exc, BrokenProcessPool):  # every run in it is lost
-                    executor.shutdown(wait=False, cancel_futures=True)
+                    _stop(executor)
                     executor = engine.make()
                     others = list(inflight.values())
                     inflight.clear()

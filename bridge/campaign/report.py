@@ -1,0 +1,351 @@
+"""``campaign report DIR``: ``report.md`` and ``report.html`` (the same content) with PNG
+figures in ``DIR/figures/``.
+
+Detection is a property of the observer, which runs the same in every variant until Td
+(the compensation engages only then), so detection statistics are taken on one variant:
+the first one without FTC (its runs' threshold crossings are exact for every scale), else
+the first one. Intervals are 95 % Clopper-Pearson (exact binomial, scipy's
+``binomtest(...).proportion_ci(method="exact")``).
+
+- detection rate against magnitude, per surface and kind;
+- the false-alarm rate on healthy runs (and before the onset on fault runs);
+- detection delay as an ECDF per kind;
+- ROC curves from the threshold scales: P(detect) over fault runs against P(false alarm)
+  over healthy runs, one point per scale s;
+- the recovered fraction per fault kind and variant;
+- error distributions (max \\|error\\| after onset, worst axis) per variant;
+- the worst cases, each with its ``rerun`` command; runs that errored or timed out.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.stats import binomtest
+
+from bridge.campaign.accumulate import SCALES, scale_key
+from bridge.campaign.store import Store
+
+Block = tuple[Any, ...]
+"""("h2", text) | ("p", text) | ("img", file, alt) | ("table", header, rows) | ("code", text)."""
+
+
+def clopper_pearson(k: int, n: int) -> tuple[float, float]:
+    """The 95 % exact interval of a proportion k / n ((nan, nan) for n = 0)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="exact")
+    return (float(ci.low), float(ci.high))
+
+
+def _rate(k: int, n: int) -> str:
+    if n == 0:
+        return "– (no runs)"
+    lo, hi = clopper_pearson(k, n)
+    return f"{k}/{n} = {100 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def _worst(r: dict[str, Any]) -> float:
+    vals = [r[f"max_err_{a}_deg"] for a in ("bank", "aoa", "beta")]
+    return max(v for v in vals if v is not None) if all(v is not None for v in vals) else math.nan
+
+
+def detection_variant(meta: dict[str, Any]) -> str:
+    variants: dict[str, Any] = meta["spec"].get("variants") or {"normal": {}}
+    for name, overlay in variants.items():
+        if overlay.get("ftc", {}).get("enabled") is False:
+            return str(name)
+    return str(next(iter(variants)))
+
+
+def write_report(d: Path) -> tuple[Path, Path]:
+    meta = json.loads((d / "campaign.json").read_text())
+    rows = Store(d).rows()
+    figs = d / "figures"
+    figs.mkdir(exist_ok=True)
+    blocks = build(meta, rows, d, figs)
+    md = d / "report.md"
+    md.write_text(to_markdown(blocks))
+    h = d / "report.html"
+    h.write_text(to_html(blocks, str(meta["name"])))
+    return md, h
+
+
+def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path) -> list[Block]:
+    det_v = detection_variant(meta)
+    ok = [r for r in rows if r["status"] == "ok"]
+    fault_ok = [r for r in ok if not r["healthy"] and r["kind"] != "none"]
+    healthy_ok = [r for r in ok if r["healthy"] or r["kind"] == "none"]
+    det = [r for r in fault_ok if r["variant"] == det_v]
+    det_h = [r for r in healthy_ok if r["variant"] == det_v]
+    variants = list(dict.fromkeys(r["variant"] for r in rows))
+    kinds = list(dict.fromkeys(r["kind"] for r in fault_ok))
+    c = meta.get("counts", {})
+    out: list[Block] = [
+        ("h1", f"Campaign {meta['name']}"),
+        ("p", meta.get("description", "")),
+        ("p", f"{c.get('runs', len(rows))} runs recorded of {meta.get('runs_planned')}"
+              f" planned: {c.get('ok', 0)} ok, {c.get('error', 0)} error, {c.get('timeout', 0)}"
+              f" timeout, {c.get('diverged', 0)} diverged, {c.get('retried', 0)} retried after"
+              f" a worker died. Engine: {meta.get('engine')}; {meta.get('started')} to"
+              f" {meta.get('ended')} ({meta.get('status')}). Versions: "
+              + ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items()) + "."),
+        ("p", f"Detection statistics are taken on variant `{det_v}`: the observer runs the"
+              " same in every variant until Td. Intervals are 95 % Clopper-Pearson."),
+    ]
+    # detection rate against magnitude
+    out += [("h2", "Detection rate"), ("img", _detection_figure(det, kinds, figs),
+                                        "detection rate against magnitude")]
+    table = []
+    for kind in kinds:
+        rk = [r for r in det if r["kind"] == kind]
+        table.append([kind, _rate(sum(r["detected"] for r in rk), len(rk))])
+    out.append(("table", ["kind", "detected [95 % CI]"], table))
+    # false alarms
+    fa_h = sum(bool(r["false_alarm"]) for r in det_h)
+    fa_f = sum(bool(r["false_alarm"]) for r in det)
+    out += [("h2", "False alarms"),
+            ("p", f"Healthy runs: {_rate(fa_h, len(det_h))}. Before the onset on fault runs:"
+                  f" {_rate(fa_f, len(det))}.")]
+    # delay ECDF and ROC
+    out += [("h2", "Detection delay"), ("img", _delay_figure(det, kinds, figs),
+                                        "detection delay ECDF per kind")]
+    delays = [[k, _quantiles([r["delay_s"] for r in det if r["kind"] == k
+                              and r["delay_s"] is not None])] for k in kinds]
+    out.append(("table", ["kind", "delay [s]: median (min, max)"], delays))
+    out += [("h2", "ROC from the threshold scales"),
+            ("p", "A run is detected at scale s when max_i |residual_i| / threshold_i > s"
+                  " after the onset, and false-alarms at s when it exceeds s before the onset"
+                  " (healthy runs: after the arm time). s = 1 is the observer as it runs."),
+            ("img", _roc_figure(det, det_h, kinds, figs), "ROC curves")]
+    roc_rows = []
+    for s in SCALES:
+        k = sum(r[scale_key(s)] is not None for r in det)
+        f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
+        roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
+    out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
+    # recovery and errors per variant
+    out += [("h2", "Recovered fraction"),
+            ("p", f"Recovered: {_criterion(meta)}."),
+            ("img", _recovered_figure(fault_ok, kinds, variants, figs),
+             "recovered fraction per kind and variant")]
+    rec_rows = []
+    for kind in kinds:
+        cells = [kind]
+        for v in variants:
+            rk = [r for r in fault_ok if r["kind"] == kind and r["variant"] == v]
+            cells.append(_rate(sum(bool(r["recovered"]) for r in rk), len(rk)))
+        rec_rows.append(cells)
+    out.append(("table", ["kind", *variants], rec_rows))
+    out += [("h2", "Errors after the fault"),
+            ("img", _error_figure(fault_ok, variants, figs), "error distributions per variant")]
+    err_rows = []
+    for v in variants:
+        w = [_worst(r) for r in fault_ok if r["variant"] == v]
+        rms = [max(r[f"rms_err_{a}_deg"] for a in ("bank", "aoa", "beta")) for r in fault_ok
+               if r["variant"] == v]
+        err_rows.append([v, _quantiles(w), _quantiles(rms)])
+    out.append(("table", ["variant", "max |error| [deg]: median (min, max)",
+                          "RMS error, worst axis [deg]"], err_rows))
+    # worst cases and failures
+    worst = sorted((r for r in fault_ok if not math.isnan(_worst(r))), key=_worst,
+                   reverse=True)[:10]
+    out += [("h2", "Worst cases"), ("table", [
+        "run", "variant", "fault", "onset [s]", "max |error| [deg]", "recovered", "rerun"],
+        [[r["run_id"], r["variant"], _fault(r), f"{r['onset_s']:g}", f"{_worst(r):.3f}",
+          "yes" if r["recovered"] else ("diverged" if r["diverged"] else "no"),
+          f"`x33-sitl campaign rerun {d} {r['run_id']} --out {d}/rerun-{r['run_id']}`"]
+         for r in worst])]
+    bad = [r for r in rows if r["status"] != "ok"]
+    if bad:
+        out += [("h2", "Runs that did not finish"), ("table", ["run", "variant", "fault",
+                                                               "status", "why"],
+                [[r["run_id"], r["variant"], _fault(r), r["status"], r["error"]] for r in bad])]
+    return out
+
+
+def _criterion(meta: dict[str, Any]) -> str:
+    rec = meta["spec"].get("recovery", {})
+    return (f"every |error| <= {rec.get('max_error_deg', 1.0):g} deg from"
+            f" {rec.get('settle_s', 5.0):g} s after the onset to the end, and no divergence"
+            f" (|error| > {rec.get('divergence_deg', 30.0):g} deg or a non-finite state)")
+
+
+def _fault(r: dict[str, Any]) -> str:
+    if r["kind"] == "none":
+        return "none"
+    m = "" if r["magnitude"] is None else f" {r['magnitude']:g}"
+    return f"{r['surface']} {r['kind']}{m}"
+
+
+def _quantiles(xs: Sequence[float | None]) -> str:
+    v = [x for x in xs if x is not None and not math.isnan(x)]
+    if not v:
+        return "–"
+    return f"{np.median(v):.4g} ({min(v):.4g}, {max(v):.4g}), n = {len(v)}"
+
+
+def _save(fig: Any, figs: Path, name: str) -> str:
+    fig.tight_layout()
+    fig.savefig(figs / name, dpi=90)
+    plt.close(fig)
+    return f"figures/{name}"
+
+
+def _detection_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
+    fig, axes = plt.subplots(1, max(1, len(kinds)), figsize=(3.2 * max(1, len(kinds)), 3.2),
+                             squeeze=False)
+    for ax, kind in zip(axes[0], kinds, strict=False):
+        rk = [r for r in det if r["kind"] == kind]
+        surfaces = list(dict.fromkeys(r["surface"] for r in rk))
+        mags = sorted({r["magnitude"] for r in rk if r["magnitude"] is not None})
+        for j, s in enumerate(surfaces):
+            xs, ys, lo, hi = [], [], [], []
+            for m in (mags or [None]):
+                sel = [r for r in rk if r["surface"] == s and r["magnitude"] == m]
+                if not sel:
+                    continue
+                k, n = sum(r["detected"] for r in sel), len(sel)
+                a, b = clopper_pearson(k, n)
+                xs.append(m if m is not None else j)
+                ys.append(k / n)
+                lo.append(k / n - a)
+                hi.append(b - k / n)
+            ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=3, capsize=2, label=s)
+        ax.set_title(kind)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel("magnitude" if mags else "surface")
+        if not mags:
+            ax.set_xticks(range(len(surfaces)), surfaces, fontsize=7)
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("detection rate")
+    axes[0][-1].legend(fontsize=6, ncol=2)
+    return _save(fig, figs, "detection_rate.png")
+
+
+def _delay_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    for kind in kinds:
+        d = np.sort([r["delay_s"] for r in det if r["kind"] == kind and r["delay_s"] is not None])
+        if len(d):
+            ax.step(d, np.arange(1, len(d) + 1) / len(d), where="post", label=kind)
+    ax.set_xlabel("detection delay [s]")
+    ax.set_ylabel("fraction detected within")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, figs, "delay_ecdf.png")
+
+
+def _roc_figure(det: list[dict[str, Any]], healthy: list[dict[str, Any]], kinds: list[str],
+                figs: Path) -> str:
+    fig, ax = plt.subplots(figsize=(4.5, 3.6))
+    pfa = [sum((r["peak_ratio_before"] or 0.0) > s for r in healthy) / max(1, len(healthy))
+           for s in SCALES]
+    for kind in kinds:
+        rk = [r for r in det if r["kind"] == kind]
+        pd = [sum(r[scale_key(s)] is not None for r in rk) / max(1, len(rk)) for s in SCALES]
+        ax.plot(pfa, pd, marker="o", ms=3, label=kind)
+    for s, x in zip(SCALES, pfa, strict=True):
+        ax.annotate(f"s={s:g}", (x, 0.02), fontsize=6, rotation=90)
+    ax.set_xlabel("P(false alarm), healthy runs")
+    ax.set_ylabel("P(detect), fault runs")
+    ax.set_xlim(-0.05, 1.05)
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, figs, "roc.png")
+
+
+def _recovered_figure(rows: list[dict[str, Any]], kinds: list[str], variants: list[str],
+                      figs: Path) -> str:
+    fig, ax = plt.subplots(figsize=(1.2 + 1.1 * max(1, len(kinds)), 3.2))
+    w = 0.8 / max(1, len(variants))
+    for j, v in enumerate(variants):
+        ys, lo, hi = [], [], []
+        for kind in kinds:
+            sel = [r for r in rows if r["kind"] == kind and r["variant"] == v]
+            k, n = sum(bool(r["recovered"]) for r in sel), len(sel)
+            a, b = clopper_pearson(k, n)
+            p = k / n if n else math.nan
+            ys.append(p)
+            lo.append(p - a if n else 0.0)
+            hi.append(b - p if n else 0.0)
+        x = np.arange(len(kinds)) + (j - (len(variants) - 1) / 2) * w
+        ax.bar(x, ys, w, yerr=[lo, hi], capsize=2, label=v)
+    ax.set_xticks(range(len(kinds)), kinds)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("recovered fraction")
+    ax.legend(fontsize=7)
+    return _save(fig, figs, "recovered.png")
+
+
+def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -> str:
+    fig, ax = plt.subplots(figsize=(1.5 + 1.3 * max(1, len(variants)), 3.2))
+    data = [[x for x in (_worst(r) for r in rows if r["variant"] == v) if not math.isnan(x)]
+            or [math.nan] for v in variants]
+    ax.boxplot(data, tick_labels=variants)
+    ax.set_yscale("log")
+    ax.set_ylabel("max |error| after onset [deg]")
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, figs, "errors.png")
+
+
+# -- rendering -----------------------------------------------------------------------------
+
+def to_markdown(blocks: list[Block]) -> str:
+    out: list[str] = []
+    for b in blocks:
+        kind = b[0]
+        if kind == "h1":
+            out.append(f"# {b[1]}\n")
+        elif kind == "h2":
+            out.append(f"## {b[1]}\n")
+        elif kind == "p":
+            out.append(f"{b[1]}\n")
+        elif kind == "img":
+            out.append(f"![{b[2]}]({b[1]})\n")
+        elif kind == "table":
+            out.append("| " + " | ".join(b[1]) + " |")
+            out.append("|" + "---|" * len(b[1]))
+            out += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |"
+                    for row in b[2]]
+            out.append("")
+    return "\n".join(out)
+
+
+def _inline(text: str) -> str:
+    """Markdown's `code` spans as <code>, the rest escaped."""
+    parts = html.escape(str(text)).split("`")
+    return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
+
+
+def to_html(blocks: list[Block], title: str) -> str:
+    out = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+           "</title><style>body{font-family:sans-serif;max-width:72em;margin:2em auto}"
+           "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:2px 6px;"
+           "font-size:90%}</style></head><body>"]
+    for b in blocks:
+        kind = b[0]
+        if kind in ("h1", "h2"):
+            out.append(f"<{kind}>{_inline(b[1])}</{kind}>")
+        elif kind == "p":
+            out.append(f"<p>{_inline(b[1])}</p>")
+        elif kind == "img":
+            out.append(f"<p><img src='{html.escape(b[1])}' alt='{html.escape(b[2])}'></p>")
+        elif kind == "table":
+            out.append("<table><tr>" + "".join(f"<th>{_inline(h)}</th>" for h in b[1]) + "</tr>")
+            out += ["<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>"
+                    for row in b[2]]
+            out.append("</table>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"

@@ -1,0 +1,310 @@
+"""Fault campaigns on real engines: a process pool with 1 and 2 workers, a Dask cluster
+(`dask scheduler` and two `dask worker` processes on loopback), a LocalCluster; resume
+after SIGKILL, a dead Dask worker, errors, bad files, rerun and report."""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from bridge.campaign.driver import CampaignDirError, dask_engine, pool_engine, run_campaign
+from bridge.campaign.spec import Campaign, CampaignError, campaign_from_dict, load_campaign
+from bridge.campaign.store import METRIC_NAMES, VOLATILE, Store
+from bridge.metrics import summarise
+
+ROOT = Path(__file__).resolve().parent.parent
+BIN = Path(sys.executable).parent
+SPEC = """
+name = "tiny"
+plant = "jsbsim"
+duration_s = 6.0
+seed = 7
+[variants.normal]
+ftc = { enabled = false }
+[variants.paper-ftc]
+ftc = { enabled = true }
+[faults]
+surfaces = ["rft", "lei"]
+kinds = ["loe", "hardover", "bias"]
+onset_s = [4.0]
+[faults.magnitude]
+loe = [0.5, 1.0]
+bias = [4.0]
+[disturbance]
+phase_rad = { min = 0.0, max = 6.283185307179586 }
+[initial_attitude]
+bank_deg = { min = -0.5, max = 0.5 }
+[healthy]
+runs = 2
+[recovery]
+settle_s = 1.0
+[series]
+failed = true
+worst = 1
+sample = 1
+"""
+
+
+def _spec(tmp: Path, text: str = SPEC, name: str = "tiny.toml") -> Path:
+    p = tmp / name
+    p.write_text(text)
+    return p
+
+
+def _cli(*args: str, **kw: Any) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bridge.cli", "campaign", *args],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600, **kw)
+
+
+def _comparable(d: Path) -> list[dict[str, Any]]:
+    return [{k: v for k, v in r.items() if k not in VOLATILE} for r in Store(d).rows()]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny campaign, uninterrupted, on a pool of one worker."""
+    d = tmp_path_factory.mktemp("ref")
+    camp = load_campaign(str(_spec(d)))
+    assert run_campaign(camp, d / "out", pool_engine(1), None, 2, quiet=True) == 0
+    return d / "out"
+
+
+class DaskCluster:
+    """`dask scheduler` and `dask worker` processes on loopback."""
+
+    def __init__(self, tmp: Path, workers: int = 2) -> None:
+        self.file = tmp / "scheduler.json"
+        env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
+        self.scheduler = subprocess.Popen(
+            [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+             "--no-dashboard", "--scheduler-file", str(self.file)],
+            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        end = time.monotonic() + 120
+        while not self.file.exists() and time.monotonic() < end:
+            time.sleep(0.1)
+        self.address = json.loads(self.file.read_text())["address"]
+        self.workers = [subprocess.Popen(
+            [str(BIN / "dask"), "worker", self.address, "--nthreads", "1", "--no-nanny",
+             "--no-dashboard", "--host", "127.0.0.1"],
+            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            for _ in range(workers)]
+        from distributed import Client
+
+        with Client(self.address, timeout=60) as c:
+            c.wait_for_workers(workers, timeout=120)
+
+    def close(self) -> None:
+        for p in [*self.workers, self.scheduler]:
+            if p.poll() is None:
+                p.kill()
+            p.wait(timeout=30)
+
+
+@pytest.fixture
+def cluster(tmp_path: Path) -> Iterator[DaskCluster]:
+    c = DaskCluster(tmp_path)
+    yield c
+    c.close()
+
+
+def test_the_same_runs_on_every_engine(reference: Path, tmp_path: Path,
+                                       cluster: DaskCluster) -> None:
+    camp = load_campaign(str(_spec(tmp_path)))
+    ref = _comparable(reference)
+    assert len(ref) == len(camp.runs) == 2 * (2 * (2 + 1 + 1) + 2)
+    assert all(r["status"] == "ok" for r in ref)
+    assert run_campaign(camp, tmp_path / "pool2", pool_engine(2), None, 2, quiet=True) == 0
+    assert _comparable(tmp_path / "pool2") == ref
+    rc = run_campaign(camp, tmp_path / "dask", dask_engine(cluster.address, 2), None, 2,
+                      quiet=True)
+    assert rc == 0
+    assert _comparable(tmp_path / "dask") == ref
+    workers = {r["worker"] for r in Store(tmp_path / "dask").rows()}
+    assert len(workers) == 2 and all(w.startswith("tcp://127.0.0.1:") for w in workers)
+    meta = json.loads((tmp_path / "dask" / "campaign.json").read_text())
+    assert meta["status"] == "complete" and meta["counts"]["ok"] == len(ref)
+    # a LocalCluster started by the driver: same rows
+    assert run_campaign(camp, tmp_path / "local", dask_engine("local", 2), None, 2,
+                        quiet=True) == 0
+    assert _comparable(tmp_path / "local") == ref
+
+
+def test_what_the_rows_say(reference: Path) -> None:
+    rows = Store(reference).rows()
+    faults = [r for r in rows if not r["healthy"]]
+    normal = [r for r in faults if r["variant"] == "normal"]
+    # the threshold crossing at scale 1 is the detection on delta_N runs
+    for r in normal:
+        assert (r["cross_s_1"] is not None) == r["detected"]
+        if r["detected"]:
+            assert r["cross_s_1"] == pytest.approx(r["delay_s"], abs=1e-9)
+    # a lower threshold is crossed no later
+    for r in faults:
+        ts = [r[k] for k in ("cross_s_2", "cross_s_1_5", "cross_s_1", "cross_s_0_75",
+                             "cross_s_0_5") if r[k] is not None]
+        assert ts == sorted(ts, reverse=True)
+    assert any(r["detected"] for r in normal) and not any(r["false_alarm"] for r in rows)
+    healthy = [r for r in rows if r["healthy"]]
+    assert len(healthy) == 4 and all(not r["detected"] and r["td_s"] is None for r in healthy)
+    # paired: both variants fly the same fault, so the observer agrees until Td
+    by = {(r["surface"], r["kind"], r["magnitude"], r["variant"]): r for r in faults}
+    for (s, k, m, v), r in by.items():
+        if v == "normal":
+            assert by[(s, k, m, "paper-ftc")]["td_s"] == r["td_s"]
+    ids = [r["run_id"] for r in rows]
+    assert len(set(ids)) == len(ids)
+    assert len(list((reference / "series").glob("*.parquet"))) >= 2
+
+
+def test_resume_after_the_driver_is_killed(reference: Path, tmp_path: Path) -> None:
+    spec = _spec(tmp_path)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(spec), "--out",
+           str(out), "--workers", "2", "--quiet"]
+    p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True)
+    journal = out / "journal.jsonl"
+    end = time.monotonic() + 300
+    while time.monotonic() < end and p.poll() is None:
+        if journal.exists() and len(journal.read_text().splitlines()) >= 4:
+            break
+        time.sleep(0.02)
+    assert p.poll() is None, "the campaign ended before it could be killed"
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    with contextlib.suppress(ProcessLookupError):  # orphaned pool workers, if still there
+        os.killpg(p.pid, signal.SIGKILL)
+    recorded = len(Store(out).rows())
+    assert 4 <= recorded < 20
+    res = subprocess.run(cmd, cwd=ROOT, timeout=600, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rows = _comparable(out)
+    assert len(rows) == 20 and len({r["run_id"] for r in rows}) == 20
+    assert rows == _comparable(reference)
+    assert not (out / "journal.jsonl").exists()  # all in part files now
+
+
+def test_a_dead_dask_worker_costs_a_retry(reference: Path, tmp_path: Path,
+                                          cluster: DaskCluster) -> None:
+    spec = _spec(tmp_path)
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "campaign", "run", str(spec),
+                          "--out", str(out), "--dask", cluster.address, "--quiet"], cwd=ROOT)
+    journal = out / "journal.jsonl"
+    end = time.monotonic() + 300
+    while time.monotonic() < end and p.poll() is None:
+        if journal.exists() and len(journal.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.01)
+    assert p.poll() is None
+    victim = cluster.workers[0]
+    victim.kill()  # while it runs a case: two per worker are in flight
+    victim.wait()
+    assert p.wait(timeout=600) == 0
+    rows = Store(out).rows()
+    assert [dict((k, v) for k, v in r.items() if k not in VOLATILE) for r in rows] == \
+        _comparable(reference)
+    retried = [r for r in rows if r["retries"] > 0]
+    assert len(retried) >= 1 and all(r["status"] == "ok" for r in rows)
+    meta = json.loads((out / "campaign.json").read_text())
+    assert meta["counts"]["retried"] == len(retried)
+
+
+def test_errors_and_timeouts_are_rows(tmp_path: Path) -> None:
+    camp = load_campaign(str(_spec(tmp_path)))
+    # a run that raises: a stuck fault on the rigid plant, which has no actuator
+    # malfunctions (the file check refuses it; built here to reach the worker)
+    bad = dataclasses.replace(camp.runs[0], plant="rigid", kind="stuck", magnitude=None)
+    raising = Campaign("raise", "", {"name": "raise"}, (bad, camp.runs[1]), False, 0, 0)
+    assert run_campaign(raising, tmp_path / "raise", pool_engine(1), None, 0, quiet=True) == 0
+    rows = Store(tmp_path / "raise").rows()
+    assert rows[0]["status"] == "error"
+    assert "rigid plant has no actuator malfunctions" in rows[0]["error"]
+    assert rows[0]["td_s"] is None and rows[1]["status"] == "ok"
+    res = _cli("run", str(_spec(tmp_path)), "--out", str(tmp_path / "slow"), "--workers", "2",
+               "--run-timeout", "0.001", "--quiet")
+    assert res.returncode == 0, res.stderr
+    rows = Store(tmp_path / "slow").rows()
+    assert len(rows) == 20 and all(r["status"] == "timeout" for r in rows)
+    assert "--run-timeout 0.001 s" in rows[0]["error"] and rows[0]["rms_err_aoa_deg"] is None
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    ('surfaces = ["rft", "xyz"]', "unknown surface 'xyz'; surfaces are rei, lei, rft"),
+    ("loe = [0.5, 1.5]", "loe: 1.5 is out of range; allowed: (0, 1]"),
+    ("onset_s = []", "onset_s: the axis is empty; give at least one value"),
+    ('[healthy]\nruns = 2\nwobble = 1', "[healthy]: unknown key(s) wobble; allowed: runs"),
+    ('kinds = ["loe", "melted"]', "'melted' is not a fault kind the jsbsim plant has"),
+    ('plant = "jsbsim"\nmode = "sample"', "`count` = None; allowed: an integer >= 1"),
+])
+def test_bad_campaign_files_are_refused(tmp_path: Path, edit: str, message: str) -> None:
+    key = edit.split(" ", 1)[0].split("\n")[0]
+    lines = SPEC.splitlines()
+    if key.startswith("["):
+        text = SPEC.replace("[healthy]\nruns = 2", edit)
+    else:
+        text = "\n".join(edit if ln.split(" ", 1)[0] == key else ln for ln in lines)
+    assert text != SPEC
+    out = tmp_path / "out"
+    res = _cli("run", str(_spec(tmp_path, text, "bad.toml")), "--out", str(out))
+    assert res.returncode == 2
+    assert message in res.stderr, res.stderr
+    assert not out.exists()  # nothing written
+
+
+def test_a_different_spec_on_an_existing_dir_is_refused(reference: Path) -> None:
+    other = campaign_from_dict({**load_campaign(str(_spec(reference.parent))).raw,
+                                "seed": 8}, "other")
+    with pytest.raises(CampaignDirError, match="different spec"):
+        run_campaign(other, reference, pool_engine(1), None, 0, quiet=True)
+    with pytest.raises(CampaignError, match="unknown campaign 'nope'"):
+        load_campaign("nope")
+
+
+def test_rerun_reproduces_a_row_and_report_writes_every_figure(reference: Path,
+                                                               tmp_path: Path) -> None:
+    rows = Store(reference).rows()
+    row = next(r for r in rows if r["kind"] == "loe" and r["variant"] == "paper-ftc")
+    out = tmp_path / "rerun"
+    res = _cli("rerun", str(reference), row["run_id"], "--out", str(out))
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "equal the recorded row" in res.stdout
+    assert len(list(out.glob("*.png"))) == 5
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["differs"] == {} and set(summary["metrics"]) == set(METRIC_NAMES)
+    # the streamed figures against the experiment's summary of the full history
+    import csv
+
+    with (out / f"{row['run_id']}.csv").open() as fh:
+        r = csv.reader(fh)
+        cols = next(r)
+        data = np.array([[float(x) for x in line] for line in r])
+    s = summarise(cols, data, "fault", row["onset_s"], 3.0, row["td_s"],
+                  ("rei", "lei", "rft", "lft", "rvr", "lvr", "reo", "leo"))
+    for i, ax in enumerate(("bank", "aoa", "beta")):
+        assert row[f"rms_err_{ax}_deg"] == pytest.approx(s["rms_error_deg_after_fault"][i],
+                                                         rel=1e-9)
+        assert row[f"max_err_{ax}_deg"] == pytest.approx(
+            s["max_abs_error_deg_after_fault"][i], rel=1e-9)
+    assert row["saturated_fraction"] == pytest.approx(s["saturated_fraction"], rel=1e-12)
+    assert row["peak_deflection_deg"] == pytest.approx(s["peak_deflection_deg"], rel=1e-12)
+    res = _cli("report", str(reference))
+    assert res.returncode == 0, res.stderr
+    for f in ("detection_rate", "delay_ecdf", "roc", "recovered", "errors"):
+        assert (reference / "figures" / f"{f}.png").stat().st_size > 5000
+    md = (reference / "report.md").read_text()
+    html = (reference / "report.html").read_text()
+    for part in ("Detection rate", "False alarms", "ROC", "Recovered fraction", "Worst cases",
+                 "x33-sitl campaign rerun"):
+        assert part in md and part in html
