@@ -12,8 +12,9 @@
   before t_f (any alarm on a healthy run);
 - ROC without re-simulating: ``peak_ratio_before`` = max ρ over T0 < t < t_f (a false
   alarm at every scale s below it), and for each s in :data:`SCALES` the first t ≥ t_f
-  (and t > T0, as the FDO) with ρ > s (``cross_s_<s>``, as a delay after t_f). Exact where the control does not depend on the alarm
-  (δ_N-only variants); under δ_F the compensation changes ρ after Td;
+  (and t > T0, as the FDO) with ρ > s (``cross_s_<s>``, as a delay after t_f). Exact
+  where the control does not depend on the alarm (δ_N-only variants); under δ_F the
+  compensation changes ρ after Td;
 - tracking after t_f: RMS and max \\|e_i\\|, the final e_i, the fraction of frames with a
   surface limited, the peak \\|deflection\\| (the plant's surface positions, whole run);
 - ``recovered``: max \\|e_i\\| over t ≥ t_f + settle_s is <= max_error_deg on every axis,
