@@ -7,7 +7,7 @@ NATIVE := build/.x33ftc-native
 NATIVE_SRC := $(shell $(PYTHON) tools/build_native.py --sources) x33ftc_ctrl/__init__.py tools/build_native.py
 OUT    ?= out
 
-.PHONY: run test lint bench bench-loop bench-gcs native pure clean
+.PHONY: run test lint bench bench-loop bench-gcs bench-campaign native pure clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -50,6 +50,10 @@ bench-loop: $(NATIVE)
 # about 5 minutes: lockstep and real time, without and with a ground station, 3 pairs
 bench-gcs: $(NATIVE)
 	$(BIN)/python bench/gcs_load.py
+
+# about 3 minutes: campaign throughput on 1 worker, all cores and a Dask LocalCluster
+bench-campaign: $(NATIVE)
+	$(BIN)/python bench/campaign.py
 
 clean:
 	rm -f x33ftc_ctrl/*.so x33ftc_ctrl__mypyc.*.so

@@ -118,6 +118,9 @@ class JSBSimAdapter:
         self.plant.set_disturbance(spec.eta_amplitude, spec.eta_phase_rad)
         self.vehicle = self.plant.vehicle
         self._last: PlantState | None = None
+        self._positions: tuple[float, ...] | None = None
+        """The surface positions of the last state read, until the next step (surfaces move
+        only when JSBSim steps)."""
 
     @property
     def t_s(self) -> float:
@@ -125,14 +128,15 @@ class JSBSimAdapter:
 
     def measurement(self) -> Measurement:
         s = self.plant.state()
-        self._last = s
+        self._last, self._positions = s, s.surface_pos_deg
         return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach)
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)
 
     def applied_deg(self) -> tuple[float, ...]:
-        return self.plant.surface_positions_deg()
+        pos = self._positions
+        return pos if pos is not None else self.plant.surface_positions_deg()
 
     def set_effectiveness(self, surface: str, value: float) -> None:
         self.plant.set_effectiveness(surface, value)
@@ -146,10 +150,11 @@ class JSBSimAdapter:
     def wire_state(self) -> StateFrame:
         """The state as the bridge puts it on the wire (same fields, before float32)."""
         s = self.plant.state()
-        self._last = s
+        self._last, self._positions = s, s.surface_pos_deg
         return state_frame(s)
 
     def advance(self, n: int) -> None:
+        self._positions = None
         self.plant.step(n)
 
     def condition(self) -> tuple[float, float, float]:

@@ -82,32 +82,34 @@ class RunMetrics:
             self.alarm_t = t
         if log.saturated:
             self.saturated += 1
-        for d in plant.applied_deg():
-            if abs(d) > self.peak_deflection:
-                self.peak_deflection = abs(d)
+        pk = max(map(abs, plant.applied_deg()))
+        if pk > self.peak_deflection:
+            self.peak_deflection = pk
         res, thr = log.residual, log.threshold
         rho = max(_ratio(res[0], thr[0]), _ratio(res[1], thr[1]), _ratio(res[2], thr[2]))
         onset = self.onset
+        a0, a1, a2 = abs(e0), abs(e1), abs(e2)
         if onset is None or t < onset - 1e-9:
             if t > self.arm and rho > self.peak_ratio_before:
                 self.peak_ratio_before = rho
         else:
-            cross = self.cross
-            if t > self.arm:  # as the FDO: no alarm before T0
+            if t > self.arm and rho > 0.5:  # as the FDO: no alarm before T0
+                cross = self.cross
                 for i, s in enumerate(SCALES):
                     if cross[i] is None and rho > s:
                         cross[i] = t
             self.after += 1
             sq, peak = self.sq, self.peak
-            for i, e in enumerate((e0, e1, e2)):
-                sq[i] += e * e
-                a = abs(e)
-                if a > peak[i]:
-                    peak[i] = a
-                if t >= self.settle_at - 1e-9 and a > self.settled_peak[i]:
-                    self.settled_peak[i] = a
-        worst = max(abs(e0), abs(e1), abs(e2))
-        if not math.isfinite(worst) or worst > self.divergence:
+            sq[0] += e0 * e0
+            sq[1] += e1 * e1
+            sq[2] += e2 * e2
+            peak[0], peak[1], peak[2] = max(peak[0], a0), max(peak[1], a1), max(peak[2], a2)
+            if t >= self.settle_at - 1e-9:
+                sp = self.settled_peak
+                sp[0], sp[1], sp[2] = max(sp[0], a0), max(sp[1], a1), max(sp[2], a2)
+        worst = max(a0, a1, a2)
+        if not (math.isfinite(e0) and math.isfinite(e1) and math.isfinite(e2)) or (
+                worst > self.divergence):
             self.diverged = True
             self.diverged_why = (f"|error| {worst:.3g} deg > {self.divergence:g} deg at"
                                  f" t = {t:.3f} s")

@@ -203,34 +203,43 @@ def _save(fig: Any, figs: Path, name: str) -> str:
 
 
 def _detection_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
-    fig, axes = plt.subplots(1, max(1, len(kinds)), figsize=(3.2 * max(1, len(kinds)), 3.2),
+    """Per kind, the detection rate of each surface against magnitude (surfaces dodged
+    sideways so that equal rates stay visible), with 95 % intervals."""
+    fig, axes = plt.subplots(1, max(1, len(kinds)), figsize=(3.4 * max(1, len(kinds)), 3.4),
                              squeeze=False)
     for ax, kind in zip(axes[0], kinds, strict=False):
         rk = [r for r in det if r["kind"] == kind]
         surfaces = list(dict.fromkeys(r["surface"] for r in rk))
         mags = sorted({r["magnitude"] for r in rk if r["magnitude"] is not None})
+        pos = {m: i for i, m in enumerate(mags)} if mags else {None: 0}
+        width = 0.7 / max(1, len(surfaces))
         for j, s in enumerate(surfaces):
             xs, ys, lo, hi = [], [], [], []
-            for m in (mags or [None]):
+            for m, x in pos.items():
                 sel = [r for r in rk if r["surface"] == s and r["magnitude"] == m]
                 if not sel:
                     continue
                 k, n = sum(r["detected"] for r in sel), len(sel)
                 a, b = clopper_pearson(k, n)
-                xs.append(m if m is not None else j)
+                xs.append(x + (j - (len(surfaces) - 1) / 2) * width)
                 ys.append(k / n)
                 lo.append(k / n - a)
                 hi.append(b - k / n)
-            ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=3, capsize=2, label=s)
+            ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=3, capsize=1.5, lw=0.8,
+                        ls="-" if mags else "none", label=s)
         ax.set_title(kind)
         ax.set_ylim(-0.05, 1.05)
-        ax.set_xlabel("magnitude" if mags else "surface")
-        if not mags:
-            ax.set_xticks(range(len(surfaces)), surfaces, fontsize=7)
+        ax.set_xticks(list(pos.values()), [f"{m:g}" for m in mags] if mags else ["-"])
+        ax.set_xlabel("magnitude" if mags else "(no magnitude)")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("detection rate")
-    axes[0][-1].legend(fontsize=6, ncol=2)
-    return _save(fig, figs, "detection_rate.png")
+    axes[0][0].set_ylabel("detection rate (95 % CI)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=max(1, len(labels)), fontsize=7,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.savefig(figs / "detection_rate.png", dpi=90)
+    plt.close(fig)
+    return "figures/detection_rate.png"
 
 
 def _delay_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
@@ -255,8 +264,11 @@ def _roc_figure(det: list[dict[str, Any]], healthy: list[dict[str, Any]], kinds:
         rk = [r for r in det if r["kind"] == kind]
         pd = [sum(r[scale_key(s)] is not None for r in rk) / max(1, len(rk)) for s in SCALES]
         ax.plot(pfa, pd, marker="o", ms=3, label=kind)
-    for s, x in zip(SCALES, pfa, strict=True):
-        ax.annotate(f"s={s:g}", (x, 0.02), fontsize=6, rotation=90)
+    pd_all = [sum(r[scale_key(s)] is not None for r in det) / max(1, len(det)) for s in SCALES]
+    ax.plot(pfa, pd_all, "k--", marker="s", ms=4, lw=1, label="all faults")
+    for s, x, y in zip(SCALES, pfa, pd_all, strict=True):
+        ax.annotate(f"s={s:g}", (x, y), xytext=(6, -10), textcoords="offset points",
+                    fontsize=7)
     ax.set_xlabel("P(false alarm), healthy runs")
     ax.set_ylabel("P(detect), fault runs")
     ax.set_xlim(-0.05, 1.05)

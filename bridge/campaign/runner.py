@@ -58,6 +58,13 @@ def worker_name() -> str:
         return f"pool-{os.getpid()}"
 
 
+def preload() -> Vehicle:
+    """The vehicle data, loaded once per worker process (every run uses it)."""
+    if not _VEHICLE:
+        _VEHICLE.append(load_vehicle())
+    return _VEHICLE[0]
+
+
 def run_config(r: RunSpec) -> Config:
     return Config().with_overrides(controller={"rate_hz": r.rate_hz}).with_overrides(
         **r.overlay())
@@ -67,9 +74,7 @@ def fly_run(r: RunSpec, timeout_s: float | None = None, history: bool = False
             ) -> tuple[dict[str, Any], np.ndarray | None, list[str]]:
     """Fly ``r``: its metrics row (status included), and with ``history`` the per-frame
     table in the experiment's columns."""
-    if not _VEHICLE:
-        _VEHICLE.append(load_vehicle())
-    vehicle = _VEHICLE[0]
+    vehicle = preload()
     fault = r.fault()
     spec = ExperimentSpec(duration_s=r.duration_s, physics_ratio=r.physics_ratio,
                           eta_amplitude=r.eta_amplitude, eta_phase_rad=r.eta_phase_rad,
