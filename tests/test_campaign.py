@@ -17,9 +17,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 
-from bridge.campaign.driver import CampaignDirError, dask_engine, pool_engine, run_campaign
+from bridge.campaign.driver import (
+    CampaignDirError,
+    dask_engine,
+    pick_series,
+    pool_engine,
+    run_campaign,
+)
 from bridge.campaign.spec import Campaign, CampaignError, campaign_from_dict, load_campaign
 from bridge.campaign.store import METRIC_NAMES, VOLATILE, Store
 from bridge.metrics import summarise
@@ -165,7 +172,13 @@ def test_what_the_rows_say(reference: Path) -> None:
             assert by[(s, k, m, "paper-ftc")]["td_s"] == r["td_s"]
     ids = [r["run_id"] for r in rows]
     assert len(set(ids)) == len(ids)
-    assert len(list((reference / "series").glob("*.parquet"))) >= 2
+    # time series for the chosen runs (all recovered here: the worst one and one by id)
+    camp = load_campaign(str(reference.parent / "tiny.toml"))
+    chosen = pick_series(camp, rows)
+    assert 1 <= len(chosen) <= 2
+    assert sorted(p.stem for p in (reference / "series").glob("*.parquet")) == sorted(chosen)
+    series = pq.read_table(reference / "series" / f"{chosen[0]}.parquet")
+    assert series.num_rows == round(6.0 * 250) and "z1_aoa_deg" in series.column_names
 
 
 def test_resume_after_the_driver_is_killed(reference: Path, tmp_path: Path) -> None:

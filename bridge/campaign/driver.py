@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from bridge.campaign.progress import Progress
-from bridge.campaign.runner import execute, fly_run, preload
+from bridge.campaign.runner import execute, fly_run, warm
 from bridge.campaign.spec import Campaign, RunSpec
 from bridge.campaign.store import Store, axes_row, versions
 
@@ -93,7 +93,7 @@ def dask_engine(address: str, workers: int) -> Engine:
             client.close()  # type: ignore[no-untyped-call]
     # every worker imports the flight code and loads the vehicle now: a worker that cannot
     # fails here, and the first runs are not slowed by it
-    client.run(preload)
+    client.run(warm)
     executor = client.get_executor(pure=False)  # type: ignore[no-untyped-call]
     return Engine(name, workers, lambda: executor, (KilledWorker,), close)
 

@@ -65,6 +65,11 @@ def preload() -> Vehicle:
     return _VEHICLE[0]
 
 
+def warm() -> None:
+    """Run on every Dask worker when the driver connects (returns nothing to send back)."""
+    preload()
+
+
 def run_config(r: RunSpec) -> Config:
     return Config().with_overrides(controller={"rate_hz": r.rate_hz}).with_overrides(
         **r.overlay())
