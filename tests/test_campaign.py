@@ -21,7 +21,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from bridge.campaign.driver import (
-    CampaignDirError,
+    CampaignSetupError,
     dask_engine,
     pick_series,
     pool_engine,
@@ -279,7 +279,7 @@ def test_bad_campaign_files_are_refused(tmp_path: Path, edit: str, message: str)
 def test_a_different_spec_on_an_existing_dir_is_refused(reference: Path) -> None:
     other = campaign_from_dict({**load_campaign(str(_spec(reference.parent))).raw,
                                 "seed": 8}, "other")
-    with pytest.raises(CampaignDirError, match="different spec"):
+    with pytest.raises(CampaignSetupError, match="different spec"):
         run_campaign(other, reference, pool_engine(1), None, 0, quiet=True)
     with pytest.raises(CampaignError, match="unknown campaign 'nope'"):
         load_campaign("nope")
@@ -321,3 +321,45 @@ def test_rerun_reproduces_a_row_and_report_writes_every_figure(reference: Path,
     for part in ("Detection rate", "False alarms", "ROC", "Recovered fraction", "Worst cases",
                  "x33-sitl campaign rerun"):
         assert part in md and part in html
+
+
+def test_sample_mode_is_a_seeded_latin_hypercube(tmp_path: Path) -> None:
+    text = SPEC.replace('seed = 7', 'seed = 7\nmode = "sample"\ncount = 40').replace(
+        "onset_s = [4.0]", "onset_s = { min = 3.5, max = 5.0 }").replace(
+        "loe = [0.5, 1.0]", "loe = { min = 0.2, max = 1.0 }")
+    a = load_campaign(str(_spec(tmp_path, text, "s.toml")))
+    b = load_campaign(str(_spec(tmp_path, text, "s2.toml")))
+    assert a.runs == b.runs  # the same seed, the same cases
+    faults = [r for r in a.runs if not r.healthy and r.variant == "normal"]
+    assert len(faults) == 40 and len(a.runs) == 2 * (40 + 2)
+    onsets = sorted(r.onset_s for r in faults)
+    assert onsets[0] >= 3.5 and onsets[-1] <= 5.0
+    # Latin hypercube: one onset in each of the 40 strata
+    assert sorted(int((x - 3.5) / 1.5 * 40) for x in onsets) == list(range(40))
+    loe = [r.magnitude for r in faults if r.kind == "loe"]
+    assert loe and all(m is not None and 0.2 <= m <= 1.0 for m in loe)
+    assert {r.kind for r in faults} == {"loe", "hardover", "bias"}
+    other = load_campaign(str(_spec(tmp_path, text.replace("seed = 7", "seed = 8"), "s3.toml")))
+    assert other.runs != a.runs
+
+
+def test_ctrl_c_stops_cleanly_and_the_rerun_goes_on(reference: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(_spec(tmp_path)),
+           "--out", str(out), "--workers", "1"]
+    p = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    journal = out / "journal.jsonl"
+    end = time.monotonic() + 300
+    while time.monotonic() < end and p.poll() is None:
+        if journal.exists() and len(journal.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.02)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "interrupted" in err
+    meta = json.loads((out / "campaign.json").read_text())
+    assert meta["status"] == "interrupted" and 2 <= meta["counts"]["runs"] < 20
+    assert not journal.exists()  # compacted into a part file
+    assert _cli("run", str(_spec(tmp_path)), "--out", str(out), "--quiet").returncode == 0
+    assert _comparable(out) == _comparable(reference)

@@ -54,7 +54,7 @@ def _fail(msg: str) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from bridge.campaign.driver import CampaignDirError, dask_engine, pool_engine, run_campaign
+    from bridge.campaign.driver import CampaignSetupError, dask_engine, pool_engine, run_campaign
 
     if args.workers is not None and args.workers < 1:
         return _fail(f"--workers must be >= 1, got {args.workers}")
@@ -72,7 +72,7 @@ def _run(args: argparse.Namespace) -> int:
         engine = dask_engine(args.dask, workers) if args.dask else pool_engine(workers)
         return run_campaign(campaign, Path(args.out), engine, args.run_timeout, args.retries,
                             quiet=args.quiet)
-    except CampaignDirError as exc:
+    except CampaignSetupError as exc:
         return _fail(str(exc))
 
 

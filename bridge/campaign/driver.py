@@ -39,8 +39,9 @@ from bridge.campaign.spec import Campaign, RunSpec
 from bridge.campaign.store import Store, axes_row, versions
 
 
-class CampaignDirError(ValueError):
-    """DIR holds something else (another spec, other versions, not a campaign)."""
+class CampaignSetupError(ValueError):
+    """The campaign cannot start: DIR holds something else (another spec, other versions,
+    not a campaign), or the Dask scheduler is not there."""
 
 
 def _ignore_sigint() -> None:
@@ -84,7 +85,7 @@ def dask_engine(address: str, workers: int) -> Engine:
         try:
             client = Client(address, timeout=30)  # type: ignore[no-untyped-call]
         except OSError as exc:
-            raise CampaignDirError(f"--dask {address}: no scheduler there ({exc})") from None
+            raise CampaignSetupError(f"--dask {address}: no scheduler there ({exc})") from None
         n = len(client.scheduler_info().get("workers", {}))
         workers = max(1, n)
         name = f"dask {address} ({n} workers)"
@@ -116,17 +117,17 @@ def _check_dir(out: Path, campaign: Campaign, vers: dict[str, str]) -> dict[str,
     if meta_path.exists():
         meta: dict[str, Any] = json.loads(meta_path.read_text())
         if meta.get("spec_hash") != campaign.spec_hash():
-            raise CampaignDirError(
+            raise CampaignSetupError(
                 f"{out} holds campaign {meta.get('name')!r} with a different spec"
                 f" ({meta.get('spec_hash')} here, {campaign.spec_hash()} given): refused; use"
                 " another --out, or the same file to resume")
         if meta.get("versions") != vers:
-            raise CampaignDirError(
+            raise CampaignSetupError(
                 f"{out} was run with other code or aircraft versions ({meta.get('versions')}"
                 f" there, {vers} now): its results would mix; use another --out")
         return meta
     if out.exists() and any(out.iterdir()):
-        raise CampaignDirError(f"{out} is not empty and holds no campaign.json: refused")
+        raise CampaignSetupError(f"{out} is not empty and holds no campaign.json: refused")
     return None
 
 
@@ -167,7 +168,7 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
     store.open()
     ids = [r.run_id(vers) for r in campaign.runs]
     if len(set(ids)) != len(ids):
-        raise CampaignDirError("two runs of the campaign resolve to the same parameters")
+        raise CampaignSetupError("two runs of the campaign resolve to the same parameters")
     done = {row["run_id"] for row in store.rows()}
     meta = {"name": campaign.name, "description": campaign.description,
             "spec": campaign.raw, "spec_hash": campaign.spec_hash(), "versions": vers,
