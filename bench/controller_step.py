@@ -3,6 +3,7 @@
 - ``controller_step_us_median``: median microseconds of one ``Controller.step`` (FDO + DSC +
   FTC + allocation) over the measurements of a 30 s fault_ftc run on JSBSim, replayed;
   target <= 25 us here.
+- ``controller_step_us_median_wls``: the same with ``allocation = "wls"``;
 - ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
   cases of the paper experiment on JSBSim (250 Hz control, 1 kHz physics, CSV kept in
   memory, no figures); target >= 30.
@@ -65,6 +66,8 @@ def main() -> dict[str, float]:
     frames = record()
     samples = step_times_us(Controller, frames, 3)
     med = statistics.median(samples)
+    wls_cfg = Config().with_overrides(controller={"allocation": "wls"})
+    wls = step_times_us(lambda: Controller(wls_cfg), frames, 3)
     vehicle = load_vehicle()
     spec = ExperimentSpec()
     wall0 = time.perf_counter()
@@ -77,6 +80,7 @@ def main() -> dict[str, float]:
     result = {
         "controller_step_us_median": round(med, 2),
         "controller_step_us_p90": round(statistics.quantiles(samples, n=10)[-1], 2),
+        "controller_step_us_median_wls": round(statistics.median(wls), 2),
         "controller_steps_timed": len(samples),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
         "experiment_jsbsim_wall_s": round(wall, 3),

@@ -20,25 +20,28 @@ import x33ftc_ctrl, x33ftc_ctrl.controller as c
 from bridge.experiment import ExperimentSpec, run_case
 from x33ftc_ctrl.config import Config
 spec = ExperimentSpec(duration_s=12.0, physics_ratio=2)
-res = run_case(sys.argv[1], Config(), spec, "fault_ftc", True, True)
+cfg = Config().with_overrides(controller={"allocation": sys.argv[2]})
+res = run_case(sys.argv[1], cfg, spec, "fault_ftc", True, True)
 print(c.__file__)
 print(res.summary["detection_time_s"])
 print(hashlib.sha256(res.data.tobytes()).hexdigest())
 """
 
 
-def _probe(plant: str, pure: bool) -> list[str]:
+def _probe(plant: str, pure: bool, allocation: str) -> list[str]:
     env = {**os.environ, "X33FTC_PURE": "1" if pure else "0"}
-    out = subprocess.run([sys.executable, "-c", _PROBE, plant], cwd=ROOT, env=env,
+    out = subprocess.run([sys.executable, "-c", _PROBE, plant, allocation], cwd=ROOT, env=env,
                          capture_output=True, text=True, timeout=300, check=True)
     return out.stdout.split()
 
 
-@pytest.mark.parametrize("plant", ["rigid", "jsbsim"])
-def test_compiled_and_interpreted_runs_are_identical(plant: str) -> None:
+@pytest.mark.parametrize(("plant", "allocation"), [("rigid", "pseudo-inverse"),
+                                                   ("jsbsim", "pseudo-inverse"),
+                                                   ("jsbsim", "wls")])
+def test_compiled_and_interpreted_runs_are_identical(plant: str, allocation: str) -> None:
     if "controller" not in x33ftc_ctrl.COMPILED:
         pytest.skip("x33ftc_ctrl is not compiled here (make native builds it)")
-    compiled, pure = _probe(plant, False), _probe(plant, True)
+    compiled, pure = _probe(plant, False, allocation), _probe(plant, True, allocation)
     assert compiled[0].endswith(".so") and pure[0].endswith("controller.py")
     if plant == "jsbsim":
         assert 10.0 < float(compiled[1]) < 10.5

@@ -92,6 +92,15 @@ class ControllerParams:
     """Clip the allocated deflections to the surfaces' position limits and to what their rate
     limits reach in one frame (aircraft/x33); saturation is reported. The surfaces start
     from 0 deg. False reproduces the paper's unlimited model."""
+    allocation: str = "pseudo-inverse"
+    """'pseudo-inverse': B^T (B B^T)^-1 u, then each deflection clipped to its limits (Eq. 12,
+    the paper's). 'wls': weighted least squares within the limits (x33ftc_ctrl.wls,
+    Härkegård's active set): under saturation the other surfaces take up what a limited one
+    cannot give, so the torque keeps its direction where they can."""
+    wls_gamma: float = 1.0e-4
+    """Weight of the deflection term of the 'wls' allocation, relative to the largest entry
+    of B squared (not given). 1e-4 leaves a torque error of ~3e-4 of the command when
+    nothing is limited and keeps the problem well conditioned."""
     nominal_aero: bool = True
     """Include the clean-configuration aerodynamic moment of aircraft/x33 in the model
     (Eq. 2 becomes J w_dot = -w x J w + M_aero(x) + B delta + eta). The paper has no such
@@ -187,6 +196,10 @@ def validate(cfg: Config) -> None:
         raise ConfigError(
             f"`controller.switching` must be 'boundary_layer' or 'sign', got {c.switching!r}"
         )
+    if c.allocation not in ("pseudo-inverse", "wls"):
+        raise ConfigError(
+            f"`controller.allocation` must be 'pseudo-inverse' or 'wls', got {c.allocation!r}")
+    _range("controller.wls_gamma", c.wls_gamma, 1e-8, 1.0, lo_open=False)
     _range("controller.k1", c.k1, 0.0, 1e3)
     _range("controller.k2", c.k2, 0.0, 1e12)
     _range("controller.eps2", c.eps2, 0.0, 10.0)

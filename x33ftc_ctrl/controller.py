@@ -14,7 +14,13 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from x33ftc_ctrl.allocation import allocate
+from x33ftc_ctrl.allocation import (
+    Allocation,
+    BMatrix,
+    allocate,
+    pseudo_inverse_apply,
+    torque,
+)
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
@@ -22,6 +28,7 @@ from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, inv3, matvec, sub
 from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
+from x33ftc_ctrl.wls import wls_allocate
 
 _PA_TO_PSF = 0.3048**2 / 4.4482216152605
 _M_TO_FT = 1.0 / 0.3048
@@ -96,6 +103,16 @@ class Controller:
         else:
             self._lo, self._hi = (-math.inf,) * m, (math.inf,) * m
         self._limit_rates = c.limit_deflections
+        self._wls = c.allocation == "wls"
+        self._wls_active: tuple[int, ...] = (0,) * m
+        self._wls_gamma = c.wls_gamma
+        J = self._J
+        self._wls_wu = (1.0 / J[0][0], 1.0 / J[1][1], 1.0 / J[2][2])
+        """Torque weights 1 / J_ii: the allocation error is weighed as angular acceleration."""
+        if c.limit_deflections:
+            self._wls_lo, self._wls_hi = self._lo, self._hi
+        else:  # the paper's unlimited model: bounds no allocation reaches
+            self._wls_lo, self._wls_hi = (-1.0e9,) * m, (1.0e9,) * m
         self._max_step = tuple(s.rate_limit_deg_s / c.rate_hz for s in self.vehicle.surfaces)
         self._dsc = DscParams(
             c.kinematics, c.virtual_control == "literal", c.switching == "sign",
@@ -104,6 +121,21 @@ class Controller:
         self._lam = f.lambda_obs
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
+
+    def _allocate_wls(self, B: BMatrix, u: Vec3) -> Allocation:
+        """The WLS optimum within the position limits and what the rate limits reach in one
+        frame, warm-started from the previous frame."""
+        prev = self._delta_prev
+        lo, hi = self._wls_lo, self._wls_hi
+        if self._limit_rates:
+            st = self._max_step
+            lo = tuple([max(lo[i], prev[i] - st[i]) for i in range(len(prev))])
+            hi = tuple([min(hi[i], prev[i] + st[i]) for i in range(len(prev))])
+        res = wls_allocate(B, u, lo, hi, self._wls_gamma, w_u=self._wls_wu, start=prev,
+                           active=self._wls_active)
+        self._wls_active = res.active
+        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), res.saturated,
+                          torque(B, res.delta_deg))
 
     def reconfigure(self, config: Config) -> None:
         """New gains or settings from the next step on, keeping the state (filter, adaptation,
@@ -125,6 +157,7 @@ class Controller:
         self._omega_prev: Vec3 = (0.0, 0.0, 0.0)
         self._f_prev: Vec3 = (0.0, 0.0, 0.0)
         self._delta_prev: tuple[float, ...] = (0.0,) * len(self.vehicle.surfaces)
+        self._wls_active = (0,) * len(self.vehicle.surfaces)
 
     @property
     def detection_time_s(self) -> float | None:
@@ -181,7 +214,9 @@ class Controller:
         else:
             u_C = (0.0, 0.0, 0.0)
         u = add(d.u_N, u_C)
-        if self._limit_rates:
+        if self._wls:
+            alloc = self._allocate_wls(B, u)
+        elif self._limit_rates:
             alloc = allocate(B, u, self._lo, self._hi, self._delta_prev, self._max_step)
         else:
             alloc = allocate(B, u, self._lo, self._hi)
