@@ -184,8 +184,9 @@ def test_what_the_rows_say(reference: Path) -> None:
 def test_resume_after_the_driver_is_killed(reference: Path, tmp_path: Path) -> None:
     spec = _spec(tmp_path)
     out = tmp_path / "out"
+    # one worker: the campaign takes five times as long as the wait for its fourth run
     cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(spec), "--out",
-           str(out), "--workers", "2", "--quiet"]
+           str(out), "--workers", "1", "--quiet"]
     p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True)
     journal = out / "journal.jsonl"
     end = time.monotonic() + 300
