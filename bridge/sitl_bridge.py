@@ -51,6 +51,7 @@ from x33ftc_ctrl.node import (
     COMP_AUTOPILOT,
     COMP_BRIDGE,
     command_long,
+    ignore_stop_signals,
     is_shutdown,
     packed,
     parse_hostport,
@@ -536,7 +537,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     stop_on_signals(bridge)
-    return bridge.run()
+    rc = bridge.run()
+    ignore_stop_signals()
+    return rc
 
 
 if __name__ == "__main__":

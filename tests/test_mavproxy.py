@@ -227,7 +227,9 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["final_params"]["DSC_K2"] == 3.0e6
     stats = summary["gcs_stats"]
-    assert stats["rx_nosig"] >= 3 and stats["rx_badsig"] == 0  # two fetches, heartbeats
+    # at least the keyless `param fetch` (MAVProxy's heartbeats and its fetch on
+    # connecting count too, as many as a busy machine let it send)
+    assert stats["rx_nosig"] >= 1 and stats["rx_badsig"] == 0
     # MAVProxy's log: the vehicle was heard all along, and no parameter came before the
     # key was set (the keyless fetches, sent earlier on the same path, got nothing)
     log = mavutil.mavlink_connection(str(mp.tlog))

@@ -176,6 +176,16 @@ def stop_on_signals(proc: Any) -> None:
     signal.signal(signal.SIGINT, on_signal)
 
 
+def ignore_stop_signals() -> None:
+    """Once the run is over and its logs are written: ignore SIGINT and SIGTERM for the rest
+    of the exit. A terminal's Ctrl-C reaches every process of the group and the orchestrator
+    forwards a SIGTERM as well; CPython restores the default action of signals with a Python
+    handler while it shuts down, so that second signal, arriving late on a busy machine,
+    killed a process that had already stopped cleanly (exit status -15)."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class ControllerNode:
     def __init__(self, args: argparse.Namespace) -> None:
         self.cfg = load_config(args.config)
@@ -455,7 +465,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     stop_on_signals(node)
-    return node.run()
+    rc = node.run()
+    ignore_stop_signals()
+    return rc
 
 
 if __name__ == "__main__":
