@@ -364,3 +364,43 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_goes_on(reference: Path, tmp_path: P
     assert not journal.exists()  # compacted into a part file
     assert _cli("run", str(_spec(tmp_path)), "--out", str(out), "--quiet").returncode == 0
     assert _comparable(out) == _comparable(reference)
+
+
+def _pool_workers(pid: int) -> list[int]:
+    """The driver's pool workers: its children that are forks of it (same command line;
+    not, say, a resource tracker)."""
+    try:
+        mine = Path(f"/proc/{pid}/cmdline").read_bytes()
+        kids = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return []
+    out = []
+    for k in kids:
+        try:
+            if Path(f"/proc/{k}/cmdline").read_bytes() == mine:
+                out.append(int(k))
+        except OSError:
+            continue
+    return out
+
+
+def test_a_dead_pool_worker_costs_a_retry(reference: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "campaign", "run",
+                          str(_spec(tmp_path)), "--out", str(out), "--workers", "2",
+                          "--quiet"], cwd=ROOT)
+    journal = out / "journal.jsonl"
+    end = time.monotonic() + 300
+    children: list[int] = []
+    while time.monotonic() < end and p.poll() is None:
+        children = _pool_workers(p.pid)
+        if len(children) >= 2 and journal.exists() and len(journal.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.01)
+    assert p.poll() is None and children
+    os.kill(children[0], signal.SIGKILL)  # a pool worker, while it runs a case
+    assert p.wait(timeout=600) == 0
+    rows = Store(out).rows()
+    assert [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows] == \
+        _comparable(reference)
+    assert any(r["retries"] > 0 for r in rows) and all(r["status"] == "ok" for r in rows)

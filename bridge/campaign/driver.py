@@ -164,11 +164,11 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
     interrupted)."""
     vers = versions()
     meta = _check_dir(out, campaign, vers)
-    store = Store(out)
-    store.open()
     ids = [r.run_id(vers) for r in campaign.runs]
     if len(set(ids)) != len(ids):
         raise CampaignSetupError("two runs of the campaign resolve to the same parameters")
+    store = Store(out)
+    store.open()
     done = {row["run_id"] for row in store.rows()}
     meta = {"name": campaign.name, "description": campaign.description,
             "spec": campaign.raw, "spec_hash": campaign.spec_hash(), "versions": vers,
@@ -180,20 +180,19 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
             if rid not in done]
     progress = Progress(len(ids), len(ids) - len(todo), quiet)
     status, rc = "complete", 0
-    executor = engine.make()
+    current = [engine.make()]  # the executor in use (a broken pool is replaced)
     try:
         with _sigterm_as_interrupt():
-            executor = _main_phase(todo, engine, executor, store, run_timeout, retries,
-                                   progress)
+            _main_phase(todo, engine, current, store, run_timeout, retries, progress)
             progress.close()
-            _series_phase(campaign, ids, store, engine, executor, progress, quiet)
+            _series_phase(campaign, ids, store, current[0], quiet)
     except KeyboardInterrupt:
         status, rc = "interrupted", 130
         progress.close()
         print(f"x33-sitl campaign: interrupted; {out} keeps every finished run (rerun the"
               " same command to go on)", file=sys.stderr)
     finally:
-        _stop(executor)
+        _stop(current[0])
         engine.close()
         store.close()
         rows = store.rows()
@@ -202,9 +201,9 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
     return rc
 
 
-def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: Executor,
-                store: Store, run_timeout: float | None, retries: int,
-                progress: Progress) -> Executor:
+def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine,
+                current: list[Executor], store: Store, run_timeout: float | None,
+                retries: int, progress: Progress) -> None:
     window = 2 * engine.workers
     pending = list(reversed(todo))
     inflight: dict[Future[Any], tuple[int, RunSpec, str, int]] = {}
@@ -217,7 +216,8 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: 
     def died(i: int, r: RunSpec, rid: str, attempt: int, exc: BaseException) -> None:
         """A worker died running it: a retry, or past --retries an error row."""
         if attempt < retries:
-            inflight[executor.submit(execute, r, rid, run_timeout)] = (i, r, rid, attempt + 1)
+            inflight[current[0].submit(execute, r, rid, run_timeout)] = (
+                i, r, rid, attempt + 1)
             progress.retry()
         else:
             finish(i, r, rid, attempt, {
@@ -228,7 +228,7 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: 
     while pending or inflight:
         while pending and len(inflight) < window:
             i, r, rid = pending.pop()
-            inflight[executor.submit(execute, r, rid, run_timeout)] = (i, r, rid, 0)
+            inflight[current[0].submit(execute, r, rid, run_timeout)] = (i, r, rid, 0)
         finished, _ = wait(list(inflight), timeout=1.0, return_when=FIRST_COMPLETED)
         for fut in finished:
             if fut not in inflight:
@@ -238,8 +238,8 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: 
                 row = fut.result()
             except engine.deaths as exc:
                 if isinstance(exc, BrokenProcessPool):  # every run in it is lost
-                    _stop(executor)
-                    executor = engine.make()
+                    _stop(current[0])
+                    current[0] = engine.make()
                     others = list(inflight.values())
                     inflight.clear()
                     for meta in others:
@@ -250,7 +250,6 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine, executor: 
                 row = {"run_id": rid, "status": "error", "wall_s": None, "worker": "",
                        "error": f"{type(exc).__name__}: {exc}"}
             finish(i, r, rid, attempt, row)
-    return executor
 
 
 def _series_job(r: RunSpec) -> tuple[list[str], Any]:
@@ -275,8 +274,8 @@ def pick_series(campaign: Campaign, rows: list[dict[str, Any]]) -> list[str]:
     return list(dict.fromkeys(chosen))
 
 
-def _series_phase(campaign: Campaign, ids: list[str], store: Store, engine: Engine,
-                  executor: Executor, progress: Progress, quiet: bool) -> None:
+def _series_phase(campaign: Campaign, ids: list[str], store: Store, executor: Executor,
+                  quiet: bool) -> None:
     rows = store.rows()
     by_id = dict(zip(ids, campaign.runs, strict=True))
     status = {r["run_id"]: r["status"] for r in rows}
