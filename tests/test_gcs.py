@@ -310,6 +310,13 @@ def test_param_set_checks_ranges_and_keeps_echoed_values() -> None:
     eps = next(p for p in PARAMS if p.name == "DSC_EPS2")
     lam_q = next(p for p in PARAMS if p.name == "FDO_LAMBDA_Q")
     ftc = next(p for p in PARAMS if p.name == "FTC_ENABLE")
+    wls = next(p for p in PARAMS if p.name == "ALLOC_WLS")
+    gamma = next(p for p in PARAMS if p.name == "ALLOC_WLS_GAMMA")
+    assert param_get(cfg, wls) == 0.0 and param_set(cfg, wls, 1.0).controller.allocation == "wls"
+    assert param_set(cfg, gamma, 1e-3).controller.wls_gamma == 1e-3
+    for p, bad in ((wls, 2.0), (wls, 0.5), (gamma, 0.0), (gamma, 2.0)):
+        with pytest.raises(ConfigError, match=p.name):
+            param_set(cfg, p, bad)
     assert param_get(param_set(cfg, k1, 2.0), k1) == 2.0
     # the float32 echo of 0.02 keeps the double 0.02
     f32 = float(np.float32(0.02))

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from tests.test_gcs import ROOT, free_port, read_columns
+from x33ftc_ctrl.gcs import PARAMS
 
 MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent))
 MAVLOGDUMP = shutil.which("mavlogdump.py", path=str(Path(sys.executable).parent))
@@ -79,7 +80,7 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
     run = _sitl(tmp_path / "run", port, 16.0)
     try:
         assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
-        assert mp.wait_for("Received 19 parameters") is not None, mp.lines[-20:]
+        assert mp.wait_for(f"Received {len(PARAMS)} parameters") is not None, mp.lines[-20:]
         assert mp.wait_for("ARMED") is not None
         n = len(mp.lines)
         mp.send("param show DSC_K1")
@@ -218,7 +219,8 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
         mp.send(f"signing key {passphrase}")
         n = len(mp.lines)
         mp.send("param fetch")
-        assert mp.wait_for("Received 19 parameters", after=n) is not None, mp.lines[n:]
+        assert mp.wait_for(f"Received {len(PARAMS)} parameters", after=n) is not None, \
+            mp.lines[n:]
         mp.send("param set DSC_K2 3000000")  # with the key: accepted (final_params below)
         assert run.wait(timeout=60) == 0
     finally:
@@ -237,6 +239,6 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     while (m := log.recv_match()) is not None:
         got.append((m.get_type(), m._timestamp))
     params = [t for kind, t in got if kind == "PARAM_VALUE"]
-    assert len(params) >= 19 and min(params) > keyed_at
+    assert len(params) >= len(PARAMS) and min(params) > keyed_at
     assert any(k == "HEARTBEAT" and t < keyed_at for k, t in got)
     assert any(k == "ATTITUDE" and t < keyed_at for k, t in got)

@@ -29,6 +29,8 @@ class ParamSpec:
     index: int | None = None
     """Element of a 3-vector setting."""
     boolean: bool = False
+    choices: tuple[str, ...] = ()
+    """A setting with named values: the parameter is the index of the value."""
     doc: str = ""
 
 
@@ -49,6 +51,10 @@ PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec("FTC_LAMBDA", "ftc", "lambda_ftc", doc="lambda of Eq. 34"),
     ParamSpec("FTC_RHO2", "controller", "rho2", doc="boundary layer of Eq. 34 [rad/s]"),
     ParamSpec("FTC_LOE_BOUND", "ftc", "loe_bound", doc="design bound on the LOE fraction"),
+    ParamSpec("ALLOC_WLS", "controller", "allocation", choices=("pseudo-inverse", "wls"),
+              doc="allocation: 0 pseudo-inverse clipped, 1 weighted least squares"),
+    ParamSpec("ALLOC_WLS_GAMMA", "controller", "wls_gamma",
+              doc="WLS weight of the deflection term"),
     ParamSpec("REF_BANK_DEG", "reference", "bank_deg", doc="commanded bank [deg]"),
     ParamSpec("REF_AOA_DEG", "reference", "aoa_deg", doc="commanded angle of attack [deg]"),
     ParamSpec("REF_BETA_DEG", "reference", "beta_deg", doc="commanded sideslip [deg]"),
@@ -58,6 +64,8 @@ PARAM_INDEX = {p.name: i for i, p in enumerate(PARAMS)}
 
 def param_get(cfg: Config, p: ParamSpec) -> float:
     v = getattr(getattr(cfg, p.section), p.key)
+    if p.choices:
+        return float(p.choices.index(v))
     if p.index is not None:
         v = v[p.index]
     return float(v)
@@ -73,7 +81,12 @@ def param_set(cfg: Config, p: ParamSpec, value: float) -> Config:
     if _f32(current) == _f32(value):
         return cfg
     new: Any
-    if p.boolean:
+    if p.choices:
+        if not (value == int(value) and 0 <= value < len(p.choices)):
+            allowed = ", ".join(f"{i} {c}" for i, c in enumerate(p.choices))
+            raise ConfigError(f"{p.name}: must be one of {allowed}; got {value!r}")
+        new = p.choices[int(value)]
+    elif p.boolean:
         if value not in (0.0, 1.0):
             raise ConfigError(f"{p.name}: must be 0 or 1, got {value!r}")
         new = bool(value)
