@@ -201,8 +201,8 @@ def test_mavproxy_set_streamrate(tmp_path: Path) -> None:
 
 def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     """Signing on: a keyless MAVProxy sees the vehicle (its heartbeat and telemetry) but gets
-    no parameters, and its requests are counted as unsigned; with the key they come, and a
-    set is applied."""
+    no parameters, and its requests are counted as unsigned; with a wrong key they are
+    counted as badly signed; with the key the parameters come, and a set is applied."""
     from pymavlink import mavutil
 
     passphrase = "reentry-at-mach-8"  # MAVProxy takes the passphrase as one word
@@ -210,11 +210,15 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     pf.write_text(passphrase + "\n")
     port = free_port()
     mp = MavProxy(port, tmp_path / "mp")
-    run = _sitl(tmp_path / "run", port, 18.0, ["--signing-passphrase-file", str(pf)])
+    run = _sitl(tmp_path / "run", port, 30.0, ["--signing-passphrase-file", str(pf)])
     try:
         assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
         assert mp.wait_for("ARMED") is not None  # telemetry reaches a keyless station
         mp.send("param fetch")  # no key: refused (MAVProxy also fetched on connecting)
+        mp.send("signing key a-wrong-guess")
+        # a wrong key: a state-changing command, refused as badly signed (the vehicle
+        # handles it before anything sent after it on the same path)
+        mp.send("long SET_MESSAGE_INTERVAL 30 -1")
         keyed_at = time.time()
         mp.send(f"signing key {passphrase}")
         n = len(mp.lines)
@@ -222,6 +226,14 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
         assert mp.wait_for(f"Received {len(PARAMS)} parameters", after=n) is not None, \
             mp.lines[n:]
         mp.send("param set DSC_K2 3000000")  # with the key: accepted (final_params below)
+        n = len(mp.lines)
+        mp.send("param show DSC_K2")
+        end = time.monotonic() + 20
+        while mp.wait_for("DSC_K2           3000000.0", after=n, timeout=1) is None and \
+                time.monotonic() < end:
+            n = len(mp.lines)
+            mp.send("param show DSC_K2")
+        run.send_signal(signal.SIGINT)  # done: stop the run here
         assert run.wait(timeout=60) == 0
     finally:
         run.kill() if run.poll() is None else None
@@ -231,7 +243,7 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     stats = summary["gcs_stats"]
     # at least the keyless `param fetch` (MAVProxy's heartbeats and its fetch on
     # connecting count too, as many as a busy machine let it send)
-    assert stats["rx_nosig"] >= 1 and stats["rx_badsig"] == 0
+    assert stats["rx_nosig"] >= 1 and stats["rx_badsig"] >= 1
     # MAVProxy's log: the vehicle was heard all along, and no parameter came before the
     # key was set (the keyless fetches, sent earlier on the same path, got nothing)
     log = mavutil.mavlink_connection(str(mp.tlog))
