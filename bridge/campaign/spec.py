@@ -107,6 +107,7 @@ class RunSpec:
     """A fault kind, or 'none'."""
     magnitude: float | None
     onset_s: float
+    """The fault's onset (0 for a healthy run, whose whole run counts as before onset)."""
     ramp_s: float
     eta_amplitude: float
     eta_phase_rad: float
@@ -279,7 +280,7 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         run_seed = int(np.random.default_rng([seed, 2, i]).integers(2**31))
         for vname, overlay in variants.items():
             if case is None:
-                surf, kind, mag, onset, ramp = "", "none", None, onsets.values[0], 0.0
+                surf, kind, mag, onset, ramp = "", "none", None, 0.0, 0.0
             else:
                 surf, kind, mag, onset, ramp = case
             runs.append(RunSpec(
