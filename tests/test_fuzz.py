@@ -73,7 +73,12 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
     bridge = subprocess.Popen(
         [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", ctrl_addr, "--listen",
          f"127.0.0.1:{bridge_port}", "--mode", "realtime", "--scenario", "paper-healthy",
-         "--duration", str(duration), "--out", str(tmp_path / "out")], cwd=ROOT)
+         "--duration", str(duration), "--out", str(tmp_path / "out"),
+         # the bridge blocks until each deadline instead of polling the last 2 ms: on a busy
+         # machine a polling waiter loses the CPU to its peers and wakes late (with two
+         # busy loops beside this test: 2,659 missed deadlines of 10,000 polling, 58
+         # blocking); what this test checks is the hostile input, not the wait
+         "--spin-us", "0"], cwd=ROOT)
     try:
         # wait until state frames flow (ATTITUDE is sent only then): the controller has
         # learned the bridge's address, so the fuzzer cannot pose as the flight model
