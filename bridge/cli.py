@@ -74,7 +74,7 @@ def _run(args: argparse.Namespace) -> int:
     from x33ftc_ctrl.config import ConfigError
 
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
-                   "spin_us")
+                   "spin_us", "nice")
     extra_ctrl = _given(args, "sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file")
     if getattr(args, "signing_allow_unsigned_reads", False):
         extra_ctrl.append("--signing-allow-unsigned-reads")
@@ -144,6 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
     p.add_argument("--link-timeout", type=float,
                    help="realtime: failsafe after this many seconds without a command")
+    p.add_argument("--nice", type=int,
+                   help="bridge: run at this niceness where allowed (default -10 in realtime)")
     p.add_argument("--resend-timeout", type=float,
                    help="lockstep: resend a frame after this many seconds without answer")
     p.add_argument("--no-figures", action="store_true")

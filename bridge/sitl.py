@@ -136,6 +136,8 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         ctrl_cmd += ["--gcs", gcs]
     if mode == "lockstep":  # the next frame follows at once: poll before blocking
         ctrl_cmd += ["--spin-us", "1000"]
+    else:  # real time: wake in time on a busy machine too, as the bridge does
+        ctrl_cmd += ["--nice", "-10"]
     ctrl_cmd += list(extra_ctrl or [])
     ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
     assert ctrl.stdout is not None

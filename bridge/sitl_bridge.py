@@ -15,7 +15,9 @@ back. Two timing modes:
   misses. The bridge blocks in ``select`` until ``--spin-us`` before each deadline, then
   polls: a busy CPU starts the frame on time, a halted one may wake a millisecond late. If
   no valid command arrives for ``--link-timeout`` seconds the link-loss failsafe
-  engages: every surface is commanded to 0 deg (neutral), until commands return.
+  engages: every surface is commanded to 0 deg (neutral), until commands return. The
+  bridge runs at niceness ``--nice`` (-10 by default) where the system allows it: on a
+  busy machine an ordinary process wakes too late for its deadlines.
 
 Outputs in ``--out``: ``truth.csv`` (one row per frame: state, commands received and
 applied, surface positions, effectiveness, failsafe, timing), ``traffic.tlog`` (every
@@ -30,6 +32,7 @@ import argparse
 import gc
 import json
 import math
+import os
 import select
 import socket
 import struct
@@ -55,6 +58,7 @@ from x33ftc_ctrl.node import (
     is_shutdown,
     packed,
     parse_hostport,
+    set_niceness,
     shutdown_command,
     spin_seconds,
     stop_on_signals,
@@ -138,6 +142,8 @@ class Bridge:
         self.latency_ms = Histogram()
         self._last_latency_ms = math.nan
         self.deadline_misses = 0
+        self.nice = os.getpriority(os.PRIO_PROCESS, 0)
+        """The niceness the loop runs at (loop.json)."""
         self._loop_end = 0.0
         """When the realtime loop's last frame ended (before the wait for its last answer)."""
         self.events: list[dict[str, Any]] = []
@@ -289,6 +295,7 @@ class Bridge:
                 "command_latency_ms_p99": _r(self.latency_ms.quantile(0.99)),
                 **self.counters,
                 "completed": frames == n,
+                "nice": self.nice,
                 "stopped_by": ("controller" if self.stopped_by_peer else
                                "signal" if self.stop else "error" if rc else "end"),
             }
@@ -525,6 +532,9 @@ def build_parser() -> argparse.ArgumentParser:
                          " least 200). Default 2000: costs CPU, buys timing")
     ap.add_argument("--link-timeout", type=float, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
+    ap.add_argument("--nice", type=int,
+                    help="run at this niceness where the system allows it (root or"
+                         " CAP_SYS_NICE); default -10 in realtime, unchanged in lockstep")
     return ap
 
 
@@ -537,6 +547,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     stop_on_signals(bridge)
+    if args.mode == "realtime" or args.nice is not None:
+        try:
+            bridge.nice = set_niceness(-10 if args.nice is None else args.nice)
+        except ValueError as exc:
+            print(f"x33-bridge: {exc}", file=sys.stderr)
+            return 2
     rc = bridge.run()
     ignore_stop_signals()
     return rc

@@ -76,8 +76,8 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
          "--duration", str(duration), "--out", str(tmp_path / "out"),
          # the bridge blocks until each deadline instead of polling the last 2 ms: on a busy
          # machine a polling waiter loses the CPU to its peers and wakes late (with two
-         # busy loops beside this test: 2,659 missed deadlines of 10,000 polling, 58
-         # blocking); what this test checks is the hostile input, not the wait
+         # busy loops beside this test, at niceness 0: 2,659 missed deadlines of 10,000
+         # polling, 58 blocking); what this test checks is the hostile input, not the wait
          "--spin-us", "0"], cwd=ROOT)
     try:
         # wait until state frames flow (ATTITUDE is sent only then): the controller has

@@ -153,6 +153,11 @@ def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
     rc, summary, _ = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"])
     loop = summary["loop"]
     assert rc == 0 and loop["control_cycles"] == 2500
+    # the bridge raised its priority where this system allows it (as a child process can)
+    allowed = subprocess.run([sys.executable, "-c", "from x33ftc_ctrl.node import"
+                              " set_niceness; print(set_niceness(-10))"],
+                             capture_output=True, text=True, check=True, timeout=60)
+    assert loop["nice"] == int(allowed.stdout)
     # generous bounds only: the figures belong to bench/loop_rate.py
     assert 0.9 < loop["real_time_factor"] < 1.1
     assert loop["deadline_misses"] < 0.1 * 2500

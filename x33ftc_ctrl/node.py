@@ -30,6 +30,7 @@ import argparse
 import contextlib
 import gc
 import json
+import os
 import select
 import signal
 import socket
@@ -174,6 +175,18 @@ def stop_on_signals(proc: Any) -> None:
 
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
+
+
+def set_niceness(target: int) -> int:
+    """Run at niceness ``target`` (-20..19) where the system allows it (lowering it needs
+    root or CAP_SYS_NICE); returns the niceness in effect."""
+    if not -20 <= target <= 19:
+        raise ValueError(f"--nice must be in -20..19, got {target!r}")
+    current = os.getpriority(os.PRIO_PROCESS, 0)
+    if target != current:
+        with contextlib.suppress(PermissionError):
+            os.setpriority(os.PRIO_PROCESS, 0, target)
+    return os.getpriority(os.PRIO_PROCESS, 0)
 
 
 def ignore_stop_signals() -> None:
@@ -450,6 +463,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="report the flight-model link lost after this many seconds without"
                          " a state frame (default 0.5)")
     ap.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
+    ap.add_argument("--nice", type=int,
+                    help="run at this niceness where the system allows it (root or"
+                         " CAP_SYS_NICE); default: unchanged")
     ap.add_argument("--spin-us", type=float, default=0.0,
                     help="after each datagram, poll for the next one for this long before"
                          " blocking (lockstep: faster hand-over, costs CPU; default 0)")
@@ -465,6 +481,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     stop_on_signals(node)
+    if args.nice is not None:
+        try:
+            node.stats["nice"] = set_niceness(args.nice)
+        except ValueError as exc:
+            print(f"x33ftc-ctrl: {exc}", file=sys.stderr)
+            return 2
     rc = node.run()
     ignore_stop_signals()
     return rc
