@@ -75,6 +75,18 @@ def _cli(*args: str, **kw: Any) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, cwd=ROOT, timeout=600, **kw)
 
 
+def _wait_for_runs(p: subprocess.Popen[Any], out: Path, n: int,
+                  ready: Any = lambda: True) -> None:
+    """Wait (bounded) until the running campaign ``p`` has journalled ``n`` runs and
+    ``ready()`` holds, or it has ended."""
+    journal = out / "journal.jsonl"
+    end = time.monotonic() + 300
+    while time.monotonic() < end and p.poll() is None:
+        if ready() and journal.exists() and len(journal.read_text().splitlines()) >= n:
+            return
+        time.sleep(0.01)
+
+
 def _comparable(d: Path) -> list[dict[str, Any]]:
     return [{k: v for k, v in r.items() if k not in VOLATILE} for r in Store(d).rows()]
 
@@ -188,12 +200,7 @@ def test_resume_after_the_driver_is_killed(reference: Path, tmp_path: Path) -> N
     cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(spec), "--out",
            str(out), "--workers", "1", "--quiet"]
     p = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True)
-    journal = out / "journal.jsonl"
-    end = time.monotonic() + 300
-    while time.monotonic() < end and p.poll() is None:
-        if journal.exists() and len(journal.read_text().splitlines()) >= 4:
-            break
-        time.sleep(0.02)
+    _wait_for_runs(p, out, 4)
     assert p.poll() is None, "the campaign ended before it could be killed"
     os.kill(p.pid, signal.SIGKILL)
     p.wait()
@@ -215,20 +222,14 @@ def test_a_dead_dask_worker_costs_a_retry(reference: Path, tmp_path: Path,
     out = tmp_path / "out"
     p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "campaign", "run", str(spec),
                           "--out", str(out), "--dask", cluster.address, "--quiet"], cwd=ROOT)
-    journal = out / "journal.jsonl"
-    end = time.monotonic() + 300
-    while time.monotonic() < end and p.poll() is None:
-        if journal.exists() and len(journal.read_text().splitlines()) >= 2:
-            break
-        time.sleep(0.01)
+    _wait_for_runs(p, out, 2)
     assert p.poll() is None
     victim = cluster.workers[0]
     victim.kill()  # while it runs a case: two per worker are in flight
     victim.wait()
     assert p.wait(timeout=600) == 0
+    assert _comparable(out) == _comparable(reference)
     rows = Store(out).rows()
-    assert [dict((k, v) for k, v in r.items() if k not in VOLATILE) for r in rows] == \
-        _comparable(reference)
     retried = [r for r in rows if r["retries"] > 0]
     assert len(retried) >= 1 and all(r["status"] == "ok" for r in rows)
     meta = json.loads((out / "campaign.json").read_text())
@@ -350,11 +351,7 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_goes_on(reference: Path, tmp_path: P
            "--out", str(out), "--workers", "1"]
     p = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     journal = out / "journal.jsonl"
-    end = time.monotonic() + 300
-    while time.monotonic() < end and p.poll() is None:
-        if journal.exists() and len(journal.read_text().splitlines()) >= 2:
-            break
-        time.sleep(0.02)
+    _wait_for_runs(p, out, 2)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     assert p.returncode == 130, err
@@ -389,18 +386,16 @@ def test_a_dead_pool_worker_costs_a_retry(reference: Path, tmp_path: Path) -> No
     p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "campaign", "run",
                           str(_spec(tmp_path)), "--out", str(out), "--workers", "2",
                           "--quiet"], cwd=ROOT)
-    journal = out / "journal.jsonl"
-    end = time.monotonic() + 300
     children: list[int] = []
-    while time.monotonic() < end and p.poll() is None:
-        children = _pool_workers(p.pid)
-        if len(children) >= 2 and journal.exists() and len(journal.read_text().splitlines()) >= 2:
-            break
-        time.sleep(0.01)
+
+    def two_workers() -> bool:
+        children[:] = _pool_workers(p.pid)
+        return len(children) >= 2
+
+    _wait_for_runs(p, out, 2, two_workers)
     assert p.poll() is None and children
     os.kill(children[0], signal.SIGKILL)  # a pool worker, while it runs a case
     assert p.wait(timeout=600) == 0
+    assert _comparable(out) == _comparable(reference)
     rows = Store(out).rows()
-    assert [{k: v for k, v in r.items() if k not in VOLATILE} for r in rows] == \
-        _comparable(reference)
     assert any(r["retries"] > 0 for r in rows) and all(r["status"] == "ok" for r in rows)
