@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from bridge.plant import PSF_TO_PA, JSBSimPlant
+from x33ftc_ctrl.node import nice_arg
 
 
 def _info(_: argparse.Namespace) -> int:
@@ -144,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
     p.add_argument("--link-timeout", type=float,
                    help="realtime: failsafe after this many seconds without a command")
-    p.add_argument("--nice", type=int,
+    p.add_argument("--nice", type=nice_arg,
                    help="bridge: run at this niceness where allowed (default -10 in realtime)")
     p.add_argument("--resend-timeout", type=float,
                    help="lockstep: resend a frame after this many seconds without answer")

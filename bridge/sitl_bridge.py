@@ -56,6 +56,7 @@ from x33ftc_ctrl.node import (
     command_long,
     ignore_stop_signals,
     is_shutdown,
+    nice_arg,
     packed,
     parse_hostport,
     set_niceness,
@@ -233,9 +234,8 @@ class Bridge:
     def _send_state(self) -> tuple[int, float]:
         sf = state_frame(self._state)
         frames = self.packer.state_frames(sf)
-        self.sock.sendto(frames[0] + frames[1], self.ctrl_addr)
+        self._send(frames[0] + frames[1])
         t = time.perf_counter()
-        self.counters["datagrams_sent"] += 1
         self.tlog.write_frames(frames)
         return sf.time_usec, t
 
@@ -532,7 +532,7 @@ def build_parser() -> argparse.ArgumentParser:
                          " least 200). Default 2000: costs CPU, buys timing")
     ap.add_argument("--link-timeout", type=float, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
-    ap.add_argument("--nice", type=int,
+    ap.add_argument("--nice", type=nice_arg,
                     help="run at this niceness where the system allows it (root or"
                          " CAP_SYS_NICE); default -10 in realtime, unchanged in lockstep")
     return ap
@@ -548,11 +548,7 @@ def main(argv: list[str] | None = None) -> int:
 
     stop_on_signals(bridge)
     if args.mode == "realtime" or args.nice is not None:
-        try:
-            bridge.nice = set_niceness(-10 if args.nice is None else args.nice)
-        except ValueError as exc:
-            print(f"x33-bridge: {exc}", file=sys.stderr)
-            return 2
+        bridge.nice = set_niceness(-10 if args.nice is None else args.nice)
     rc = bridge.run()
     ignore_stop_signals()
     return rc

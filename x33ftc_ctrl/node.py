@@ -177,11 +177,20 @@ def stop_on_signals(proc: Any) -> None:
     signal.signal(signal.SIGINT, on_signal)
 
 
+def nice_arg(text: str) -> int:
+    """``--nice`` (both processes): an integer niceness in -20..19."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not -20 <= n <= 19:
+        raise argparse.ArgumentTypeError(f"must be in -20..19, got {n}")
+    return n
+
+
 def set_niceness(target: int) -> int:
-    """Run at niceness ``target`` (-20..19) where the system allows it (lowering it needs
-    root or CAP_SYS_NICE); returns the niceness in effect."""
-    if not -20 <= target <= 19:
-        raise ValueError(f"--nice must be in -20..19, got {target!r}")
+    """Run at niceness ``target`` (see :func:`nice_arg`) where the system allows it (lowering
+    it needs root or CAP_SYS_NICE); returns the niceness in effect."""
     current = os.getpriority(os.PRIO_PROCESS, 0)
     if target != current:
         with contextlib.suppress(PermissionError):
@@ -364,8 +373,7 @@ class ControllerNode:
             state.time_usec, controls_from_deflections(log.delta_deg, self.scale),
             MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED,
             HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP))
-        self.sock.sendto(reply, src)
-        self.stats["datagrams_sent"] += 1
+        self.send(reply, src)
         self.last_time, self.last_reply = state.time_usec, reply
         self.stats["frames"] += 1
         if self.log is not None:
@@ -463,7 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="report the flight-model link lost after this many seconds without"
                          " a state frame (default 0.5)")
     ap.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
-    ap.add_argument("--nice", type=int,
+    ap.add_argument("--nice", type=nice_arg,
                     help="run at this niceness where the system allows it (root or"
                          " CAP_SYS_NICE); default: unchanged")
     ap.add_argument("--spin-us", type=float, default=0.0,
@@ -482,11 +490,7 @@ def main(argv: list[str] | None = None) -> int:
 
     stop_on_signals(node)
     if args.nice is not None:
-        try:
-            node.stats["nice"] = set_niceness(args.nice)
-        except ValueError as exc:
-            print(f"x33ftc-ctrl: {exc}", file=sys.stderr)
-            return 2
+        node.stats["nice"] = set_niceness(args.nice)
     rc = node.run()
     ignore_stop_signals()
     return rc

@@ -118,6 +118,8 @@ class Telemetry:
         self.out, self.scale, self.logging = out, scale_deg, logging
         self.counters, self.link_stats, self.count_drops = counters, link_stats, count_drops
         self.clock = clock
+        self._drops_read = False
+        """The kernel drop counts were read for this batch of messages."""
         fast = 1.0 / telemetry_hz
         self.default_interval: dict[int, float] = {
             **dict.fromkeys(SLOW_STREAMS, 1.0), **dict.fromkeys(FAST_STREAMS, fast)}
@@ -177,6 +179,7 @@ class Telemetry:
         stream's next time counts from when it was due, so its rate is kept."""
         if now < self._next_due:
             return
+        self._drops_read = False
         nxt = math.inf
         for mid, build in self._builders:
             iv = self.interval[mid]
@@ -197,6 +200,7 @@ class Telemetry:
             self.out.ack(msg, mavlink.MAV_RESULT_TEMPORARILY_REJECTED)
         else:
             self.out.ack(msg, mavlink.MAV_RESULT_ACCEPTED)
+            self._drops_read = False
             self.builder_by_id[mid]()
 
     def set_interval(self, msg: Any, mid: int | None, us: float) -> None:
@@ -268,9 +272,16 @@ class Telemetry:
             mavlink.MAV_TYPE_FIXED_WING, mavlink.MAV_AUTOPILOT_GENERIC,
             (MAV_MODE_FLAG_SAFETY_ARMED if armed else 0) | MAV_MODE_FLAG_HIL_ENABLED, 0, state, 3))
 
+    def _fresh_drops(self) -> None:
+        """Read the kernel drop counts once per batch (SYS_STATUS and NAMED_VALUE_INT are
+        usually due together)."""
+        if not self._drops_read:
+            self._drops_read = True
+            self.count_drops()
+
     def _sys_status(self) -> None:
         S = mavlink
-        self.count_drops()
+        self._fresh_drops()
         armed = self.running and not self.link_lost
         sensors = (S.MAV_SYS_STATUS_SENSOR_3D_GYRO | S.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
                    | S.MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE)
@@ -302,7 +313,7 @@ class Telemetry:
             _u16(c["rx_dropped"] + ls.get("kernel_dropped", 0))))
 
     def _named_ints(self) -> None:
-        self.count_drops()
+        self._fresh_drops()
         ms, c, ls = self._boot_ms(), self.counters, self.link_stats
         for name in COUNTERS:
             self.out.queue(mavlink.MAVLink_named_value_int_message(ms, name.encode(),
