@@ -11,17 +11,22 @@ In one run:
       (``jsbsim_step_us``) and one controller step (``controller_step_us``). A lockstep cycle
       holds ``physics_ratio`` JSBSim steps, one controller step and one round trip in
       sequence (``lockstep_compute_us`` is the first two), so ``lockstep_ratio_ceiling`` =
-      (1 / ping-pong rate) / (that compute + one polled round trip) is the ratio that
-      processes spending nothing else would reach; ``lockstep_overhead_us`` is what each
-      cycle spends beyond those (encoding, decoding, logging, the other system calls);
+      (1 / ping-pong rate) / (that compute + the faster of the polled and the blocking
+      round trip) is the ratio that processes spending nothing else would reach, and
+      ``lockstep_ratio_of_ceiling`` the share of it reached; ``lockstep_overhead_us`` is
+      what each cycle spends beyond those (encoding, decoding, logging, the other system
+      calls; ``bench/lockstep_breakdown.py`` splits it). ``lockstep_wait_*`` say how the
+      processes waited (x33ftc_ctrl.wait);
   (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
       p99 period error, deadline-miss fraction, real-time factor;
   (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep,
       and the loop's rate in each tenth of that soak (the vehicle is on the ground from the
       first tenth on, so the last against the second compares like with like).
 
-Options shorten the run (``--rt-seconds``, ``--rss-hours``); the figures printed say what
-was run. One JSON object on the last line.
+``--load`` runs (a) to (c) again beside one busy process per core (``loaded_*``; the
+ceiling and ratios are then those measured under the load). Options shorten the run
+(``--rt-seconds``, ``--rss-hours``); the figures printed say what was run. One JSON object
+on the last line.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ import statistics  # noqa: E402
 
 import numpy as np  # noqa: E402
 from _calibration import calibration_us  # noqa: E402
+from _load import Load, cores  # noqa: E402
 from controller_step import record, step_times_us  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
@@ -54,6 +60,7 @@ from bridge.plant import JSBSimPlant  # noqa: E402
 from bridge.sitl import run  # noqa: E402
 from x33ftc_ctrl.config import Config  # noqa: E402
 from x33ftc_ctrl.controller import Controller  # noqa: E402
+from x33ftc_ctrl.node import set_niceness  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
 
@@ -194,61 +201,104 @@ def memory_soak(hours: float, out: Path) -> dict[str, Any]:
     }
 
 
+def lockstep_and_rt(tmp: Path, args: argparse.Namespace, prefix: str = "",
+                    pingpong_n: int = 20000) -> dict[str, Any]:
+    """(a) to (c) above, keys prefixed with ``prefix``."""
+    result: dict[str, Any] = {}
+    pp = pingpong(pingpong_n)
+    result["pingpong_per_s"] = round(pp, 1)
+    _, s = run("paper-fault-ftc", "lockstep", tmp / f"{prefix}lockstep", figures=False,
+               quiet=True, extra_bridge=["--duration", str(args.lockstep_seconds)])
+    loop = s["loop"]
+    ls = loop["control_cycles"] / loop["wall_s"]
+    pp_after = pingpong(pingpong_n)
+    result["pingpong_per_s_after"] = round(pp_after, 1)
+    result["lockstep_cycles_per_s"] = round(ls, 1)
+    result["lockstep_ratio"] = round(ls / ((pp + pp_after) / 2), 4)
+    result["lockstep_command_latency_ms_p50"] = loop["command_latency_ms_p50"]
+    wait = loop["wait"]
+    result["lockstep_wait_strategy"] = wait["strategy"]
+    result["lockstep_wait_polling_fraction"] = wait["polling_fraction"]
+    result["lockstep_wait_switches"] = wait["switches"]
+    for k in ("cycle_us_mean", "jsbsim_us_mean", "bridge_other_us_mean"):
+        result[f"lockstep_{k}"] = wait[k]
+    result["lockstep_ctrl_wait_polling_fraction"] = s["controller_stats"]["wait"][
+        "polling_fraction"]
+    _, s = run("paper-fault-ftc", "lockstep", tmp / f"{prefix}lockstep1k", figures=False,
+               quiet=True, rate_hz=1000.0,
+               extra_bridge=["--duration", str(args.lockstep_seconds), "--physics-ratio", "1"])
+    loop1k = s["loop"]
+    ls1k = loop1k["control_cycles"] / loop1k["wall_s"]
+    spin = pingpong(2 * pingpong_n, spin=True)
+    jsb_us, ctrl_us, ctrl1k_us = compute_us()
+    pp_mean = (pp + pp_after) / 2
+    # the best round trip the machine offers now: polled when quiet, blocking when loaded
+    rt_us = min(1e6 / spin, 1e6 / pp_mean)
+    result["pingpong_spin_per_s"] = round(spin, 1)
+    result["lockstep1k_cycles_per_s"] = round(ls1k, 1)
+    result["lockstep1k_ratio"] = round(ls1k / pp_mean, 4)
+    result["jsbsim_step_us"] = round(jsb_us, 2)
+    result["controller_step_us"] = round(ctrl_us, 2)
+    result["controller_step_us_1k"] = round(ctrl1k_us, 2)
+    for key, cycles, physics, c_us in (("lockstep", ls, 4, ctrl_us),
+                                       ("lockstep1k", ls1k, 1, ctrl1k_us)):
+        floor_us = physics * jsb_us + c_us
+        result[f"{key}_compute_us"] = round(floor_us, 2)
+        result[f"{key}_ratio_ceiling"] = round(1e6 / pp_mean / (floor_us + rt_us), 4)
+        result[f"{key}_ratio_of_ceiling"] = round(
+            result[f"{key}_ratio"] / result[f"{key}_ratio_ceiling"], 4)
+        result[f"{key}_overhead_us"] = round(1e6 / cycles - floor_us - rt_us, 2)
+    for key, rate, ratio in (("rt250", 250.0, 4), ("rt1k", 1000.0, 1)):
+        _, s = run("paper-fault-ftc", "realtime", tmp / f"{prefix}{key}", figures=False,
+                   quiet=True, extra_bridge=["--duration", str(args.rt_seconds),
+                                             "--physics-ratio", str(ratio)], rate_hz=rate)
+        lp = s["loop"]
+        result[f"{key}_seconds"] = args.rt_seconds
+        result[f"{key}_period_error_ms_p50"] = lp["period_error_ms_p50"]
+        result[f"{key}_period_error_ms_p99"] = lp["period_error_ms_p99"]
+        result[f"{key}_period_error_ms_max"] = lp["period_error_ms_max"]
+        result[f"{key}_deadline_miss_fraction"] = round(
+            lp["deadline_misses"] / max(1, lp["control_cycles"]), 6)
+        result[f"{key}_real_time_factor"] = lp["real_time_factor"]
+        result[f"{key}_command_latency_ms_p99"] = lp["command_latency_ms_p99"]
+        result[f"{key}_packets_lost"] = lp["packets_lost"]
+    return {f"{prefix}{k}": v for k, v in result.items()}
+
+
+def _line(r: dict[str, Any], p: str = "") -> str:
+    return (f"ping-pong {r[p + 'pingpong_per_s']:.0f}/s; lockstep"
+            f" {r[p + 'lockstep_cycles_per_s']:.0f} cycles/s (ratio"
+            f" {r[p + 'lockstep_ratio']:.3f}, ceiling {r[p + 'lockstep_ratio_ceiling']:.3f},"
+            f" {r[p + 'lockstep_ratio_of_ceiling']:.2f} of it, with"
+            f" {r[p + 'lockstep_compute_us']:.1f} us of JSBSim and controller per cycle);"
+            f" real-time p99 period error {r[p + 'rt250_period_error_ms_p99']} ms at 250 Hz"
+            f" ({r[p + 'rt250_deadline_miss_fraction']:.4%} missed),"
+            f" {r[p + 'rt1k_period_error_ms_p99']} ms at 1 kHz")
+
+
 def main() -> dict[str, Any]:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lockstep-seconds", type=float, default=60.0)
     ap.add_argument("--rt-seconds", type=float, default=60.0)
     ap.add_argument("--rss-hours", type=float, default=1.0)
+    ap.add_argument("--load", action="store_true",
+                    help="also run (a) to (c) beside one busy process per core, started and"
+                         " stopped here; those keys start with loaded_")
     args = ap.parse_args()
     result: dict[str, Any] = {"controller_compiled": float(bool(x33ftc_ctrl.COMPILED))}
+    # the ping-pongs and the compute timed here run at the SITL processes' niceness, so that
+    # the ceiling is measured under the same priority as the loop (docs/benchmarks.md)
+    result["bench_nice"] = set_niceness(-10)
     with tempfile.TemporaryDirectory() as tmp_s:
         tmp = Path(tmp_s)
-        pp = pingpong()
-        result["pingpong_per_s"] = round(pp, 1)
-        _, s = run("paper-fault-ftc", "lockstep", tmp / "lockstep", figures=False, quiet=True,
-                   extra_bridge=["--duration", str(args.lockstep_seconds)])
-        loop = s["loop"]
-        ls = loop["control_cycles"] / loop["wall_s"]
-        pp_after = pingpong()
-        result["pingpong_per_s_after"] = round(pp_after, 1)
-        result["lockstep_cycles_per_s"] = round(ls, 1)
-        result["lockstep_ratio"] = round(ls / ((pp + pp_after) / 2), 4)
-        result["lockstep_command_latency_ms_p50"] = loop["command_latency_ms_p50"]
-        _, s = run("paper-fault-ftc", "lockstep", tmp / "lockstep1k", figures=False,
-                   quiet=True, rate_hz=1000.0,
-                   extra_bridge=["--duration", str(args.lockstep_seconds),
-                                 "--physics-ratio", "1"])
-        loop1k = s["loop"]
-        ls1k = loop1k["control_cycles"] / loop1k["wall_s"]
-        spin = pingpong(40000, spin=True)
-        jsb_us, ctrl_us, ctrl1k_us = compute_us()
-        pp_mean = (pp + pp_after) / 2
-        result["pingpong_spin_per_s"] = round(spin, 1)
-        result["lockstep1k_cycles_per_s"] = round(ls1k, 1)
-        result["lockstep1k_ratio"] = round(ls1k / pp_mean, 4)
-        result["jsbsim_step_us"] = round(jsb_us, 2)
-        result["controller_step_us"] = round(ctrl_us, 2)
-        result["controller_step_us_1k"] = round(ctrl1k_us, 2)
-        for key, cycles, physics, c_us in (("lockstep", ls, 4, ctrl_us),
-                                           ("lockstep1k", ls1k, 1, ctrl1k_us)):
-            floor_us = physics * jsb_us + c_us
-            result[f"{key}_compute_us"] = round(floor_us, 2)
-            result[f"{key}_ratio_ceiling"] = round(1e6 / pp_mean / (floor_us + 1e6 / spin), 4)
-            result[f"{key}_overhead_us"] = round(1e6 / cycles - floor_us - 1e6 / spin, 2)
-        for key, rate, ratio in (("rt250", 250.0, 4), ("rt1k", 1000.0, 1)):
-            _, s = run("paper-fault-ftc", "realtime", tmp / key, figures=False, quiet=True,
-                       extra_bridge=["--duration", str(args.rt_seconds),
-                                     "--physics-ratio", str(ratio)], rate_hz=rate)
-            lp = s["loop"]
-            result[f"{key}_seconds"] = args.rt_seconds
-            result[f"{key}_period_error_ms_p50"] = lp["period_error_ms_p50"]
-            result[f"{key}_period_error_ms_p99"] = lp["period_error_ms_p99"]
-            result[f"{key}_period_error_ms_max"] = lp["period_error_ms_max"]
-            result[f"{key}_deadline_miss_fraction"] = round(
-                lp["deadline_misses"] / max(1, lp["control_cycles"]), 6)
-            result[f"{key}_real_time_factor"] = lp["real_time_factor"]
-            result[f"{key}_command_latency_ms_p99"] = lp["command_latency_ms_p99"]
-            result[f"{key}_packets_lost"] = lp["packets_lost"]
+        result.update(lockstep_and_rt(tmp, args))
+        if args.load:
+            result["loaded_busy_processes"] = cores()
+            with Load(cores()):
+                result["loaded_calibration_us"] = calibration_us()
+                # a polled ping-pong beside the load can take a whole time slice per trip
+                result.update(lockstep_and_rt(tmp, args, "loaded_", pingpong_n=4000))
+            result["quiet_calibration_us"] = calibration_us()
         if args.rss_hours > 0:
             # the machine's own speed before and after the soak (it swings by 2-4x from
             # minute to minute): a change of the loop rate within the soak is the code's
@@ -256,13 +306,9 @@ def main() -> dict[str, Any]:
             result["soak_calibration_us_before"] = calibration_us()
             result.update(memory_soak(args.rss_hours, tmp / "soak"))
             result["soak_calibration_us_after"] = calibration_us()
-    r = result
-    print(f"ping-pong {r['pingpong_per_s']:.0f}/s; lockstep {r['lockstep_cycles_per_s']:.0f}"
-          f" cycles/s (ratio {r['lockstep_ratio']:.3f}, ceiling"
-          f" {r['lockstep_ratio_ceiling']:.3f} with {r['lockstep_compute_us']:.1f} us of JSBSim"
-          " and controller per cycle); real-time p99 period error"
-          f" {r['rt250_period_error_ms_p99']} ms at 250 Hz, {r['rt1k_period_error_ms_p99']} ms"
-          " at 1 kHz")
+    print(_line(result))
+    if args.load:
+        print(f"beside {cores()} busy processes: {_line(result, 'loaded_')}")
     print(json.dumps(result))
     return result
 

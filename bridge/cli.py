@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from bridge.plant import PSF_TO_PA, JSBSimPlant
-from x33ftc_ctrl.node import nice_arg
+from x33ftc_ctrl.node import nice_arg, rt_priority_arg
+from x33ftc_ctrl.wait import STRATEGIES
 
 
 def _info(_: argparse.Namespace) -> int:
@@ -75,8 +76,9 @@ def _run(args: argparse.Namespace) -> int:
     from x33ftc_ctrl.config import ConfigError
 
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
-                   "spin_us", "nice")
-    extra_ctrl = _given(args, "sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file")
+                   "spin_us", "nice", "wait", "rt_priority")
+    extra_ctrl = _given(args, "sysid", "gcs_bind", "telemetry_hz", "signing_passphrase_file",
+                        "nice", "wait", "rt_priority")
     if getattr(args, "signing_allow_unsigned_reads", False):
         extra_ctrl.append("--signing-allow-unsigned-reads")
     try:
@@ -136,8 +138,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with signing: let in unsigned parameter and mission reads (anyone"
                         " on the link can read the parameters)")
     p.add_argument("--spin-us", type=float,
-                   help="bridge: poll instead of blocking for the last N us of each wait"
-                        " (default 2000)")
+                   help="bridge: poll instead of blocking for up to N us of each wait"
+                        " (default 2000; lockstep: the adaptive window's cap)")
+    p.add_argument("--wait", choices=STRATEGIES,
+                   help="lockstep, both processes: how to wait for the peer (adaptive, the"
+                        " default; poll; block; yield: docs/sitl.md)")
     p.add_argument("--config", help="controller configuration (TOML); the scenario's"
                                     " [controller] overrides apply on top")
     p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")
@@ -146,7 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--link-timeout", type=float,
                    help="realtime: failsafe after this many seconds without a command")
     p.add_argument("--nice", type=nice_arg,
-                   help="bridge: run at this niceness where allowed (default -10 in realtime)")
+                   help="both processes: run at this niceness where allowed (default -10)")
+    p.add_argument("--rt-priority", type=rt_priority_arg,
+                   help="realtime, both processes: SCHED_FIFO priority where allowed"
+                        " (default 10; 0: the fair scheduler)")
     p.add_argument("--resend-timeout", type=float,
                    help="lockstep: resend a frame after this many seconds without answer")
     p.add_argument("--no-figures", action="store_true")

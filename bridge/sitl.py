@@ -134,10 +134,12 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
                 "--config", str(out / "controller.toml"), "--log", str(out / "controller.csv")]
     if gcs:
         ctrl_cmd += ["--gcs", gcs]
-    if mode == "lockstep":  # the next frame follows at once: poll before blocking
+    if mode == "lockstep":  # the next frame follows at once: poll (adaptively) first
         ctrl_cmd += ["--spin-us", "1000"]
-    else:  # real time: wake in time on a busy machine too, as the bridge does
-        ctrl_cmd += ["--nice", "-10"]
+    else:  # real time: the fair scheduler loses deadlines to busy processes
+        ctrl_cmd += ["--rt-priority", "10"]
+    # wake in time on a busy machine too, as the bridge does (docs/benchmarks.md)
+    ctrl_cmd += ["--nice", "-10"]
     ctrl_cmd += list(extra_ctrl or [])
     ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
     assert ctrl.stdout is not None

@@ -8,16 +8,22 @@ back. Two timing modes:
   frame's ``time_usec``; there are no wall-clock waits. A frame whose command does not
   arrive within ``--resend-timeout`` is resent; after ``--max-resends`` resends the run stops
   with an error naming the frame. Commands for older frames (stale) are ignored and
-  counted, never applied. The bridge polls for the command (``--spin-us``) before it
-  blocks, and writes each frame's truth row while the controller computes the next one.
+  counted, never applied. The bridge waits for the command as ``--wait`` says (by default
+  it polls for a window learnt from the observed waits, capped at ``--spin-us``, and blocks
+  when polling stops paying: see :mod:`x33ftc_ctrl.wait`), and writes each frame's truth
+  row while the controller computes the next one.
 - ``realtime``: frame k starts at t0 + k * period (absolute deadlines: no accumulated
   drift); the latest valid command is held (zero-order hold). Late frames count as deadline
   misses. The bridge blocks in ``select`` until ``--spin-us`` before each deadline, then
   polls: a busy CPU starts the frame on time, a halted one may wake a millisecond late. If
   no valid command arrives for ``--link-timeout`` seconds the link-loss failsafe
-  engages: every surface is commanded to 0 deg (neutral), until commands return. The
-  bridge runs at niceness ``--nice`` (-10 by default) where the system allows it: on a
-  busy machine an ordinary process wakes too late for its deadlines.
+  engages: every surface is commanded to 0 deg (neutral), until commands return.
+
+Where the system allows it (root or CAP_SYS_NICE) the bridge runs at niceness ``--nice``
+(-10 by default), and in real time under SCHED_FIFO at ``--rt-priority`` (10 by default):
+on a busy machine an ordinary process wakes too late for its deadlines, and a lockstep
+pair at niceness 0 beside two busy processes ran at 0.6 of its quiet rate against 0.8 at
+-10 (docs/benchmarks.md, "Lockstep and real time on a loaded machine").
 
 Outputs in ``--out``: ``truth.csv`` (one row per frame: state, commands received and
 applied, surface positions, effectiveness, failsafe, timing), ``traffic.tlog`` (every
@@ -38,6 +44,7 @@ import socket
 import struct
 import sys
 import time
+from array import array
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -49,6 +56,7 @@ from bridge.faults import Fault, FaultInjector, ScenarioError, load_scenario
 from bridge.histogram import Histogram
 from bridge.plant import PlantState
 from x33ftc_ctrl.binlog import BinaryLog
+from x33ftc_ctrl.cycletrace import BRIDGE_MARKS, CycleTrace
 from x33ftc_ctrl.gcs import FailureRefusedError, parse_inject_failure
 from x33ftc_ctrl.node import (
     COMP_AUTOPILOT,
@@ -59,12 +67,15 @@ from x33ftc_ctrl.node import (
     nice_arg,
     packed,
     parse_hostport,
+    rt_priority_arg,
     set_niceness,
+    set_rt_priority,
     shutdown_command,
     spin_seconds,
     stop_on_signals,
 )
 from x33ftc_ctrl.udp import kernel_drops, udp_socket
+from x33ftc_ctrl.wait import STRATEGIES, Waiter, wait_arg
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_ID,
@@ -129,6 +140,12 @@ class Bridge:
         self.max_resends = int(args.max_resends)
         self.link_timeout = float(args.link_timeout)
         self.spin_s = spin_seconds(args.spin_us)
+        self.waiter = Waiter(wait_arg(args.wait), self.spin_s)
+        self.trace = CycleTrace(args.trace, BRIDGE_MARKS) if args.trace else None
+        if self.trace is not None and self.mode != "lockstep":
+            raise ValueError("--trace is for lockstep runs")
+        self._jsbsim_s = 0.0
+        """Lockstep: the time spent in JSBSim's steps (loop.json's cycle split)."""
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.stop = False
@@ -145,6 +162,8 @@ class Bridge:
         self.deadline_misses = 0
         self.nice = os.getpriority(os.PRIO_PROCESS, 0)
         """The niceness the loop runs at (loop.json)."""
+        self.rt_priority = 0
+        """Its SCHED_FIFO priority, 0 under the fair scheduler (loop.json)."""
         self._loop_end = 0.0
         """When the realtime loop's last frame ended (before the wait for its last answer)."""
         self.events: list[dict[str, Any]] = []
@@ -231,10 +250,16 @@ class Bridge:
         self.sock.sendto(data, self.ctrl_addr)
         self.counters["datagrams_sent"] += 1
 
-    def _send_state(self) -> tuple[int, float]:
+    def _send_state(self, marks: array[int] | None = None) -> tuple[int, float]:
+        """Send the frame's state; ``marks``: the cycle trace (encoded, sent)."""
         sf = state_frame(self._state)
         frames = self.packer.state_frames(sf)
-        self._send(frames[0] + frames[1])
+        data = frames[0] + frames[1]
+        if marks is not None:
+            marks.append(time.perf_counter_ns())
+        self._send(data)
+        if marks is not None:
+            marks.append(time.perf_counter_ns())
         t = time.perf_counter()
         self.tlog.write_frames(frames)
         return sf.time_usec, t
@@ -276,6 +301,8 @@ class Bridge:
                     pass
             writer.close()
             self.tlog.close()
+            if self.trace is not None:
+                self.trace.close()
             self.counters["kernel_dropped"] = kernel_drops(self.sock)
             self.sock.close()
             sim = frames * self.period
@@ -296,6 +323,8 @@ class Bridge:
                 **self.counters,
                 "completed": frames == n,
                 "nice": self.nice,
+                "rt_priority": self.rt_priority,
+                "wait": {**self.waiter.record(), **self._cycle_split(frames, wall)},
                 "stopped_by": ("controller" if self.stopped_by_peer else
                                "signal" if self.stop else "error" if rc else "end"),
             }
@@ -303,6 +332,17 @@ class Bridge:
             events = [{"t_s": t, "event": e} for t, e in self.injector.events] + self.events
             (self.out / "events.json").write_text(json.dumps(events, indent=2) + "\n")
         return rc
+
+    def _cycle_split(self, frames: int, wall: float) -> dict[str, Any]:
+        """Lockstep: the mean cycle, split into JSBSim's steps, the wait for the command
+        (from the send: the controller's work and both transports) and the rest (the
+        bridge's own encoding, decoding, logging and system calls)."""
+        if self.mode != "lockstep" or frames == 0:
+            return {}
+        cycle, jsb = wall / frames * 1e6, self._jsbsim_s / frames * 1e6
+        wait = self.waiter.wait_s_sum / max(1, self.waiter.waits) * 1e6
+        return {"cycle_us_mean": round(cycle, 2), "jsbsim_us_mean": round(jsb, 2),
+                "bridge_other_us_mean": round(cycle - jsb - wait, 2)}
 
     @staticmethod
     def _row(s: PlantState, eff: Sequence[float], received: Sequence[float],
@@ -312,18 +352,6 @@ class Bridge:
         return [s.t_s, s.bank_rad, s.aoa_rad, s.beta_rad, *s.omega_rad_s, s.alt_m, s.qbar_pa,
                 s.mach, *received, *applied, *s.surface_pos_deg, *eff,
                 float(failsafe), float(age), perr, lat]
-
-    def _recv_spin(self) -> tuple[bytes, Any] | None:
-        """Poll the (non-blocking) socket for up to ``--spin-us`` (the command is due within
-        ~0.1 ms in lockstep; a spinning CPU takes it sooner than a halted one wakes)."""
-        sock, clock = self.sock, time.perf_counter
-        end = clock() + self.spin_s
-        while True:
-            try:
-                return sock.recvfrom(65535)
-            except (BlockingIOError, InterruptedError):
-                if clock() >= end:
-                    return None
 
     def _recv_wait(self) -> tuple[bytes, Any] | None:
         """Block for up to ``--resend-timeout`` for a datagram on the non-blocking socket."""
@@ -347,21 +375,31 @@ class Bridge:
         """Frame k's truth row is built and written after frame k+1's state has gone out
         (off the critical path: while the controller computes); ``rows`` holds what it is
         made of until then."""
-        self.sock.setblocking(False)
+        sock, waiter, clock = self.sock, self.waiter, time.perf_counter
+        tr = self.trace.marks if self.trace is not None else None
+        ns = time.perf_counter_ns
+        sock.setblocking(False)
         for k in range(n):
             if self.stop:
                 return k
+            if tr is not None:
+                tr.append(ns())
             t = self.plant.t_s
             self._apply_faults(t)
             self._state = self.plant.plant.state()
-            t_usec, sent = self._send_state()
+            t_usec, sent = self._send_state(tr)
+            waiter.begin(sent)
             while rows:  # the previous frame's row, while the controller works
                 writer.append(self._row(*rows.pop()))
+            if tr is not None:
+                tr.append(ns())
             cmd = None
+            arrived = 0
             resends = 0
             while cmd is None:
-                got = self._recv_spin() if self.spin_s > 0.0 else None
+                got = waiter.poll(sock)
                 if got is None:
+                    waiter.will_block()
                     got = self._recv_wait()
                 if got is None:
                     if self.stop:
@@ -376,6 +414,8 @@ class Bridge:
                             f" {self.max_resends * self.resend_timeout:.2f} s")
                     t_usec, _ = self._send_state()
                     continue
+                if tr is not None:
+                    arrived = ns()
                 for c in self._commands_in(*got):
                     if c.time_usec == t_usec and cmd is None:
                         cmd = c
@@ -387,6 +427,7 @@ class Bridge:
                         self.counters["packets_rejected"] += 1
                 if self.stop:
                     return k
+            waiter.end()
             lat = (time.perf_counter() - sent) * 1e3
             self.latency_ms.add(lat)
             received = deflections_from_controls(cmd.controls[: len(self.names)], self.scale)
@@ -394,7 +435,13 @@ class Bridge:
             self.plant.set_commands(applied)
             rows.append((self._state, self.injector.effectiveness_now(), received,
                          applied, False, 0, 0.0, lat))
+            if tr is not None:
+                tr += array("q", (arrived, ns()))
+            t_step = clock()
             self.plant.advance(self.ratio)
+            self._jsbsim_s += clock() - t_step
+            if tr is not None:
+                tr.append(ns())
         return n
 
     def _realtime(self, n: int, writer: Any) -> int:
@@ -527,14 +574,22 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--max-resends", type=int, default=40,
                     help="lockstep: give up after this many resends of one frame")
     ap.add_argument("--spin-us", type=float, default=2000.0,
-                    help="poll instead of blocking for the last N microseconds of each wait:"
-                         " for the command (lockstep), before each deadline (realtime; at"
-                         " least 200). Default 2000: costs CPU, buys timing")
+                    help="poll instead of blocking for up to N microseconds of each wait:"
+                         " after the state is sent (lockstep; the adaptive window's cap),"
+                         " before each deadline (realtime; at least 200). Default 2000")
+    ap.add_argument("--wait", choices=STRATEGIES, default="adaptive",
+                    help="lockstep: how to wait for the command (see x33ftc_ctrl.wait;"
+                         " default adaptive)")
+    ap.add_argument("--trace", help="lockstep: write when each frame reached each point of"
+                    " the cycle here (x33ftc_ctrl.cycletrace)")
     ap.add_argument("--link-timeout", type=float, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
+    ap.add_argument("--rt-priority", type=rt_priority_arg, default=10,
+                    help="realtime: run under SCHED_FIFO at this priority where the system"
+                         " allows it (default 10; 0: the fair scheduler, at --nice)")
     ap.add_argument("--nice", type=nice_arg,
                     help="run at this niceness where the system allows it (root or"
-                         " CAP_SYS_NICE); default -10 in realtime, unchanged in lockstep")
+                         " CAP_SYS_NICE); default -10")
     return ap
 
 
@@ -547,8 +602,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     stop_on_signals(bridge)
-    if args.mode == "realtime" or args.nice is not None:
-        bridge.nice = set_niceness(-10 if args.nice is None else args.nice)
+    bridge.nice = set_niceness(-10 if args.nice is None else args.nice)
+    if args.mode == "realtime":
+        bridge.rt_priority = set_rt_priority(args.rt_priority)
     rc = bridge.run()
     ignore_stop_signals()
     return rc

@@ -376,12 +376,24 @@ def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
     assert res.returncode == 2 and "--spin-us must be in [0, 100000], got -5.0" in res.stderr
 
 
-def test_lockstep_without_polling_gives_the_same_trajectory(lockstep_run,
-                                                           tmp_path: Path) -> None:
-    """--spin-us 0 (block at once) changes only the timing, never the result."""
-    rc, _, out = lockstep_run
-    rc2, _, out2 = _sitl(tmp_path, "b", extra=["--spin-us", "0"])
+@pytest.mark.parametrize("strategy", ["block", "poll", "yield"])
+def test_lockstep_results_do_not_depend_on_the_wait_strategy(lockstep_run, tmp_path: Path,
+                                                             strategy: str) -> None:
+    """--wait changes only the timing, never the result (the fixture ran the default,
+    adaptive); both processes record the strategy they used."""
+    rc, summary, out = lockstep_run
+    assert summary["loop"]["wait"]["strategy"] == "adaptive"
+    assert summary["controller_stats"]["wait"]["strategy"] == "adaptive"
+    wait = ["--wait", strategy]
+    rc2, s2, out2 = _sitl(tmp_path, "b", extra=wait, extra_ctrl=wait)
     assert rc == rc2 == 0
+    for side in (s2["loop"]["wait"], s2["controller_stats"]["wait"]):
+        assert side["strategy"] == strategy and side["waits"] >= 3499
+        # blocking never polls; the fixed strategies never switch
+        assert side["polling_fraction"] == (0.0 if strategy == "block" else 1.0)
+        assert side["switches"] == 0
+    split = s2["loop"]["wait"]
+    assert 0 < split["jsbsim_us_mean"] < split["cycle_us_mean"]
     _, a, ta = _trajectory(out)
     _, b, tb = _trajectory(out2)
     assert a.shape == b.shape and np.array_equal(a, b) and np.array_equal(ta, tb)

@@ -12,9 +12,11 @@ frame and answers HIL_ACTUATOR_CONTROLS to the sender, echoing the frame's ``tim
   SIGINT or SIGTERM end it too, after sending that same command to the bridge so that both
   stop. The log (CSV, one row per step) is complete and flushed on exit, and a JSON line of
   counters is printed to stdout.
-- ``--spin-us N`` polls the socket for N microseconds after each datagram before blocking:
-  in lockstep the next frame follows within ~0.1 ms, and a spinning CPU takes it sooner
-  than a halted one wakes (the orchestrator sets it for lockstep runs).
+- ``--spin-us N`` polls the socket for up to N microseconds after each answer before
+  blocking: in lockstep the next frame follows within ~0.2 ms, and a spinning CPU takes it
+  sooner than a halted one wakes (the orchestrator sets it for lockstep runs). ``--wait``
+  says how (:mod:`x33ftc_ctrl.wait`; by default a window learnt from the observed waits,
+  falling back to blocking when polling stops paying).
 - ``--gcs HOST[:PORT]`` makes it a vehicle to a ground station (system ``--sysid``,
   component 1) on a second socket (``--gcs-bind``, loopback by default): telemetry,
   parameters, fault injection, signing; see :mod:`x33ftc_ctrl.gcs`. A fault injection is
@@ -36,6 +38,7 @@ import signal
 import socket
 import sys
 import time
+from array import array
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -51,6 +54,7 @@ from x33ftc_ctrl.controller import (
     log_scales,
     log_values,
 )
+from x33ftc_ctrl.cycletrace import CONTROLLER_MARKS, CycleTrace
 from x33ftc_ctrl.gcs import (
     DEFAULT_GCS_PORT,
     FAILURE_UNIT_SYSTEM_SERVO,
@@ -61,6 +65,7 @@ from x33ftc_ctrl.gcs import (
     param_get,
 )
 from x33ftc_ctrl.udp import kernel_drops, udp_socket
+from x33ftc_ctrl.wait import STRATEGIES, Waiter
 from x33ftc_ctrl.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
@@ -198,6 +203,36 @@ def set_niceness(target: int) -> int:
     return os.getpriority(os.PRIO_PROCESS, 0)
 
 
+def rt_priority_arg(text: str) -> int:
+    """``--rt-priority`` (both processes): 0 (off) or a SCHED_FIFO priority in 1..99."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not 0 <= n <= 99:
+        raise argparse.ArgumentTypeError(f"must be in 0..99 (0: off), got {n}")
+    return n
+
+
+def set_rt_priority(priority: int) -> int:
+    """Real time only: run under SCHED_FIFO at ``priority`` (1..99) where the system allows
+    it (root or CAP_SYS_NICE); returns the priority in effect (0: the fair scheduler).
+
+    Beside busy processes at niceness 0 a realtime bridge at niceness -10 still lost whole
+    time slices to them (67-245 of 5,000 deadlines missed in a 20 s run at 250 Hz with two
+    busy processes on 2 cores); under SCHED_FIFO it missed none in 6 runs, nor with four.
+    The waits block (``select``) until shortly before each deadline, so the process uses a
+    fraction of a core and the kernel's RT throttling (95 % of each second) never bites;
+    lockstep, which may poll without pause, stays under the fair scheduler."""
+    if priority <= 0:
+        return 0
+    with contextlib.suppress(PermissionError, OSError):
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    if os.sched_getscheduler(0) == os.SCHED_FIFO:
+        return int(os.sched_getparam(0).sched_priority)
+    return 0
+
+
 def ignore_stop_signals() -> None:
     """Once the run is over and its logs are written: ignore SIGINT and SIGTERM for the rest
     of the exit. A terminal's Ctrl-C reaches every process of the group and the orchestrator
@@ -227,6 +262,8 @@ class ControllerNode:
         if not self.link_timeout > 0:
             raise ValueError(f"--link-timeout must be > 0, got {args.link_timeout!r}")
         self.spin_s = spin_seconds(args.spin_us)
+        self.waiter = Waiter(args.wait, self.spin_s)
+        self.trace = CycleTrace(args.trace, CONTROLLER_MARKS) if args.trace else None
         self.stats = {"frames": 0, "resent": 0, "stale": 0, "rejected": 0, "datagrams": 0,
                       "wrong_source": 0, "lost": 0, "kernel_dropped": 0, "datagrams_sent": 0}
         """Flight-model link: frames answered, answered again from the cache, stale, rejected;
@@ -258,6 +295,7 @@ class ControllerNode:
         self.log: BinaryLog | None = None
         self._last_frame_wall = 0.0
         self._step_s = 0.0
+        self._arrived_ns = 0
 
     def send(self, data: bytes, addr: tuple[str, int]) -> None:
         """Everything the node sends to the flight model goes here (and is counted)."""
@@ -356,14 +394,20 @@ class ControllerNode:
                 self.stats["rejected"] += 1
 
     def step(self, state: StateFrame, src: tuple[str, int]) -> None:
+        tr = self.trace.marks if self.trace is not None else None
         meas, t_s = measurement(state)
         t0 = time.perf_counter()
         try:
+            t_dec = time.perf_counter_ns() if tr is not None else 0
             log = self.ctrl.step(meas, t_s)
         except ControllerError:
             self.stats["rejected"] += 1
             return
+        if tr is not None:
+            tr += array("q", (self._arrived_ns, t_dec))
         self._step_s = time.perf_counter() - t0
+        if tr is not None:
+            tr.append(time.perf_counter_ns())
         if self.last_time is not None:
             rate = self.ctrl.config.controller.rate_hz
             gap = round((state.time_usec - self.last_time) * 1e-6 * rate)
@@ -373,11 +417,18 @@ class ControllerNode:
             state.time_usec, controls_from_deflections(log.delta_deg, self.scale),
             MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED,
             HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP))
+        if tr is not None:
+            tr.append(time.perf_counter_ns())
         self.send(reply, src)
+        self.waiter.begin()
+        if tr is not None:
+            tr.append(time.perf_counter_ns())
         self.last_time, self.last_reply = state.time_usec, reply
         self.stats["frames"] += 1
         if self.log is not None:
             self.log.append(log_values(log))
+        if tr is not None:
+            tr.append(time.perf_counter_ns())
         self._last_frame_wall = time.monotonic()
         if self.gcs is not None:
             self.gcs.step_load = self._step_s * self.ctrl.config.controller.rate_hz
@@ -391,26 +442,22 @@ class ControllerNode:
             self.log = BinaryLog(self.log_path, log_columns(names), log_scales(names))
         told_to_stop = False
         gc.freeze()  # start-up objects out of the collector's way: shorter pauses in the loop
-        sock, spin, gcs = self.sock, self.spin_s, self.gcs
+        sock, gcs, waiter = self.sock, self.gcs, self.waiter
         sock.setblocking(False)
         clock = time.perf_counter
         watch = [sock] if self.gcs_sock is None else [sock, self.gcs_sock]
         next_gcs = 0.0
+        tr = self.trace.marks if self.trace is not None else None
         try:
             while not self.stop:
-                # the flight model first: poll for up to spin_s after each datagram (in
-                # lockstep the next one is due soon, and a busy CPU wakes faster than a
-                # halted one), then take ground-station input a few datagrams at a time
-                got = None
-                end = clock() + spin
-                while True:
-                    try:
-                        got = sock.recvfrom(65535)
-                        break
-                    except (BlockingIOError, InterruptedError):
-                        if clock() >= end:
-                            break
+                # the flight model first: wait for its next datagram as --wait says (in
+                # lockstep it is due soon after each answer, and a busy CPU wakes faster
+                # than a halted one), then take ground-station input a few at a time
+                got = waiter.poll(sock)
                 if got is not None:
+                    waiter.end()
+                    if tr is not None:
+                        self._arrived_ns = time.perf_counter_ns()
                     if not self.handle(*got):
                         told_to_stop = True
                         break
@@ -427,6 +474,7 @@ class ControllerNode:
                             and time.monotonic() - self._last_frame_wall > self.link_timeout):
                         gcs.set_link_lost(True, self.link_timeout)
                     gcs.update(None)
+                waiter.will_block()
                 select.select(watch, [], [], 0.05 if gcs is not None else 0.2)
         finally:
             if not told_to_stop and self.bridge_addr is not None:
@@ -435,9 +483,11 @@ class ControllerNode:
                     self.send(bye, self.bridge_addr)
             if self.log is not None:
                 self.log.close()
+            if self.trace is not None:
+                self.trace.close()
             self.link_drops()
             self.sock.close()
-            out: dict[str, Any] = {"controller": self.stats}
+            out: dict[str, Any] = {"controller": {**self.stats, "wait": self.waiter.record()}}
             if self.gcs is not None and self.gcs_sock is not None:
                 self.gcs.count_drops()
                 out["gcs"] = self.gcs.counters
@@ -474,9 +524,18 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--nice", type=nice_arg,
                     help="run at this niceness where the system allows it (root or"
                          " CAP_SYS_NICE); default: unchanged")
+    ap.add_argument("--rt-priority", type=rt_priority_arg, default=0,
+                    help="run under SCHED_FIFO at this priority where the system allows it"
+                         " (real time; default 0: the fair scheduler)")
     ap.add_argument("--spin-us", type=float, default=0.0,
-                    help="after each datagram, poll for the next one for this long before"
-                         " blocking (lockstep: faster hand-over, costs CPU; default 0)")
+                    help="after each answer, poll for the next frame for up to this long"
+                         " before blocking (lockstep: faster hand-over, costs CPU; the"
+                         " adaptive window's cap; default 0: block)")
+    ap.add_argument("--wait", choices=STRATEGIES, default="adaptive",
+                    help="how to wait for the next frame (see x33ftc_ctrl.wait; default"
+                         " adaptive)")
+    ap.add_argument("--trace", help="lockstep: write when each frame reached each point of"
+                    " its step here (x33ftc_ctrl.cycletrace)")
     return ap
 
 
@@ -491,6 +550,8 @@ def main(argv: list[str] | None = None) -> int:
     stop_on_signals(node)
     if args.nice is not None:
         node.stats["nice"] = set_niceness(args.nice)
+    if args.rt_priority:
+        node.stats["rt_priority"] = set_rt_priority(args.rt_priority)
     rc = node.run()
     ignore_stop_signals()
     return rc
