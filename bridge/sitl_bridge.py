@@ -485,6 +485,11 @@ class Bridge:
                     last_cmd_wall, last_cmd_frame = now, frame_k
 
         spin = max(self.spin_s, 0.0002)
+        if self.rt_priority > 0:
+            # under SCHED_FIFO a poll that never ends (a window as long as the period) would
+            # run into the kernel's RT throttling: 50 ms stalls each second, measured at 1 kHz
+            # with the 2 ms default; half the period leaves the core idle half the time
+            spin = min(spin, 0.5 * self.period)
         for k in range(n):
             if self.stop:
                 return k

@@ -221,9 +221,10 @@ def set_rt_priority(priority: int) -> int:
     Beside busy processes at niceness 0 a realtime bridge at niceness -10 still lost whole
     time slices to them (67-245 of 5,000 deadlines missed in a 20 s run at 250 Hz with two
     busy processes on 2 cores); under SCHED_FIFO it missed none in 6 runs, nor with four.
-    The waits block (``select``) until shortly before each deadline, so the process uses a
-    fraction of a core and the kernel's RT throttling (95 % of each second) never bites;
-    lockstep, which may poll without pause, stays under the fair scheduler."""
+    The waits block (``select``) until shortly before each deadline (the bridge polls for at
+    most half the period), so the process leaves the core idle at least half the time and
+    the kernel's RT throttling (95 % of each second) never bites; lockstep, which may poll
+    without pause, stays under the fair scheduler."""
     if priority <= 0:
         return 0
     with contextlib.suppress(PermissionError, OSError):
