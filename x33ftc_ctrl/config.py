@@ -9,6 +9,8 @@ TOML layout (every key optional; unknown keys are an error)::
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
                       rho1, rho2, eta_bar, limit_deflections, nominal_aero
     [fdo]             lambda_obs, threshold, arm_time_s
+    [fdi]             baseline_s, memory_s, min_time_s, fit_min, ambiguity, c_min_deg, ridge,
+                      collinear
     [ftc]             enabled, lambda_ftc, loe_bound
 """
 
@@ -144,10 +146,33 @@ class FtcParams:
 
 
 @dataclass(frozen=True)
+class FdiParams:
+    """Fault isolation and estimation after detection (x33ftc_ctrl.fdi, I1-I8)."""
+
+    baseline_s: float = 1.0
+    """Time constant of the healthy torque residual's average before Td [s]."""
+    memory_s: float = 1.0
+    """Forgetting of the hypothesis fits [s]: a fault seen for this long dominates."""
+    min_time_s: float = 0.2
+    """No decision in the first part of a second after Td: the fits need some samples."""
+    fit_min: float = 0.5
+    """The best hypothesis must explain this fraction of the residual's energy."""
+    ambiguity: float = 2.0
+    """Hypotheses whose fit error is within this factor of the best are candidates too."""
+    c_min_deg: float = 0.5
+    """An offset below this [deg] is no stuck position or bias."""
+    ridge: float = 1.0e-3
+    """Regularisation of each 2x2 fit, relative to its information."""
+    collinear: float = 0.99
+    """Columns of W B whose directions have |cos| at least this are not told apart."""
+
+
+@dataclass(frozen=True)
 class Config:
     reference: Reference = field(default_factory=Reference)
     controller: ControllerParams = field(default_factory=ControllerParams)
     fdo: FdoParams = field(default_factory=FdoParams)
+    fdi: FdiParams = field(default_factory=FdiParams)
     ftc: FtcParams = field(default_factory=FtcParams)
 
     def __post_init__(self) -> None:
@@ -218,6 +243,15 @@ def validate(cfg: Config) -> None:
     if f.threshold not in ("abs_bound", "paper"):
         raise ConfigError(f"`fdo.threshold` must be 'abs_bound' or 'paper', got {f.threshold!r}")
     _range("fdo.arm_time_s", f.arm_time_s, 0.0, 1e6, lo_open=False)
+    i_ = cfg.fdi
+    _range("fdi.baseline_s", i_.baseline_s, 0.0, 1e3)
+    _range("fdi.memory_s", i_.memory_s, 0.0, 1e3)
+    _range("fdi.min_time_s", i_.min_time_s, 0.0, 1e3, lo_open=False)
+    _range("fdi.fit_min", i_.fit_min, 0.0, 1.0, lo_open=False)
+    _range("fdi.ambiguity", i_.ambiguity, 1.0, 1e6, lo_open=False)
+    _range("fdi.c_min_deg", i_.c_min_deg, 0.0, 90.0, lo_open=False)
+    _range("fdi.ridge", i_.ridge, 0.0, 1.0)
+    _range("fdi.collinear", i_.collinear, 0.0, 1.0)
     _range("ftc.lambda_ftc", t.lambda_ftc, 0.0, 1e6)
     _range("ftc.loe_bound", t.loe_bound, 0.0, 0.99, lo_open=False)
 
@@ -226,6 +260,7 @@ _SECTIONS: dict[str, type[Any]] = {
     "reference": Reference,
     "controller": ControllerParams,
     "fdo": FdoParams,
+    "fdi": FdiParams,
     "ftc": FtcParams,
 }
 

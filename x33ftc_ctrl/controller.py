@@ -23,6 +23,14 @@ from x33ftc_ctrl.allocation import (
 )
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
+from x33ftc_ctrl.fdi import (
+    FdiParams,
+    FdiState,
+    fdi_idle,
+    fdi_init,
+    fdi_step,
+    torque_residual,
+)
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
@@ -72,6 +80,15 @@ class StepLog(NamedTuple):
     exceeded: bool
     alarm: bool
     ftc_engaged: bool
+    fdi_isolated: int
+    """The isolated surface's index; -1 none, -2 ambiguous (x33ftc_ctrl.fdi)."""
+    fdi_class: int
+    """x33ftc_ctrl.fdi.CLASS_NAMES index of the isolated surface's fault."""
+    fdi_k: tuple[float, ...]
+    """Estimated effectiveness per surface."""
+    fdi_offset_deg: float
+    fdi_confidence: float
+    fdi_fit: float
 
 
 class ControllerError(ValueError):
@@ -119,6 +136,10 @@ class Controller:
             c.k1, c.k2, c.eps2, c.c1, c.rho1,
         )
         self._lam = f.lambda_obs
+        fi = self.config.fdi
+        self._fdi = FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min,
+                              fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear)
+        self._fdi_idle = fdi_idle(m)
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
 
@@ -158,6 +179,10 @@ class Controller:
         self._f_prev: Vec3 = (0.0, 0.0, 0.0)
         self._delta_prev: tuple[float, ...] = (0.0,) * len(self.vehicle.surfaces)
         self._wls_active = (0,) * len(self.vehicle.surfaces)
+        self._fdi_state: FdiState = fdi_init(len(self.vehicle.surfaces))
+        self._B_prev: BMatrix | None = None
+        self._tau_prev: Vec3 = (0.0, 0.0, 0.0)
+        self._M_prev: Vec3 = (0.0, 0.0, 0.0)
 
     @property
     def detection_time_s(self) -> float | None:
@@ -201,6 +226,18 @@ class Controller:
             M_aero = (0.0, 0.0, 0.0)
 
         fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, cfg.fdo.arm_time_s)
+        B_prev = self._B_prev
+        if B_prev is not None and self._t_prev is not None:
+            dt_prev = t_s - self._t_prev
+            tau = torque_residual(self._J, omega, self._omega_prev, dt_prev, self._M_prev,
+                                  self._tau_prev)
+            td = fdo_state.td_s
+            self._fdi_state, fdi = fdi_step(
+                self._fdi_state, tau, self._wls_wu, B_prev, self._delta_prev, td is not None,
+                t_s, t_s if td is None else td, dt_prev, self._lo, self._hi, self._fdi,
+                self._fdi_idle)
+        else:
+            fdi = self._fdi_idle
         dsc_next, d = dsc_step(
             dsc_state, x1, omega, self._gamma_d, (0.0, 0.0, 0.0), self._J, M_aero, self._dsc,
             self.period_s,
@@ -224,6 +261,7 @@ class Controller:
         # observer model with the deflection actually commanded (after limiting)
         Jw = matvec(self._J, omega)
         self._f_prev = matvec(self._Jinv, add(sub(alloc.torque, cross(omega, Jw)), M_aero))
+        self._B_prev, self._tau_prev, self._M_prev = B, alloc.torque, M_aero
         self._omega_prev = omega
         self._t_prev = t_s
         self._dsc_state = dsc_next
@@ -232,7 +270,8 @@ class Controller:
             t_s, x1, self._gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
             u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
-            engaged,
+            engaged, fdi.isolated, fdi.fault_class, fdi.k_hat, fdi.offset_deg, fdi.confidence,
+            fdi.fit,
         )
 
 
@@ -254,7 +293,9 @@ def log_columns(surfaces: tuple[str, ...]) -> list[str]:
     cols += v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("u", "ftlbf") + v3("m_aero", "ftlbf")
     cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_unlimited_deg" for s in surfaces]
     cols += ["saturated", *v3("residual", "rad_s"), *v3("threshold", "rad_s")]
-    cols += ["exceeded", "alarm", "ftc_engaged"]
+    cols += ["exceeded", "alarm", "ftc_engaged", "fdi_isolated", "fdi_class"]
+    cols += [f"fdi_k_{s}" for s in surfaces]
+    cols += ["fdi_offset_deg", "fdi_confidence", "fdi_fit"]
     return cols
 
 
@@ -268,8 +309,9 @@ def log_scales(surfaces: tuple[str, ...]) -> list[float]:
 
 
 def _field_sizes(m: int) -> list[int]:
-    sizes = {"delta_deg": m, "delta_unlimited_deg": m}
-    scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged"}
+    sizes = {"delta_deg": m, "delta_unlimited_deg": m, "fdi_k": m}
+    scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged", "fdi_isolated",
+               "fdi_class", "fdi_offset_deg", "fdi_confidence", "fdi_fit"}
     return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
 
 

@@ -1,0 +1,94 @@
+"""Fault isolation and estimation (x33ftc_ctrl.fdi) on synthetic torque residuals, and on
+JSBSim through the controller."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from x33ftc_ctrl.fdi import (
+    CLASS_BIAS,
+    CLASS_HARDOVER,
+    CLASS_LOE,
+    CLASS_STUCK,
+    ISOLATED_AMBIGUOUS,
+    ISOLATED_NONE,
+    FdiParams,
+    classify,
+    fdi_idle,
+    fdi_init,
+    fdi_step,
+)
+
+P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99)
+W = (1e-5, 1e-5, 1e-5)
+DT = 0.004
+RNG = np.random.default_rng(3)
+# four surfaces: 0 and 1 a left/right pair (roll opposite), 2 almost parallel to 0, 3 yaw
+B = ((-800.0, 800.0, -790.0, 30.0), (3000.0, 3000.0, 2990.0, 0.0), (200.0, -200.0, 205.0, 900.0))
+LO, HI = (-30.0,) * 4, (30.0,) * 4
+
+
+def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: float = 0.0):
+    """Commands that vary (as a controller's do); the torque residual a fault of
+    ``surface`` gives, from detection on."""
+    st = fdi_init(4)
+    out = None
+    for k in range(int(seconds / DT)):
+        t = k * DT
+        delta = tuple(5.0 * math.sin(2.0 * t + j) + 2.0 for j in range(4))
+        actual = list(delta)
+        if kind == "loe":
+            actual[surface] *= value
+        elif kind == "stuck":
+            actual[surface] = value
+        elif kind == "bias":
+            actual[surface] += value
+        err = [actual[j] - delta[j] for j in range(4)]
+        tau = tuple(sum(B[a][j] * err[j] for j in range(4)) + noise * RNG.standard_normal()
+                    for a in range(3))
+        st, out = fdi_step(st, tau, W, B, delta, kind != "none", t, 0.0, DT, LO, HI, P,
+                           fdi_idle(4))
+    return out
+
+
+@pytest.mark.parametrize(("surface", "kind", "value", "cls"), [
+    (1, "loe", 0.5, CLASS_LOE), (3, "loe", 0.0, CLASS_LOE), (1, "stuck", 6.6, CLASS_STUCK),
+    (3, "stuck", 29.5, CLASS_HARDOVER), (1, "bias", 2.0, CLASS_BIAS)])
+def test_each_kind_is_isolated_and_estimated(surface: int, kind: str, value: float,
+                                             cls: int) -> None:
+    out = _fly(surface, kind, value)
+    assert out.isolated == surface and out.candidates == (surface,)
+    assert out.fault_class == cls
+    if kind == "loe":
+        assert abs(out.k_hat[surface] - value) <= 0.02
+        assert all(out.k_hat[j] == 1.0 for j in range(4) if j != surface)
+    else:
+        assert abs(out.offset_deg - value) <= 0.05
+    assert out.confidence > 0.9 and out.fit > 0.99 and 0.2 <= out.t_iso_s <= 1.0
+
+
+def test_the_left_right_pair_is_told_apart() -> None:
+    assert _fly(0, "loe", 0.5).isolated != _fly(1, "loe", 0.5).isolated
+
+
+def test_two_parallel_columns_are_ambiguous_not_guessed() -> None:
+    out = _fly(0, "loe", 0.5)
+    assert out.isolated == ISOLATED_AMBIGUOUS and set(out.candidates) == {0, 2}
+    assert out.k_hat == (1.0,) * 4
+
+
+def test_nothing_before_detection_and_noise_alone_is_not_isolated() -> None:
+    assert _fly(1, "none", 0.0).isolated == ISOLATED_NONE
+    out = _fly(1, "loe", 1.0, noise=50.0)  # detected, but no fault in the residual
+    assert out.isolated == ISOLATED_NONE and out.fit < P.fit_min
+
+
+def test_classify_bounds() -> None:
+    assert classify(-1.0, 29.0, -30.0, 30.0, 0.5)[0] == CLASS_HARDOVER
+    assert classify(-1.0, -10.0, -30.0, 30.0, 0.5)[:2] == (CLASS_STUCK, 0.0)
+    assert classify(-1.0, 0.1, -30.0, 30.0, 0.5)[:2] == (CLASS_LOE, 0.0)  # floating
+    assert classify(-0.4, 0.0, -30.0, 30.0, 0.5)[1] == pytest.approx(0.6)
+    assert classify(0.7, 0.0, -30.0, 30.0, 0.5)[1] == 1.0  # clamped

@@ -1,0 +1,220 @@
+"""Fault isolation and estimation after detection: a bank of single-surface hypotheses,
+each fitted by least squares with forgetting to the torque residual.
+
+| symbol  | eq. | meaning                                                       | unit        |
+|---------|-----|---------------------------------------------------------------|-------------|
+| tau     | I1  | torque residual: what the rates did minus what the model said | ft*lbf      |
+| tau0    | I2  | the healthy residual (model error), averaged before Td        | ft*lbf      |
+| d       | I3  | W (tau - tau0), W = diag(1 / J_ii): as angular acceleration   | rad/s^2     |
+| g_i     | I4  | W b_i, b_i column i of B (per degree, the previous frame's)    | rad/s^2/deg |
+| theta_i | I5  | hypothesis i: d = g_i (theta_i delta_i + c_i)                 | -           |
+| c_i     | I5  | (delta_i the command of the previous frame)                   | deg         |
+| e_i     | I6  | discounted squared fit error of hypothesis i; e_0 = no fault  | rad^2/s^4   |
+
+I1  tau = J (omega - omega_prev) / dt + omega_prev x J omega_prev - M_aero_prev - B_prev delta_prev
+I2  before Td: tau0 <- tau0 + (dt / baseline_s) (tau - tau0); frozen from Td on
+I3  d = W (tau - tau0)
+I4  g_i = W b_i
+I5  per hypothesis, with mu = exp(-dt / memory_s): R_i <- mu R_i + phi_i^T phi_i,
+    r_i <- mu r_i + phi_i^T d, S <- mu S + |d|^2, phi_i = [g_i delta_i, g_i] (3x2), and
+    (theta_i, c_i) = (R_i + ridge)^-1 r_i
+I6  e_i = S - 2 x_i.r_i + x_i^T R_i x_i (x_i = (theta_i, c_i)); e_0 = S
+I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fraction
+    fit = 1 - e_best / e_0. The candidate set A = {j : e_j <= ambiguity * e_best, or
+    |cos(g_j, g_best)| >= collinear}: a column that points the way of the best one
+    cannot be told from it whatever the fit says (with exact data the fit would still
+    pick one). None if fit < fit_min; the surface if A = {best}; else ambiguous (A).
+    Confidence 1 - e_best / e_second.
+I8  class of the best hypothesis: stuck at c (theta near -1, |c| >= c_min; hard-over
+    when |c| is near a limit), bias c (theta near 0, |c| >= c_min), else loss of
+    effectiveness with k = 1 + theta clamped to [0, 1] (a floating surface, trailing at
+    0 deg, gives no moment: k = 0).
+
+Why this method: a fault of surface i changes the torque only along b_i (d = g_i times a
+scalar), so the direction of the residual names the surface, and the scalar's dependence
+on the command separates a loss (proportional to delta_i) from a stuck surface or a bias
+(an offset). Least squares with forgetting is recursive least squares written in its
+information form; with one direction per hypothesis it needs two dot products per surface
+a frame. Two columns that point the same way (the inboard and outboard elevon of one
+side) fit alike: A then holds both and nothing is guessed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from x33ftc_ctrl.allocation import BMatrix
+from x33ftc_ctrl.vec import Mat3, Vec3, cross, matvec
+
+CLASS_NONE, CLASS_LOE, CLASS_STUCK, CLASS_HARDOVER, CLASS_BIAS = 0, 1, 2, 3, 4
+CLASS_NAMES = ("none", "loe", "stuck", "hardover", "bias")
+ISOLATED_NONE = -1
+ISOLATED_AMBIGUOUS = -2
+
+
+class FdiParams(NamedTuple):
+    baseline_s: float
+    memory_s: float
+    min_time_s: float
+    fit_min: float
+    ambiguity: float
+    c_min_deg: float
+    ridge: float
+    collinear: float
+
+
+class FdiState(NamedTuple):
+    tau0: Vec3
+    R: tuple[tuple[float, float, float], ...]
+    """Per surface (R11, R12, R22) of I5."""
+    r: tuple[tuple[float, float], ...]
+    S: float
+    samples: int
+    t_iso_s: float | None
+    """First time a single surface was isolated (latched)."""
+
+
+class FdiTerms(NamedTuple):
+    isolated: int
+    """Surface index, ISOLATED_NONE or ISOLATED_AMBIGUOUS."""
+    candidates: tuple[int, ...]
+    """The set A (the isolated surface alone, or the ambiguous ones)."""
+    fault_class: int
+    k_hat: tuple[float, ...]
+    """Estimated effectiveness per surface (1 where nothing is isolated)."""
+    offset_deg: float
+    """Stuck position or bias of the isolated surface (deg), 0 otherwise."""
+    theta: float
+    confidence: float
+    fit: float
+    t_iso_s: float
+
+
+def fdi_init(m: int) -> FdiState:
+    return FdiState((0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
+                    None)
+
+
+def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_prev: Vec3,
+                    tau_model_prev: Vec3) -> Vec3:
+    """I1, with tau_model_prev = B_prev delta_prev."""
+    Jw = matvec(J, omega_prev)
+    gyro = cross(omega_prev, Jw)
+    dw = ((omega[0] - omega_prev[0]) / dt, (omega[1] - omega_prev[1]) / dt,
+          (omega[2] - omega_prev[2]) / dt)
+    Jdw = matvec(J, dw)
+    return (Jdw[0] + gyro[0] - M_aero_prev[0] - tau_model_prev[0],
+            Jdw[1] + gyro[1] - M_aero_prev[1] - tau_model_prev[1],
+            Jdw[2] + gyro[2] - M_aero_prev[2] - tau_model_prev[2])
+
+
+def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
+             delta_prev: tuple[float, ...], detected: bool, t_s: float, td_s: float,
+             dt: float, lo: tuple[float, ...], hi: tuple[float, ...], p: FdiParams,
+             idle: FdiTerms) -> tuple[FdiState, FdiTerms]:
+    """One frame of I2-I8. ``B_prev``: the previous frame's B (rows L, M, N); ``td_s`` is
+    Td (any value before detection); ``idle``: :func:`fdi_idle` (what a frame before
+    detection returns, built once)."""
+    m = len(delta_prev)
+    t0 = state.tau0
+    if not detected:
+        a = min(1.0, dt / p.baseline_s)
+        t0 = (t0[0] + a * (tau[0] - t0[0]), t0[1] + a * (tau[1] - t0[1]),
+              t0[2] + a * (tau[2] - t0[2]))
+        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s), idle
+    d0 = w[0] * (tau[0] - t0[0])
+    d1 = w[1] * (tau[1] - t0[1])
+    d2 = w[2] * (tau[2] - t0[2])
+    mu = math.exp(-dt / p.memory_s)
+    S = mu * state.S + d0 * d0 + d1 * d1 + d2 * d2
+    R: list[tuple[float, float, float]] = []
+    r: list[tuple[float, float]] = []
+    errs: list[float] = []
+    xs: list[tuple[float, float]] = []
+    gs: list[Vec3] = []
+    BL, BM, BN = B_prev
+    for i in range(m):
+        g0, g1, g2 = w[0] * BL[i], w[1] * BM[i], w[2] * BN[i]
+        gg = g0 * g0 + g1 * g1 + g2 * g2
+        gd = g0 * d0 + g1 * d1 + g2 * d2
+        gs.append((g0, g1, g2))
+        di = delta_prev[i]
+        R11, R12, R22 = state.R[i]
+        R11 = mu * R11 + gg * di * di
+        R12 = mu * R12 + gg * di
+        R22 = mu * R22 + gg
+        r1, r2 = state.r[i]
+        r1 = mu * r1 + gd * di
+        r2 = mu * r2 + gd
+        R.append((R11, R12, R22))
+        r.append((r1, r2))
+        # the ridge, relative to the information in each direction, keeps the 2x2 solvable
+        # when the command did not vary (theta and c then cannot be told apart)
+        a11 = R11 + p.ridge * (R22 * 100.0 + 1e-30)
+        a22 = R22 + p.ridge * (R22 + 1e-30)
+        det = a11 * a22 - R12 * R12
+        th = (a22 * r1 - R12 * r2) / det
+        c = (a11 * r2 - R12 * r1) / det
+        xs.append((th, c))
+        e = S - 2.0 * (th * r1 + c * r2) + th * th * R11 + 2.0 * th * c * R12 + c * c * R22
+        errs.append(max(e, 0.0))
+    new = state._replace(R=tuple(R), r=tuple(r), S=S, samples=state.samples + 1)
+    if t_s - td_s < p.min_time_s or S <= 0.0:
+        return new, _nothing(m, state.t_iso_s)
+    best = 0
+    for i in range(1, m):
+        if errs[i] < errs[best]:
+            best = i
+    eb = errs[best]
+    second = math.inf
+    for i in range(m):
+        if i != best and errs[i] < second:
+            second = errs[i]
+    fit = 1.0 - eb / S
+    if fit < p.fit_min:
+        return new, _nothing(m, state.t_iso_s)
+    gb = gs[best]
+    nb = math.sqrt(gb[0] * gb[0] + gb[1] * gb[1] + gb[2] * gb[2])
+    cl: list[int] = []
+    for i in range(m):
+        g = gs[i]
+        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+        cos = abs(g[0] * gb[0] + g[1] * gb[1] + g[2] * gb[2]) / (ng * nb + 1e-300)
+        if i == best or errs[i] <= p.ambiguity * eb or cos >= p.collinear:
+            cl.append(i)
+    cands = tuple(cl)
+    conf = 1.0 - eb / second if second > 0.0 else 0.0
+    if len(cands) > 1:
+        return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m, 0.0, 0.0,
+                             conf, fit, _t(state.t_iso_s))
+    th, c = xs[best]
+    cls, k, off = classify(th, c, lo[best], hi[best], p.c_min_deg)
+    ks = tuple([k if i == best else 1.0 for i in range(m)])
+    t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
+    return new._replace(t_iso_s=t_iso), FdiTerms(best, cands, cls, ks, off, th, conf, fit,
+                                                 t_iso)
+
+
+def classify(theta: float, c: float, lo: float, hi: float, c_min: float
+             ) -> tuple[int, float, float]:
+    """I8: (class, k, offset [deg])."""
+    if abs(c) >= c_min and abs(theta + 1.0) < 0.35:
+        span = 0.9 * (hi if c > 0.0 else -lo)
+        return (CLASS_HARDOVER if abs(c) >= span else CLASS_STUCK), 0.0, c
+    if abs(c) >= c_min and abs(theta) < 0.35:
+        return CLASS_BIAS, 1.0, c
+    return CLASS_LOE, min(1.0, max(0.0, 1.0 + theta)), 0.0
+
+
+def fdi_idle(m: int) -> FdiTerms:
+    """The terms of a frame with nothing isolated (before detection)."""
+    return _nothing(m, None)
+
+
+def _t(t: float | None) -> float:
+    return math.nan if t is None else t
+
+
+def _nothing(m: int, t_iso: float | None) -> FdiTerms:
+    return FdiTerms(ISOLATED_NONE, (), CLASS_NONE, (1.0,) * m, 0.0, 0.0, 0.0, 0.0, _t(t_iso))
