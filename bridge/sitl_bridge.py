@@ -22,8 +22,8 @@ back. Two timing modes:
 Where the system allows it (root or CAP_SYS_NICE) the bridge runs at niceness ``--nice``
 (-10 by default), and in real time under SCHED_FIFO at ``--rt-priority`` (10 by default):
 on a busy machine an ordinary process wakes too late for its deadlines, and a lockstep
-pair at niceness 0 beside two busy processes ran at 0.6 of its quiet rate against 0.8 at
--10 (docs/benchmarks.md, "Lockstep and real time on a loaded machine").
+pair at niceness 0 beside two busy processes ran at 0.36-0.6 of its quiet rate against
+0.8 at -10 (docs/benchmarks.md, "Lockstep and real time on a loaded machine").
 
 Outputs in ``--out``: ``truth.csv`` (one row per frame: state, commands received and
 applied, surface positions, effectiveness, failsafe, timing), ``traffic.tlog`` (every
