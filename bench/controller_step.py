@@ -4,6 +4,10 @@
   FTC + allocation) over the measurements of a 30 s fault_ftc run on JSBSim, replayed;
   target <= 25 us here.
 - ``controller_step_us_median_wls``: the same with ``allocation = "wls"``;
+- ``controller_step_us_median_reconfig``: the reconfiguring controller (``reconfigure``,
+  the WLS allocation, isolation on) over the same frames: from the isolation at ~10.3 s
+  on it holds the surface and reallocates; target <= 35 us. ``_after_isolation`` is the
+  median over those frames alone;
 - ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
   cases of the paper experiment on JSBSim (250 Hz control, 1 kHz physics, CSV kept in
   memory, no figures); target >= 30.
@@ -68,6 +72,10 @@ def main() -> dict[str, float]:
     med = statistics.median(samples)
     wls_cfg = Config().with_overrides(controller={"allocation": "wls"})
     wls = step_times_us(lambda: Controller(wls_cfg), frames, 3)
+    rec_cfg = Config().with_overrides(controller={"allocation": "wls", "reconfigure": True},
+                                      ftc={"enabled": False})
+    rec = step_times_us(lambda: Controller(rec_cfg), frames, 3)
+    after = [x for j, x in enumerate(rec) if frames[j % len(frames)][1] >= 10.5]
     vehicle = load_vehicle()
     spec = ExperimentSpec()
     wall0 = time.perf_counter()
@@ -81,6 +89,9 @@ def main() -> dict[str, float]:
         "controller_step_us_median": round(med, 2),
         "controller_step_us_p90": round(statistics.quantiles(samples, n=10)[-1], 2),
         "controller_step_us_median_wls": round(statistics.median(wls), 2),
+        "controller_step_us_median_reconfig": round(statistics.median(rec), 2),
+        "controller_step_us_median_reconfig_after_isolation": round(statistics.median(after),
+                                                                    2),
         "controller_steps_timed": len(samples),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
         "experiment_jsbsim_wall_s": round(wall, 3),

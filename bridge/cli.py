@@ -53,6 +53,17 @@ def _experiment(args: argparse.Namespace) -> int:
     except (ConfigError, ValueError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2
+    if args.name == "faults":
+        if args.plant != "jsbsim":
+            print("x33-sitl: experiment faults flies JSBSim only (--plant jsbsim): the fault"
+                  " kinds are JSBSim's", file=sys.stderr)
+            return 2
+        from bridge.fault_experiment import run_fault_experiment, table
+
+        rows = run_fault_experiment(cfg, Path(args.out), args.duration,
+                                    figures=not args.no_figures)
+        print(table(rows))
+        return 0
     plants = ["rigid", "jsbsim"] if args.plant == "both" else [args.plant]
     for plant in plants:
         out = Path(args.out) / plant if len(plants) > 1 else Path(args.out)
@@ -106,7 +117,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("info", help="print the vehicle data derived from aircraft/x33")
     p.set_defaults(func=_info)
     p = sub.add_parser("experiment", help="run an experiment in-process")
-    p.add_argument("name", choices=["paper"], help="which experiment (paper: Section 4)")
+    p.add_argument("name", choices=["paper", "faults"],
+                   help="which experiment (paper: Section 4; faults: each fault kind under"
+                        " delta_N, delta_F and the reconfiguring controller, JSBSim)")
     p.add_argument("--plant", choices=["rigid", "jsbsim", "both"], default="jsbsim")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--config", help="controller configuration (TOML)")

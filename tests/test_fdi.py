@@ -22,7 +22,7 @@ from x33ftc_ctrl.fdi import (
     fdi_step,
 )
 
-P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99)
+P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99, 0.1)
 W = (1e-5, 1e-5, 1e-5)
 DT = 0.004
 RNG = np.random.default_rng(3)
@@ -68,6 +68,10 @@ def test_each_kind_is_isolated_and_estimated(surface: int, kind: str, value: flo
     else:
         assert abs(out.offset_deg - value) <= 0.05
     assert out.confidence > 0.9 and out.fit > 0.99 and 0.2 <= out.t_iso_s <= 1.0
+    # the moment error where the surface is commanded now, whatever the class
+    delta_now = 5.0 * math.sin(2.0 * (int(2.0 / DT) - 1) * DT + surface) + 2.0
+    truth = {"loe": (value - 1.0) * delta_now, "stuck": value - delta_now, "bias": value}
+    assert out.shift_deg == pytest.approx(truth[kind], abs=0.1)
 
 
 def test_the_left_right_pair_is_told_apart() -> None:
@@ -86,9 +90,31 @@ def test_nothing_before_detection_and_noise_alone_is_not_isolated() -> None:
     assert out.isolated == ISOLATED_NONE and out.fit < P.fit_min
 
 
-def test_classify_bounds() -> None:
-    assert classify(-1.0, 29.0, -30.0, 30.0, 0.5)[0] == CLASS_HARDOVER
-    assert classify(-1.0, -10.0, -30.0, 30.0, 0.5)[:2] == (CLASS_STUCK, 0.0)
-    assert classify(-1.0, 0.1, -30.0, 30.0, 0.5)[:2] == (CLASS_LOE, 0.0)  # floating
-    assert classify(-0.4, 0.0, -30.0, 30.0, 0.5)[1] == pytest.approx(0.6)
-    assert classify(0.7, 0.0, -30.0, 30.0, 0.5)[1] == 1.0  # clamped
+def _sums(theta: float, c: float, deltas: list[float]) -> tuple:
+    """The sums of I5 for exact data d = g (theta delta + c), g = (1, 0, 0)."""
+    R11 = sum(x * x for x in deltas)
+    R12 = sum(deltas)
+    R22 = float(len(deltas))
+    r1 = sum(x * (theta * x + c) for x in deltas)
+    r2 = sum(theta * x + c for x in deltas)
+    S = sum((theta * x + c) ** 2 for x in deltas)
+    return (R11, R12, R22), (r1, r2), S
+
+
+@pytest.mark.parametrize(("theta", "c", "cls", "k", "off"), [
+    (-1.0, 29.0, CLASS_HARDOVER, 0.0, 29.0), (-1.0, -10.0, CLASS_STUCK, 0.0, -10.0),
+    (-1.0, 0.1, CLASS_LOE, 0.0, 0.0),  # floating: no moment
+    (-0.4, 0.0, CLASS_LOE, 0.6, 0.0), (0.0, 2.0, CLASS_BIAS, 1.0, 2.0),
+    (0.7, 0.0, CLASS_LOE, 1.0, 0.0)])  # clamped
+def test_classify_with_excitation(theta: float, c: float, cls: int, k: float,
+                                  off: float) -> None:
+    R, r, S = _sums(theta, c, [2.0 + 5.0 * math.sin(0.1 * j) for j in range(200)])
+    got = classify(R, r, S, -30.0, 30.0, 0.5, 0.1)
+    assert got[0] == cls and got[1] == pytest.approx(k, abs=0.05)
+    assert got[2] == pytest.approx(off)
+
+
+def test_without_excitation_a_loss_is_preferred() -> None:
+    R, r, S = _sums(-1.0, 5.0, [7.0] * 200)  # stuck at 5 while the command holds 7
+    got = classify(R, r, S, -30.0, 30.0, 0.5, 0.1)
+    assert got[0] == CLASS_LOE and got[1] == pytest.approx(5.0 / 7.0)

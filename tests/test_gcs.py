@@ -426,7 +426,9 @@ def test_message_intervals_from_the_ground_station() -> None:
         fast = st.run(2.0)
         assert 99 <= _count(fast, "ATTITUDE") <= 101 and _count(fast, "VFR_HUD") == 0
         assert 19 <= _count(fast, "ALTITUDE") <= 21
-        assert 9 * 19 <= _count(fast, "NAMED_VALUE_FLOAT") <= 9 * 21  # one stream of 9
+        # one stream: 9 FDO values, fdi_k_<surface> for each surface, fdi_iso
+        n = 9 + len(SURFACES) + 1
+        assert n * 19 <= _count(fast, "NAMED_VALUE_FLOAT") <= n * 21
         # read back: the interval, -1 for off, 0 for a message that is not streamed
         for mid, want in ((S.MAVLINK_MSG_ID_ATTITUDE, 20000), (S.MAVLINK_MSG_ID_VFR_HUD, -1),
                           (S.MAVLINK_MSG_ID_SYS_STATUS, 1_000_000), (9999, 0)):

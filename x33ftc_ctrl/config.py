@@ -7,10 +7,11 @@ TOML layout (every key optional; unknown keys are an error)::
 
     [reference]       bank_deg, aoa_deg, beta_deg
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
-                      rho1, rho2, eta_bar, limit_deflections, nominal_aero
+                      rho1, rho2, eta_bar, limit_deflections, allocation, wls_gamma,
+                      reconfigure, nominal_aero
     [fdo]             lambda_obs, threshold, arm_time_s
     [fdi]             baseline_s, memory_s, min_time_s, fit_min, ambiguity, c_min_deg, ridge,
-                      collinear
+                      collinear, tie
     [ftc]             enabled, lambda_ftc, loe_bound
 """
 
@@ -103,6 +104,12 @@ class ControllerParams:
     """Weight of the deflection term of the 'wls' allocation, relative to the largest entry
     of B squared (not given). 1e-4 leaves a torque error of ~3e-4 of the command when
     nothing is limited and keeps the problem well conditioned."""
+    reconfigure: bool = False
+    """The reconfiguring controller (beyond the paper): once fault isolation
+    (x33ftc_ctrl.fdi) names one surface, its command is held where it was, the fault torque
+    the isolation estimates there counts as known, and the 'wls' allocation (required)
+    spreads the rest over the other surfaces. The paper's delta_C can be combined
+    ([ftc] enabled)."""
     nominal_aero: bool = True
     """Include the clean-configuration aerodynamic moment of aircraft/x33 in the model
     (Eq. 2 becomes J w_dot = -w x J w + M_aero(x) + B delta + eta). The paper has no such
@@ -165,6 +172,9 @@ class FdiParams:
     """Regularisation of each 2x2 fit, relative to its information."""
     collinear: float = 0.99
     """Columns of W B whose directions have |cos| at least this are not told apart."""
+    tie: float = 0.1
+    """The loss hypothesis is taken when its fit error is within this fraction of the best
+    class's (a command that holds still cannot tell a loss from an offset)."""
 
 
 @dataclass(frozen=True)
@@ -221,6 +231,10 @@ def validate(cfg: Config) -> None:
         raise ConfigError(
             f"`controller.switching` must be 'boundary_layer' or 'sign', got {c.switching!r}"
         )
+    if c.reconfigure and c.allocation != "wls":
+        raise ConfigError("`controller.reconfigure` needs `controller.allocation = \"wls\"`"
+                          " (the held surface and the known fault torque are constraints of"
+                          f" the WLS allocation), got {c.allocation!r}")
     if c.allocation not in ("pseudo-inverse", "wls"):
         raise ConfigError(
             f"`controller.allocation` must be 'pseudo-inverse' or 'wls', got {c.allocation!r}")
@@ -252,6 +266,7 @@ def validate(cfg: Config) -> None:
     _range("fdi.c_min_deg", i_.c_min_deg, 0.0, 90.0, lo_open=False)
     _range("fdi.ridge", i_.ridge, 0.0, 1.0)
     _range("fdi.collinear", i_.collinear, 0.0, 1.0)
+    _range("fdi.tie", i_.tie, 0.0, 10.0, lo_open=False)
     _range("ftc.lambda_ftc", t.lambda_ftc, 0.0, 1e6)
     _range("ftc.loe_bound", t.loe_bound, 0.0, 0.99, lo_open=False)
 

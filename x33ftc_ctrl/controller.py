@@ -87,8 +87,11 @@ class StepLog(NamedTuple):
     fdi_k: tuple[float, ...]
     """Estimated effectiveness per surface."""
     fdi_offset_deg: float
+    fdi_shift_deg: float
     fdi_confidence: float
     fdi_fit: float
+    reconfigured: bool
+    """The reconfiguring allocation is in use (controller.reconfigure, after isolation)."""
 
 
 class ControllerError(ValueError):
@@ -100,6 +103,10 @@ class NonFiniteMeasurementError(ControllerError):
 
 
 class Controller:
+    _held: int
+    _held_deg: float
+    estimates_refused: int
+
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
         self.vehicle = vehicle or load_vehicle()
@@ -121,6 +128,7 @@ class Controller:
             self._lo, self._hi = (-math.inf,) * m, (math.inf,) * m
         self._limit_rates = c.limit_deflections
         self._wls = c.allocation == "wls"
+        self._reconfigure = c.reconfigure
         self._wls_active: tuple[int, ...] = (0,) * m
         self._wls_gamma = c.wls_gamma
         J = self._J
@@ -138,7 +146,8 @@ class Controller:
         self._lam = f.lambda_obs
         fi = self.config.fdi
         self._fdi = FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min,
-                              fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear)
+                              fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear,
+                              fi.tie)
         self._fdi_idle = fdi_idle(m)
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
@@ -156,6 +165,42 @@ class Controller:
                            active=self._wls_active)
         self._wls_active = res.active
         return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), res.saturated,
+                          torque(B, res.delta_deg))
+
+    def _allocate_reconfigured(self, B: BMatrix, u: Vec3, isolated: int,
+                               shift_deg: float) -> Allocation:
+        """After isolation: the isolated surface held at its command of that moment (the
+        first isolation is kept), the torque it is off by there, b_i * shift, taken out of
+        u, and the WLS optimum of the others. An estimate that is not finite or beyond the
+        surface's travel is refused: the fault torque is then taken as zero."""
+        if self._held < 0:
+            self._held = isolated
+            self._held_deg = self._delta_prev[isolated]
+        i = self._held
+        span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
+        if isolated != i or not (math.isfinite(shift_deg) and abs(shift_deg) <= span):
+            if isolated == i:
+                self.estimates_refused += 1
+            shift_deg = 0.0
+        u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
+                 u[2] - B[2][i] * shift_deg)
+        prev = self._delta_prev
+        lo, hi = list(self._wls_lo), list(self._wls_hi)
+        if self._limit_rates:
+            st = self._max_step
+            for j in range(len(prev)):
+                lo[j] = max(lo[j], prev[j] - st[j])
+                hi[j] = min(hi[j], prev[j] + st[j])
+        lo[i] = hi[i] = self._held_deg
+        res = wls_allocate(B, u_eff, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
+                           start=prev, active=self._wls_active)
+        self._wls_active = res.active
+        act = res.active
+        saturated = False  # the held surface is at its bounds by construction: not counted
+        for j in range(len(act)):
+            if j != i and act[j] != 0:
+                saturated = True
+        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
                           torque(B, res.delta_deg))
 
     def reconfigure(self, config: Config) -> None:
@@ -183,6 +228,12 @@ class Controller:
         self._B_prev: BMatrix | None = None
         self._tau_prev: Vec3 = (0.0, 0.0, 0.0)
         self._M_prev: Vec3 = (0.0, 0.0, 0.0)
+        self._held = -1
+        """Reconfiguration: the surface held since its isolation (-1: none)."""
+        self._held_deg = 0.0
+        self.estimates_refused = 0
+        """Isolation estimates that were not finite or not within the surface's travel and
+        so never reached the allocation (which then took the fault torque as zero)."""
 
     @property
     def detection_time_s(self) -> float | None:
@@ -251,7 +302,11 @@ class Controller:
         else:
             u_C = (0.0, 0.0, 0.0)
         u = add(d.u_N, u_C)
-        if self._wls:
+        reconf = False
+        if self._reconfigure and (self._held >= 0 or fdi.isolated >= 0):
+            alloc = self._allocate_reconfigured(B, u, fdi.isolated, fdi.shift_deg)
+            reconf = True
+        elif self._wls:
             alloc = self._allocate_wls(B, u)
         elif self._limit_rates:
             alloc = allocate(B, u, self._lo, self._hi, self._delta_prev, self._max_step)
@@ -270,8 +325,8 @@ class Controller:
             t_s, x1, self._gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
             u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
-            engaged, fdi.isolated, fdi.fault_class, fdi.k_hat, fdi.offset_deg, fdi.confidence,
-            fdi.fit,
+            engaged, fdi.isolated, fdi.fault_class, fdi.k_hat, fdi.offset_deg, fdi.shift_deg,
+            fdi.confidence, fdi.fit, reconf,
         )
 
 
@@ -295,7 +350,7 @@ def log_columns(surfaces: tuple[str, ...]) -> list[str]:
     cols += ["saturated", *v3("residual", "rad_s"), *v3("threshold", "rad_s")]
     cols += ["exceeded", "alarm", "ftc_engaged", "fdi_isolated", "fdi_class"]
     cols += [f"fdi_k_{s}" for s in surfaces]
-    cols += ["fdi_offset_deg", "fdi_confidence", "fdi_fit"]
+    cols += ["fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit", "reconfigured"]
     return cols
 
 
@@ -311,7 +366,8 @@ def log_scales(surfaces: tuple[str, ...]) -> list[float]:
 def _field_sizes(m: int) -> list[int]:
     sizes = {"delta_deg": m, "delta_unlimited_deg": m, "fdi_k": m}
     scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged", "fdi_isolated",
-               "fdi_class", "fdi_offset_deg", "fdi_confidence", "fdi_fit"}
+               "fdi_class", "fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit",
+               "reconfigured"}
     return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
 
 

@@ -25,10 +25,12 @@ I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fracti
     cannot be told from it whatever the fit says (with exact data the fit would still
     pick one). None if fit < fit_min; the surface if A = {best}; else ambiguous (A).
     Confidence 1 - e_best / e_second.
-I8  class of the best hypothesis: stuck at c (theta near -1, |c| >= c_min; hard-over
-    when |c| is near a limit), bias c (theta near 0, |c| >= c_min), else loss of
-    effectiveness with k = 1 + theta clamped to [0, 1] (a floating surface, trailing at
-    0 deg, gives no moment: k = 0).
+I8  class of the isolated surface: the best of three one-parameter fits on its sums,
+    loss (c = 0, theta = r1 / R11; k = 1 + theta clamped to [0, 1]; a floating surface,
+    trailing at 0 deg, gives no moment: k = 0), stuck (theta = -1, c = (r2 + R12) / R22;
+    hard-over when |c| is within 10 % of a limit) and bias (theta = 0, c = r2 / R22); an
+    offset below c_min is no stuck position or bias, and a loss within ``tie`` of the
+    best is taken (while the command holds still the three fit alike).
 
 Why this method: a fault of surface i changes the torque only along b_i (d = g_i times a
 scalar), so the direction of the residual names the surface, and the scalar's dependence
@@ -62,6 +64,7 @@ class FdiParams(NamedTuple):
     c_min_deg: float
     ridge: float
     collinear: float
+    tie: float
 
 
 class FdiState(NamedTuple):
@@ -86,6 +89,10 @@ class FdiTerms(NamedTuple):
     offset_deg: float
     """Stuck position or bias of the isolated surface (deg), 0 otherwise."""
     theta: float
+    shift_deg: float
+    """The isolated surface's moment error where it is commanded now, in degrees of its
+    nominal deflection: theta delta + c of the two-parameter fit (I5), what a surface
+    held at that command is off by; 0 otherwise."""
     confidence: float
     fit: float
     t_iso_s: float
@@ -187,24 +194,39 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     conf = 1.0 - eb / second if second > 0.0 else 0.0
     if len(cands) > 1:
         return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m, 0.0, 0.0,
-                             conf, fit, _t(state.t_iso_s))
-    th, c = xs[best]
-    cls, k, off = classify(th, c, lo[best], hi[best], p.c_min_deg)
+                             0.0, conf, fit, _t(state.t_iso_s))
+    cls, k, off, th = classify(R[best], r[best], S, lo[best], hi[best], p.c_min_deg, p.tie)
     ks = tuple([k if i == best else 1.0 for i in range(m)])
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
-    return new._replace(t_iso_s=t_iso), FdiTerms(best, cands, cls, ks, off, th, conf, fit,
-                                                 t_iso)
+    th2, c2 = xs[best]
+    shift = th2 * delta_prev[best] + c2
+    return new._replace(t_iso_s=t_iso), FdiTerms(best, cands, cls, ks, off, th, shift, conf,
+                                                 fit, t_iso)
 
 
-def classify(theta: float, c: float, lo: float, hi: float, c_min: float
-             ) -> tuple[int, float, float]:
-    """I8: (class, k, offset [deg])."""
-    if abs(c) >= c_min and abs(theta + 1.0) < 0.35:
-        span = 0.9 * (hi if c > 0.0 else -lo)
-        return (CLASS_HARDOVER if abs(c) >= span else CLASS_STUCK), 0.0, c
-    if abs(c) >= c_min and abs(theta) < 0.35:
-        return CLASS_BIAS, 1.0, c
-    return CLASS_LOE, min(1.0, max(0.0, 1.0 + theta)), 0.0
+def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo: float,
+             hi: float, c_min: float, tie: float) -> tuple[int, float, float, float]:
+    """I8 on one surface's sums: (class, k, offset [deg], theta) of the best of the three
+    one-parameter fits, loss (c = 0), stuck (theta = -1) and bias (theta = 0); a loss
+    within ``tie`` of the best wins (without excitation the three fit alike)."""
+    R11, R12, R22 = R
+    r1, r2 = r
+    th = r1 / R11 if R11 > 0.0 else 0.0
+    e_loe = S - th * r1
+    c_st = (r2 + R12) / R22 if R22 > 0.0 else 0.0
+    e_st = S + 2.0 * r1 + R11 - c_st * (r2 + R12)
+    c_b = r2 / R22 if R22 > 0.0 else 0.0
+    e_b = S - c_b * r2
+    if abs(c_st) < c_min:
+        e_st = math.inf
+    if abs(c_b) < c_min:
+        e_b = math.inf
+    if e_loe <= (1.0 + tie) * min(e_st, e_b):
+        return CLASS_LOE, min(1.0, max(0.0, 1.0 + th)), 0.0, th
+    if e_st <= e_b:
+        span = 0.9 * (hi if c_st > 0.0 else -lo)
+        return (CLASS_HARDOVER if abs(c_st) >= span else CLASS_STUCK), 0.0, c_st, -1.0
+    return CLASS_BIAS, 1.0, c_b, 0.0
 
 
 def fdi_idle(m: int) -> FdiTerms:
@@ -217,4 +239,5 @@ def _t(t: float | None) -> float:
 
 
 def _nothing(m: int, t_iso: float | None) -> FdiTerms:
-    return FdiTerms(ISOLATED_NONE, (), CLASS_NONE, (1.0,) * m, 0.0, 0.0, 0.0, 0.0, _t(t_iso))
+    return FdiTerms(ISOLATED_NONE, (), CLASS_NONE, (1.0,) * m, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    _t(t_iso))

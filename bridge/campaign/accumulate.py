@@ -19,7 +19,11 @@
   surface limited, the peak \\|deflection\\| (the plant's surface positions, whole run);
 - ``recovered``: max \\|e_i\\| over t ≥ t_f + settle_s is <= max_error_deg on every axis,
   and the run did not diverge;
-- ``diverged``: \\|e_i\\| > divergence_deg or a non-finite state; the run stops there.
+- ``diverged``: \\|e_i\\| > divergence_deg or a non-finite state; the run stops there;
+- isolation (x33ftc_ctrl.fdi): ``isolated_surface`` the first surface named alone ("" if
+  none), ``isolation_right`` whether it is the failed one (None on healthy runs and
+  without an isolation), ``isolation_s`` its time after t_f, ``isolated_wrong_frames`` the
+  frames naming any other surface (on a healthy run: any surface).
 """
 
 from __future__ import annotations
@@ -51,8 +55,14 @@ class RunMetrics:
     """A frame observer (see :func:`bridge.experiment.fly`) for one campaign run."""
 
     def __init__(self, onset_s: float | None, arm_time_s: float, settle_s: float,
-                 max_error_deg: float, divergence_deg: float) -> None:
+                 max_error_deg: float, divergence_deg: float,
+                 surfaces: tuple[str, ...] = (), failed: int = -1) -> None:
         self.onset = onset_s
+        self.surfaces, self.failed = surfaces, failed
+        """Surface names (aircraft/x33 order) and the failed one's index (-1: healthy)."""
+        self.iso_first = -1
+        self.iso_t = math.nan
+        self.iso_wrong = 0
         self.arm = arm_time_s
         self.settle_at = math.inf if onset_s is None else onset_s + settle_s
         self.max_error, self.divergence = max_error_deg, divergence_deg
@@ -82,6 +92,12 @@ class RunMetrics:
             self.alarm_t = t
         if log.saturated:
             self.saturated += 1
+        iso = log.fdi_isolated
+        if iso >= 0:
+            if self.iso_first < 0:
+                self.iso_first, self.iso_t = iso, t
+            if iso != self.failed:
+                self.iso_wrong += 1
         pk = max(map(abs, plant.applied_deg()))
         if pk > self.peak_deflection:
             self.peak_deflection = pk
@@ -146,4 +162,11 @@ class RunMetrics:
         out["recovered"] = recovered
         out["diverged"] = self.diverged
         out["diverged_why"] = self.diverged_why
+        first = self.iso_first
+        out["isolated_surface"] = self.surfaces[first] if first >= 0 else ""
+        out["isolation_right"] = (first == self.failed) if first >= 0 and self.failed >= 0 \
+            else None
+        out["isolation_s"] = (self.iso_t - onset if first >= 0 and onset is not None
+                              else None)
+        out["isolated_wrong_frames"] = self.iso_wrong
         return out

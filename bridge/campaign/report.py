@@ -134,6 +134,7 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
+    out += isolation_blocks(det, det_h, det_v)
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),
             ("p", f"Recovered: {_criterion(meta)}."),
@@ -313,6 +314,41 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
 
 
 # -- rendering -----------------------------------------------------------------------------
+
+def isolation_blocks(det: list[dict[str, Any]], healthy: list[dict[str, Any]],
+                     variant: str) -> list[Block]:
+    """Fault isolation on the detection variant's runs: right and wrong among the detected,
+    isolations on healthy runs, the time to isolate, and the confusion matrix (failed
+    surface against the first surface named alone)."""
+    detected = [r for r in det if r["detected"]]
+    if not detected or "isolated_surface" not in detected[0]:
+        return []
+    right = sum(r["isolation_right"] is True for r in detected)
+    wrong = sum(r["isolation_right"] is False for r in detected)
+    ever_wrong = sum((r["isolated_wrong_frames"] or 0) > 0 for r in detected)
+    h_iso = sum((r["isolated_wrong_frames"] or 0) > 0 for r in healthy)
+    surfaces = sorted({r["surface"] for r in detected})
+    named = sorted({r["isolated_surface"] for r in detected if r["isolated_surface"]})
+    cols = [*dict.fromkeys(surfaces + named)]
+    rows = []
+    for s in surfaces:
+        rs = [r for r in detected if r["surface"] == s]
+        rows.append([s, *(str(sum(r["isolated_surface"] == c for r in rs)) for c in cols),
+                     str(sum(not r["isolated_surface"] for r in rs))])
+    times = [[k, _quantiles([r["isolation_s"] for r in detected if r["kind"] == k
+                             and r["isolation_s"] is not None])]
+             for k in dict.fromkeys(r["kind"] for r in detected)]
+    return [
+        ("h2", "Fault isolation"),
+        ("p", f"On variant `{variant}`, of {len(detected)} detected faults the first surface"
+              f" named alone was the failed one in {_rate(right, len(detected))} and another"
+              f" in {_rate(wrong, len(detected))}; a frame named another surface at some"
+              f" time in {ever_wrong} runs. Healthy runs that isolated anything:"
+              f" {_rate(h_iso, len(healthy))}."),
+        ("table", ["failed → named", *cols, "none"], rows),
+        ("table", ["kind", "time to isolate after the onset [s]: median (min, max)"], times),
+    ]
+
 
 def to_markdown(blocks: list[Block]) -> str:
     out: list[str] = []

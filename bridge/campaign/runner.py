@@ -87,8 +87,10 @@ def fly_run(r: RunSpec, timeout_s: float | None = None, history: bool = False
     faults = [fault] if fault is not None else []
     ccfg, ctrl, plant, injector = build_case(r.plant, run_config(r), spec, faults, vehicle)
     onset = None if fault is None else r.onset_s
+    names = vehicle.surface_names
     metrics = RunMetrics(onset, ccfg.fdo.arm_time_s, r.settle_s, r.max_error_deg,
-                         r.divergence_deg)
+                         r.divergence_deg, names,
+                         names.index(fault.surface) if fault is not None else -1)
     hist = History(r.surface or vehicle.surface_names[0]) if history else None
     observers: list[Any] = [metrics, _Deadline(timeout_s)]
     if hist is not None:

@@ -48,7 +48,9 @@ METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float6
               for m in ("rms", "max", "final")]
            + [("saturated_fraction", pa.float64()), ("peak_deflection_deg", pa.float64()),
               ("recovered", pa.bool_()), ("diverged", pa.bool_()),
-              ("diverged_why", pa.string())])
+              ("diverged_why", pa.string()), ("isolated_surface", pa.string()),
+              ("isolation_right", pa.bool_()), ("isolation_s", pa.float64()),
+              ("isolated_wrong_frames", pa.int64())])
 SCHEMA = pa.schema(AXES + RUN + METRICS)
 METRIC_NAMES = [n for n, _ in METRICS]
 """What a rerun must reproduce exactly (the run's own figures)."""

@@ -55,6 +55,13 @@ PARAMS: tuple[ParamSpec, ...] = (
               doc="allocation: 0 pseudo-inverse clipped, 1 weighted least squares"),
     ParamSpec("ALLOC_WLS_GAMMA", "controller", "wls_gamma",
               doc="WLS weight of the deflection term"),
+    ParamSpec("ALLOC_RECONF", "controller", "reconfigure", boolean=True,
+              doc="reconfigure after isolation: hold the surface, reallocate (0/1; needs"
+                  " ALLOC_WLS = 1)"),
+    ParamSpec("FDI_MEMORY", "fdi", "memory_s", doc="forgetting of the isolation fits [s]"),
+    ParamSpec("FDI_FIT_MIN", "fdi", "fit_min", doc="residual share the best fit must explain"),
+    ParamSpec("FDI_AMBIGUITY", "fdi", "ambiguity", doc="fit-error factor of the candidates"),
+    ParamSpec("FDI_COLLINEAR", "fdi", "collinear", doc="|cos| of columns not told apart"),
     ParamSpec("REF_BANK_DEG", "reference", "bank_deg", doc="commanded bank [deg]"),
     ParamSpec("REF_AOA_DEG", "reference", "aoa_deg", doc="commanded angle of attack [deg]"),
     ParamSpec("REF_BETA_DEG", "reference", "beta_deg", doc="commanded sideslip [deg]"),

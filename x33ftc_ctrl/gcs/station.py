@@ -75,7 +75,8 @@ class GroundStation:
         self.link_drops = link_drops
         self.out = Outbox(sock, gcs_addr, self.tx)
         self.telemetry = Telemetry(self.out, scale_deg, telemetry_hz, logging, self.counters,
-                                   self.link_stats, self.count_drops, clock)
+                                   self.link_stats, self.count_drops, clock,
+                                   tuple(surfaces))
         self.params = ParamProtocol(self.out, config, on_param, self.counters)
         self.failures = FailureForwarder(self.out, on_failure, surfaces, self.counters, clock)
         self._crc_extra = {k: v.crc_extra for k, v in mavlink.mavlink_map.items()}

@@ -29,9 +29,12 @@ Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
   ACTUATOR_OUTPUT_STATUS (the 8 surface commands in deg, aircraft/x33 order);
   SERVO_OUTPUT_RAW (the same as PWM, 1500 + 500 delta / max(|min|, |max|) us);
   NAMED_VALUE_FLOAT ``fdo_res_p/q/r`` (residual) and ``fdo_thr_p/q/r`` (threshold)
-  [rad/s], ``fdo_alarm`` and ``ftc_on`` (0/1), ``fdo_td`` (detection time [s], -1 before).
-- STATUSTEXT on events: fault detection (CRITICAL), FTC engagement, flight-model link
-  lost and restored.
+  [rad/s], ``fdo_alarm`` and ``ftc_on`` (0/1), ``fdo_td`` (detection time [s], -1 before),
+  ``fdi_k_<surface>`` (the isolation's estimated effectiveness, x33ftc_ctrl.fdi) and
+  ``fdi_iso`` (the isolated surface's index in aircraft/x33 order; -1 none, -2 ambiguous).
+- STATUSTEXT on events: fault detection (CRITICAL), FTC engagement, each surface isolated
+  (``FDI: rft stuck at 6.6 deg (conf 0.97)``, once per surface; an ambiguous isolation
+  once), the reconfiguration engaged, flight-model link lost and restored.
 
 SYS_STATUS health: 3D_GYRO, ABSOLUTE_PRESSURE, DIFFERENTIAL_PRESSURE and
 ANGULAR_RATE_CONTROL healthy while state frames arrive; ATTITUDE_STABILIZATION healthy
@@ -51,6 +54,7 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.controller import StepLog
+from x33ftc_ctrl.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
 from x33ftc_ctrl.gcs.outbox import Outbox
 from x33ftc_ctrl.kinematics import quat_to_euler
 from x33ftc_ctrl.wire import MAV_MODE_FLAG_HIL_ENABLED, MAV_MODE_FLAG_SAFETY_ARMED, StateFrame
@@ -103,6 +107,21 @@ MIN_INTERVAL_US = 1000
 """The shortest interval MAV_CMD_SET_MESSAGE_INTERVAL accepts (1 kHz, as --telemetry-hz)."""
 
 
+def fdi_text(log: StepLog, surfaces: tuple[str, ...]) -> str:
+    """The STATUSTEXT of an isolation (at most 50 characters)."""
+    i = log.fdi_isolated
+    if i < 0 or i >= len(surfaces):
+        return f"FDI: ambiguous at t={log.t_s:.2f} s (columns alike)"
+    name, cls, conf = surfaces[i], CLASS_NAMES[log.fdi_class], log.fdi_confidence
+    if cls in ("stuck", "hardover"):
+        what = f"{'hard-over' if cls == 'hardover' else 'stuck'} at {log.fdi_offset_deg:.1f} deg"
+    elif cls == "bias":
+        what = f"bias {log.fdi_offset_deg:+.1f} deg"
+    else:
+        what = f"loss, k {log.fdi_k[i]:.2f}"
+    return f"FDI: {name} {what} (conf {conf:.2f})"
+
+
 class Telemetry:
     """The streams, their intervals, and the frame they are built from.
 
@@ -112,12 +131,18 @@ class Telemetry:
 
     def __init__(self, out: Outbox, scale_deg: tuple[float, ...], telemetry_hz: float,
                  logging: bool, counters: dict[str, int], link_stats: dict[str, int],
-                 count_drops: Callable[[], None], clock: Callable[[], float]) -> None:
+                 count_drops: Callable[[], None], clock: Callable[[], float],
+                 surfaces: tuple[str, ...] = ()) -> None:
         if not 0.0 < telemetry_hz <= 1000.0:
             raise ValueError(f"--telemetry-hz must be in (0, 1000], got {telemetry_hz!r}")
         self.out, self.scale, self.logging = out, scale_deg, logging
         self.counters, self.link_stats, self.count_drops = counters, link_stats, count_drops
         self.clock = clock
+        self.surfaces = surfaces
+        self._fdi_names = tuple(f"fdi_k_{n}" for n in surfaces)
+        self._fdi_said: set[int] = set()
+        """Isolated surfaces announced (STATUSTEXT once each; -2: ambiguous)."""
+        self._reconf_said = False
         self._drops_read = False
         """The kernel drop counts were read for this batch of messages."""
         fast = 1.0 / telemetry_hz
@@ -163,6 +188,14 @@ class Telemetry:
             self._ftc_sent = True
             self.out.statustext(mavlink.MAV_SEVERITY_WARNING,
                                 f"FTC: compensation engaged at t={log.t_s:.3f} s")
+        iso = log.fdi_isolated
+        if iso not in self._fdi_said and (iso >= 0 or iso == ISOLATED_AMBIGUOUS):
+            self._fdi_said.add(iso)
+            self.out.statustext(mavlink.MAV_SEVERITY_WARNING, fdi_text(log, self.surfaces))
+        if log.reconfigured and not self._reconf_said:
+            self._reconf_said = True
+            self.out.statustext(mavlink.MAV_SEVERITY_WARNING,
+                                f"RECONF: surface held, others reallocated t={log.t_s:.2f}")
 
     def set_link_lost(self, lost: bool, timeout_s: float) -> None:
         if lost == self.link_lost:
@@ -388,6 +421,10 @@ class Telemetry:
                 ("fdo_td", -1.0 if td is None else td))
         for name, v in vals:
             self.out.queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), v))
+        for name, k in zip(self._fdi_names, log.fdi_k, strict=False):
+            self.out.queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), k))
+        self.out.queue(mavlink.MAVLink_named_value_float_message(
+            ms, b"fdi_iso", float(log.fdi_isolated)))
 
     def _scaled_pressure(self) -> None:
         st = self._frame()[1]

@@ -1,0 +1,144 @@
+"""``x33-sitl experiment faults``: each fault kind, three controllers, on JSBSim.
+
+At the paper's condition (reentry, the paper's disturbance, fault at 10 s, 30 s flown) the
+right body flap (the paper's surface) fails in each of the five ways, and the left inboard
+elevon loses all its effectiveness. Each fault is flown by
+
+- ``delta_N``: the paper's normal controller (no compensation), pseudo-inverse allocation;
+- ``delta_F``: the paper's scheme, delta_N + delta_C from Td;
+- ``reconfig``: detection, then isolation and estimation (x33ftc_ctrl.fdi), then the
+  held surface and its estimated fault torque in the WLS allocation (no delta_C).
+
+For each run: Td, the isolation time and whether it named the right surface, the class
+and estimate against the truth, the RMS and maximum error after the fault (worst axis),
+the saturated fraction, and whether control was kept (after onset + 5 s every error within
+1 deg, and never beyond 30 deg: the campaigns' default recovery criterion). ``results.json``,
+``results.md`` and two figures go to ``--out``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bridge.experiment import ExperimentSpec, run_case
+from bridge.faults import Fault
+from bridge.metrics import CaseResult
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.fdi import CLASS_NAMES
+from x33ftc_ctrl.vehicle import load_vehicle
+
+ONSET_S = 10.0
+SETTLE_S, MAX_ERROR_DEG, DIVERGENCE_DEG = 5.0, 1.0, 30.0
+
+
+@dataclass(frozen=True)
+class FaultCase:
+    name: str
+    fault: Fault
+    truth_class: str
+
+
+CASES = (
+    FaultCase("rft loss 50 %", Fault("rft", "loe", ONSET_S, magnitude=0.5), "loe"),
+    FaultCase("rft stuck at 5 deg", Fault("rft", "stuck", ONSET_S, magnitude=5.0), "stuck"),
+    FaultCase("rft floating", Fault("rft", "floating", ONSET_S), "loe"),
+    FaultCase("rft hard-over", Fault("rft", "hardover", ONSET_S), "hardover"),
+    FaultCase("rft bias 2 deg", Fault("rft", "bias", ONSET_S, magnitude=2.0), "bias"),
+    FaultCase("lei loss 100 %", Fault("lei", "loe", ONSET_S, magnitude=1.0), "loe"),
+)
+CONTROLLERS: dict[str, dict[str, dict[str, Any]]] = {
+    "delta_N": {"ftc": {"enabled": False}},
+    "delta_F": {"ftc": {"enabled": True}},
+    "reconfig": {"ftc": {"enabled": False},
+                 "controller": {"allocation": "wls", "reconfigure": True}},
+}
+
+
+def _kept(res: CaseResult) -> bool:
+    t = res.col("t_s")
+    z = np.abs(np.column_stack([res.col(f"z1_{a}_deg") for a in ("bank", "aoa", "beta")]))
+    after = t >= ONSET_S
+    settled = t >= ONSET_S + SETTLE_S
+    return bool(np.all(z[settled] <= MAX_ERROR_DEG) and np.all(z[after] <= DIVERGENCE_DEG))
+
+
+def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...]) -> dict[str, Any]:
+    s = case.fault.surface
+    iso = res.col("fdi_isolated")
+    t = res.col("t_s")
+    hit = np.flatnonzero(iso >= 0)
+    first = int(hit[0]) if hit.size else None
+    named = names[int(iso[first])] if first is not None else None
+    last = len(t) - 1
+    cls = CLASS_NAMES[int(res.col("fdi_class")[last])] if iso[last] >= 0 else None
+    truth_k = float(res.col("fault_effectiveness")[last])
+    truth_pos = float(res.col(f"{s}_pos_deg")[last])
+    sm = res.summary
+    return {
+        "fault": case.name, "controller": ctrl,
+        "detection_time_s": sm["detection_time_s"],
+        "isolation_time_s": None if first is None else round(float(t[first]), 3),
+        "isolated": named, "isolation_right": None if named is None else named == s,
+        "class": cls, "class_truth": case.truth_class,
+        "k_hat": round(float(res.col(f"fdi_k_{s}")[last]), 3), "k_truth": round(truth_k, 3),
+        "offset_hat_deg": round(float(res.col("fdi_offset_deg")[last]), 2),
+        "position_truth_deg": round(truth_pos, 2),
+        "rms_error_deg": round(max(sm["rms_error_deg_after_fault"]), 4),
+        "max_error_deg": round(max(sm["max_abs_error_deg_after_fault"]), 4),
+        "saturated_fraction": round(sm["saturated_fraction"], 4),
+        "control_kept": _kept(res),
+    }
+
+
+def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
+                         figures: bool = True) -> list[dict[str, Any]]:
+    out.mkdir(parents=True, exist_ok=True)
+    names = load_vehicle().surface_names
+    spec = ExperimentSpec(duration_s=duration_s)
+    rows: list[dict[str, Any]] = []
+    kept: dict[tuple[str, str], CaseResult] = {}
+    for case in CASES:
+        for ctrl, over in CONTROLLERS.items():
+            ccfg = cfg.with_overrides(**over)
+            res = run_case("jsbsim", ccfg, spec, f"{case.name} / {ctrl}", True,
+                           ccfg.ftc.enabled, faults=[case.fault])
+            rows.append(_row(case, ctrl, res, names))
+            if case.name in ("rft loss 50 %", "lei loss 100 %"):
+                kept[(case.name, ctrl)] = res
+            print(f"{case.name:22s} {ctrl:9s} rms {rows[-1]['rms_error_deg']:.4f} deg,"
+                  f" isolated {rows[-1]['isolated']}", flush=True)
+    (out / "results.json").write_text(json.dumps(rows, indent=2) + "\n")
+    (out / "results.md").write_text(table(rows) + "\n")
+    if figures:
+        from bridge.fault_figures import plot_deflections, plot_estimates
+
+        plot_estimates([kept[(n, "reconfig")] for n in ("rft loss 50 %", "lei loss 100 %")],
+                       [("rft", 0.5), ("lei", 0.0)], out / "fdi_estimate.png")
+        plot_deflections(kept[("lei loss 100 %", "delta_F")],
+                         kept[("lei loss 100 %", "reconfig")], names, ONSET_S,
+                         out / "reallocation.png")
+    return rows
+
+
+def table(rows: list[dict[str, Any]]) -> str:
+    head = ("fault", "controller", "Td [s]", "isolated at [s]", "surface", "class (truth)",
+            "estimate (truth)", "RMS [deg]", "max [deg]", "saturated", "kept")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        est = (f"k {r['k_hat']} ({r['k_truth']})" if r["class"] in ("loe", None)
+               else f"{r['offset_hat_deg']}° (at {r['position_truth_deg']}°)")
+        td = "–" if r["detection_time_s"] is None else f"{r['detection_time_s']:.3f}"
+        iso = "–" if r["isolation_time_s"] is None else f"{r['isolation_time_s']:.3f}"
+        surf = "–" if r["isolated"] is None else (
+            r["isolated"] + ("" if r["isolation_right"] else " (wrong)"))
+        lines.append("| " + " | ".join([
+            r["fault"], r["controller"], td, iso, surf,
+            f"{r['class'] or '–'} ({r['class_truth']})", est, f"{r['rms_error_deg']:.4f}",
+            f"{r['max_error_deg']:.3f}", f"{r['saturated_fraction']:.3f}",
+            "yes" if r["control_kept"] else "no"]) + " |")
+    return "\n".join(lines)

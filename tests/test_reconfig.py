@@ -1,0 +1,114 @@
+"""Fault isolation on JSBSim, and the reconfiguring controller: in-process, refused
+estimates, and over MAVLink in lockstep."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bridge.experiment import ExperimentSpec, run_case
+from bridge.faults import Fault, load_scenario
+from bridge.sitl import resolve_config, run
+from x33ftc_ctrl.config import Config, ConfigError
+from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.vehicle import load_vehicle
+
+NAMES = load_vehicle().surface_names
+RECONF = {"controller": {"allocation": "wls", "reconfigure": True}, "ftc": {"enabled": False}}
+
+
+def _fly(fault: Fault | None, cfg: Config | None = None, seconds: float = 14.0):
+    cfg = cfg or Config()
+    return run_case("jsbsim", cfg, ExperimentSpec(duration_s=seconds), "x", fault is not None,
+                    cfg.ftc.enabled, faults=[fault] if fault else [])
+
+
+@pytest.mark.parametrize("fault", [
+    Fault("rft", "loe", 10.0, magnitude=0.5), Fault("rft", "stuck", 10.0, magnitude=5.0),
+    Fault("rft", "floating", 10.0), Fault("rft", "hardover", 10.0),
+    Fault("rft", "bias", 10.0, magnitude=2.0), Fault("lft", "loe", 10.0, magnitude=0.5),
+    Fault("lft", "stuck", 10.0, magnitude=-5.0), Fault("rei", "loe", 10.0, magnitude=1.0)],
+    ids=lambda f: f"{f.surface}-{f.kind}")
+def test_the_failed_surface_is_isolated_on_jsbsim(fault: Fault) -> None:
+    """Each kind on the paper's surface, its left twin, an inboard elevon: after detection
+    the right surface is named, and no frame ever names another."""
+    res = _fly(fault)
+    iso = res.col("fdi_isolated")
+    assert res.summary["detection_time_s"] is not None
+    named = {NAMES[int(i)] for i in iso if i >= 0}
+    assert named == {fault.surface}
+    assert iso[-1] == NAMES.index(fault.surface)
+    t_first = res.col("t_s")[np.argmax(iso >= 0)]
+    assert t_first <= res.summary["detection_time_s"] + 0.5
+
+
+def test_the_loss_of_the_left_flap_is_estimated() -> None:
+    res = _fly(Fault("lft", "loe", 10.0, magnitude=0.5))
+    t, k = res.col("t_s"), res.col("fdi_k_lft")
+    td = res.summary["detection_time_s"]
+    late = (t >= td + 1.0) & (t <= td + 2.0)
+    assert np.all(np.abs(k[late] - 0.5) <= 0.1)
+
+
+def test_a_healthy_run_with_the_disturbance_isolates_nothing() -> None:
+    res = _fly(None, seconds=30.0)
+    assert res.summary["detection_time_s"] is None
+    assert np.all(res.col("fdi_isolated") == -1) and not np.any(res.col("reconfigured"))
+
+
+def test_the_reconfiguring_controller_holds_the_isolated_surface() -> None:
+    cfg = Config().with_overrides(**RECONF)
+    res = _fly(Fault("rft", "floating", 10.0), cfg)
+    on = res.col("reconfigured") > 0.5
+    assert on.any() and not on[res.col("t_s") < 10.0].any()
+    held = res.col("rft_cmd_deg")[on]
+    assert np.all(held == held[0])  # the command stays where it was at the isolation
+    ref = _fly(Fault("rft", "floating", 10.0), Config().with_overrides(ftc={"enabled": True}))
+    rms = max(res.summary["rms_error_deg_after_fault"])
+    assert rms < max(ref.summary["rms_error_deg_after_fault"])
+
+
+def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
+    cfg = Config().with_overrides(**RECONF)
+    c = Controller(cfg)
+    c._delta_prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
+    B = c._B(150.0, 0.9, 5.0)
+    for bad in (math.nan, math.inf, 1e6):
+        a = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, bad)
+        assert all(math.isfinite(x) for x in a.delta_deg)
+        assert a.delta_deg[2] == 5.0  # held
+    assert c.estimates_refused == 3
+    good = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, 0.0)
+    assert good.delta_deg == c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, math.nan
+                                                      ).delta_deg  # refused = no shift
+    with pytest.raises(ConfigError, match=r"reconfigure.*needs.*wls"):
+        Config().with_overrides(controller={"reconfigure": True})
+
+
+def _csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+def test_the_reconfiguring_controller_over_mavlink_equals_the_in_process_run(
+        tmp_path: Path) -> None:
+    (tmp_path / "reconf.toml").write_text(
+        '[controller]\nallocation = "wls"\nreconfigure = true\n[ftc]\nenabled = false\n')
+    out = tmp_path / "sitl"
+    rc, summary = run("paper-fault-normal", "lockstep", out, config=tmp_path / "reconf.toml",
+                      extra_bridge=["--duration", "14"], figures=False, quiet=True,
+                      timeout_s=600)
+    assert rc == 0 and summary["loop"]["completed"]
+    scenario, _ = load_scenario("paper-fault-normal")
+    cfg = resolve_config(scenario, tmp_path / "reconf.toml")
+    assert cfg.controller.reconfigure and not cfg.ftc.enabled
+    ref = run_case("jsbsim", cfg, ExperimentSpec(duration_s=14.0), "fault_reconf", True,
+                   False, wire=True)
+    cols, c = _csv(out / "controller.csv")
+    assert np.any(c[:, cols.index("reconfigured")] > 0.5)
+    assert np.array_equal(c, ref.data[:, [ref.columns.index(n) for n in cols]])  # bit for bit
