@@ -10,10 +10,13 @@ elevon loses all its effectiveness. Each fault is flown by
   held surface and its estimated fault torque in the WLS allocation (no delta_C).
 
 For each run: Td, the isolation time and whether it named the right surface, the class
-and estimate against the truth, the RMS and maximum error after the fault (worst axis),
-the saturated fraction, and whether control was kept (after onset + 5 s every error within
-1 deg, and never beyond 30 deg: the campaigns' default recovery criterion). ``results.json``,
-``results.md`` and two figures go to ``--out``.
+and estimate 1 s after the isolation (or at the end) against the truth, the RMS and maximum
+error after the fault (worst axis), the RMS in excess of the same controller's healthy
+run over the same time (the paper's disturbance and the model error leave 0.19 deg of RMS
+angle-of-attack error on the healthy vehicle), the saturated fraction, and whether control
+was kept (after onset + 5 s every error within 1 deg, and never beyond 30 deg: the
+campaigns' default recovery criterion). ``results.json``, ``results.md`` and two figures
+go to ``--out``.
 """
 
 from __future__ import annotations
@@ -67,15 +70,18 @@ def _kept(res: CaseResult) -> bool:
     return bool(np.all(z[settled] <= MAX_ERROR_DEG) and np.all(z[after] <= DIVERGENCE_DEG))
 
 
-def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...]) -> dict[str, Any]:
+def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
+         healthy_rms: float) -> dict[str, Any]:
     s = case.fault.surface
     iso = res.col("fdi_isolated")
     t = res.col("t_s")
     hit = np.flatnonzero(iso >= 0)
     first = int(hit[0]) if hit.size else None
     named = names[int(iso[first])] if first is not None else None
+    at = len(t) - 1 if first is None else min(len(t) - 1, int(np.searchsorted(
+        t, t[first] + 1.0)))
+    cls = CLASS_NAMES[int(res.col("fdi_class")[at])] if first is not None else None
     last = len(t) - 1
-    cls = CLASS_NAMES[int(res.col("fdi_class")[last])] if iso[last] >= 0 else None
     truth_k = float(res.col("fault_effectiveness")[last])
     truth_pos = float(res.col(f"{s}_pos_deg")[last])
     sm = res.summary
@@ -85,10 +91,11 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...]) ->
         "isolation_time_s": None if first is None else round(float(t[first]), 3),
         "isolated": named, "isolation_right": None if named is None else named == s,
         "class": cls, "class_truth": case.truth_class,
-        "k_hat": round(float(res.col(f"fdi_k_{s}")[last]), 3), "k_truth": round(truth_k, 3),
-        "offset_hat_deg": round(float(res.col("fdi_offset_deg")[last]), 2),
+        "k_hat": round(float(res.col(f"fdi_k_{s}")[at]), 3), "k_truth": round(truth_k, 3),
+        "offset_hat_deg": round(float(res.col("fdi_offset_deg")[at]), 2),
         "position_truth_deg": round(truth_pos, 2),
         "rms_error_deg": round(max(sm["rms_error_deg_after_fault"]), 4),
+        "rms_excess_deg": round(max(sm["rms_error_deg_after_fault"]) - healthy_rms, 4),
         "max_error_deg": round(max(sm["max_abs_error_deg_after_fault"]), 4),
         "saturated_fraction": round(sm["saturated_fraction"], 4),
         "control_kept": _kept(res),
@@ -102,17 +109,26 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
     spec = ExperimentSpec(duration_s=duration_s)
     rows: list[dict[str, Any]] = []
     kept: dict[tuple[str, str], CaseResult] = {}
+    healthy: dict[str, float] = {}
+    for ctrl, over in CONTROLLERS.items():
+        ccfg = cfg.with_overrides(**over)
+        res = run_case("jsbsim", ccfg, spec, f"healthy / {ctrl}", False, ccfg.ftc.enabled,
+                       faults=[])
+        t = res.col("t_s")
+        z = np.column_stack([res.col(f"z1_{a}_deg") for a in ("bank", "aoa", "beta")])
+        healthy[ctrl] = float(np.max(np.sqrt(np.mean(z[t >= ONSET_S] ** 2, axis=0))))
     for case in CASES:
         for ctrl, over in CONTROLLERS.items():
             ccfg = cfg.with_overrides(**over)
             res = run_case("jsbsim", ccfg, spec, f"{case.name} / {ctrl}", True,
                            ccfg.ftc.enabled, faults=[case.fault])
-            rows.append(_row(case, ctrl, res, names))
+            rows.append(_row(case, ctrl, res, names, healthy[ctrl]))
             if case.name in ("rft loss 50 %", "lei loss 100 %"):
                 kept[(case.name, ctrl)] = res
             print(f"{case.name:22s} {ctrl:9s} rms {rows[-1]['rms_error_deg']:.4f} deg,"
                   f" isolated {rows[-1]['isolated']}", flush=True)
-    (out / "results.json").write_text(json.dumps(rows, indent=2) + "\n")
+    (out / "results.json").write_text(json.dumps({"healthy_rms_deg": healthy, "runs": rows},
+                                                 indent=2) + "\n")
     (out / "results.md").write_text(table(rows) + "\n")
     if figures:
         from bridge.fault_figures import plot_deflections, plot_estimates
@@ -127,7 +143,8 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
 
 def table(rows: list[dict[str, Any]]) -> str:
     head = ("fault", "controller", "Td [s]", "isolated at [s]", "surface", "class (truth)",
-            "estimate (truth)", "RMS [deg]", "max [deg]", "saturated", "kept")
+            "estimate (truth)", "RMS [deg]", "RMS over healthy [deg]", "max [deg]",
+            "saturated", "kept")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         est = (f"k {r['k_hat']} ({r['k_truth']})" if r["class"] in ("loe", None)
@@ -139,6 +156,7 @@ def table(rows: list[dict[str, Any]]) -> str:
         lines.append("| " + " | ".join([
             r["fault"], r["controller"], td, iso, surf,
             f"{r['class'] or '–'} ({r['class_truth']})", est, f"{r['rms_error_deg']:.4f}",
+            f"{r['rms_excess_deg']:+.4f}",
             f"{r['max_error_deg']:.3f}", f"{r['saturated_fraction']:.3f}",
             "yes" if r["control_kept"] else "no"]) + " |")
     return "\n".join(lines)

@@ -184,6 +184,14 @@ def test_what_the_rows_say(reference: Path) -> None:
             assert by[(s, k, m, "paper-ftc")]["td_s"] == r["td_s"]
     ids = [r["run_id"] for r in rows]
     assert len(set(ids)) == len(ids)
+    # isolation: no healthy run names a surface; a named surface is judged against the fault
+    assert all(r["isolated_surface"] == "" and r["isolation_right"] is None
+               and r["isolated_wrong_frames"] == 0 for r in healthy)
+    named = [r for r in faults if r["isolated_surface"]]
+    assert named and all(r["detected"] for r in named)
+    for r in named:
+        assert r["isolation_right"] == (r["isolated_surface"] == r["surface"])
+        assert r["isolation_s"] >= r["delay_s"]
     # time series for the chosen runs (all recovered here: the worst one and one by id)
     camp = load_campaign(str(reference.parent / "tiny.toml"))
     chosen = pick_series(camp, rows)
@@ -320,8 +328,8 @@ def test_rerun_reproduces_a_row_and_report_writes_every_figure(reference: Path,
         assert (reference / "figures" / f"{f}.png").stat().st_size > 5000
     md = (reference / "report.md").read_text()
     html = (reference / "report.html").read_text()
-    for part in ("Detection rate", "False alarms", "ROC", "Recovered fraction", "Worst cases",
-                 "x33-sitl campaign rerun"):
+    for part in ("Detection rate", "False alarms", "ROC", "Fault isolation", "failed → named",
+                 "Recovered fraction", "Worst cases", "x33-sitl campaign rerun"):
         assert part in md and part in html
 
 

@@ -4,6 +4,7 @@ test_mavproxy.py for MAVProxy itself."""
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import math
@@ -670,3 +671,64 @@ def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:
         s.close()
     assert rc == 0 and summary["loop"]["completed"]
     assert got["lists"] >= 2 and got["PARAM_VALUE"] >= len(PARAMS) * (got["lists"] - 1)
+
+
+def test_isolation_statustext() -> None:
+    from x33ftc_ctrl.controller import Controller, Measurement
+    from x33ftc_ctrl.gcs.telemetry import fdi_text
+
+    log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
+                                        (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
+    k = (1.0,) * len(SURFACES)
+    cases = [
+        (dict(fdi_isolated=2, fdi_class=2, fdi_offset_deg=6.64, fdi_confidence=0.971),
+         "FDI: rft stuck at 6.6 deg (conf 0.97)"),
+        (dict(fdi_isolated=3, fdi_class=3, fdi_offset_deg=-26.0, fdi_confidence=0.5),
+         "FDI: lft hard-over at -26.0 deg (conf 0.50)"),
+        (dict(fdi_isolated=0, fdi_class=1, fdi_k=(0.56, *k[1:]), fdi_confidence=0.99),
+         "FDI: rei loss, k 0.56 (conf 0.99)"),
+        (dict(fdi_isolated=2, fdi_class=4, fdi_offset_deg=2.0, fdi_confidence=0.9),
+         "FDI: rft bias +2.0 deg (conf 0.90)"),
+        (dict(fdi_isolated=-2), "FDI: ambiguous at t=0.00 s (columns alike)"),
+    ]
+    for fields, text in cases:
+        got = fdi_text(log._replace(**fields), SURFACES)
+        assert got == text and len(got) <= 50
+
+
+def test_each_isolation_is_announced_once_over_the_link() -> None:
+    from x33ftc_ctrl.controller import Controller, Measurement
+    from x33ftc_ctrl.gcs.outbox import Outbox
+    from x33ftc_ctrl.gcs.telemetry import Telemetry
+    from x33ftc_ctrl.wire import StateFrame
+
+    gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    gcs.bind(("127.0.0.1", 0))
+    veh = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        out = Outbox(veh, gcs.getsockname(), mavlink.MAVLink(None, 1, 1))
+        tel = Telemetry(out, (30.0,) * len(SURFACES), 10.0, False, {}, {}, lambda: None,
+                        time.monotonic, SURFACES)
+        log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
+                                            (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
+        state = StateFrame(*([0] * len(StateFrame._fields)))
+        seq = [dict(fdi_isolated=-1), dict(fdi_isolated=-2), dict(fdi_isolated=2, fdi_class=1),
+               dict(fdi_isolated=-2), dict(fdi_isolated=2, fdi_class=1),
+               dict(fdi_isolated=2, fdi_class=1, reconfigured=True),
+               dict(fdi_isolated=2, fdi_class=1, reconfigured=True)]
+        for f in seq:
+            tel.frame(log._replace(**f), state)
+        out.flush()
+        gcs.setblocking(False)  # loopback: every datagram is queued when sendto returns
+        data = b""
+        with contextlib.suppress(BlockingIOError):
+            while True:
+                data += gcs.recv(65535)
+        mav = mavlink.MAVLink(None)
+        texts = [m.text for m in mav.parse_buffer(data) or [] if m.get_type() == "STATUSTEXT"]
+        assert texts == ["FDI: ambiguous at t=0.00 s (columns alike)",
+                         "FDI: rft loss, k 1.00 (conf 0.00)",
+                         "RECONF: surface held, others reallocated t=0.00"]
+    finally:
+        gcs.close()
+        veh.close()

@@ -112,3 +112,28 @@ def test_the_reconfiguring_controller_over_mavlink_equals_the_in_process_run(
     cols, c = _csv(out / "controller.csv")
     assert np.any(c[:, cols.index("reconfigured")] > 0.5)
     assert np.array_equal(c, ref.data[:, [ref.columns.index(n) for n in cols]])  # bit for bit
+
+
+def test_the_faults_experiment_compares_the_three_controllers(tmp_path: Path, capsys) -> None:
+    from bridge.cli import main
+
+    assert main(["experiment", "faults", "--plant", "rigid", "--out", str(tmp_path)]) == 2
+    assert "JSBSim only" in capsys.readouterr().err
+    out = tmp_path / "faults"
+    assert main(["experiment", "faults", "--plant", "jsbsim", "--out", str(out),
+                 "--duration", "20"]) == 0
+    import json
+
+    res = json.loads((out / "results.json").read_text())
+    runs = res["runs"]
+    assert len(runs) == 6 * 3 and set(res["healthy_rms_deg"]) == {"delta_N", "delta_F",
+                                                                   "reconfig"}
+    for r in runs:  # every fault is detected and the failed surface named, never another
+        assert r["detection_time_s"] is not None and r["isolation_right"] is True
+    by = {(r["fault"], r["controller"]): r for r in runs}
+    # the reconfiguring controller beats the paper's scheme where a surface stops working
+    for fault in ("rft loss 50 %", "rft floating", "lei loss 100 %"):
+        assert by[(fault, "reconfig")]["rms_error_deg"] < by[(fault, "delta_F")]["rms_error_deg"]
+    assert (out / "fdi_estimate.png").stat().st_size > 0
+    assert (out / "reallocation.png").stat().st_size > 0
+    assert "| rft floating | reconfig |" in (out / "results.md").read_text()

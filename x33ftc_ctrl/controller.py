@@ -105,6 +105,7 @@ class NonFiniteMeasurementError(ControllerError):
 class Controller:
     _held: int
     _held_deg: float
+    _held_shift: float
     estimates_refused: int
 
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
@@ -172,16 +173,20 @@ class Controller:
         """After isolation: the isolated surface held at its command of that moment (the
         first isolation is kept), the torque it is off by there, b_i * shift, taken out of
         u, and the WLS optimum of the others. An estimate that is not finite or beyond the
-        surface's travel is refused: the fault torque is then taken as zero."""
+        surface's travel is refused, and so is every frame that does not name the held
+        surface alone: the last accepted estimate is used (zero before the first)."""
         if self._held < 0:
             self._held = isolated
             self._held_deg = self._delta_prev[isolated]
         i = self._held
         span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
-        if isolated != i or not (math.isfinite(shift_deg) and abs(shift_deg) <= span):
-            if isolated == i:
-                self.estimates_refused += 1
-            shift_deg = 0.0
+        if isolated == i and math.isfinite(shift_deg) and abs(shift_deg) <= span:
+            self._held_shift = shift_deg
+        elif isolated == i:
+            self.estimates_refused += 1
+        # a frame that does not name the held surface alone (ambiguous), or a refused
+        # estimate, keeps the last accepted one: zeroing it made the commands chatter
+        shift_deg = self._held_shift
         u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
                  u[2] - B[2][i] * shift_deg)
         prev = self._delta_prev
@@ -231,6 +236,7 @@ class Controller:
         self._held = -1
         """Reconfiguration: the surface held since its isolation (-1: none)."""
         self._held_deg = 0.0
+        self._held_shift = 0.0
         self.estimates_refused = 0
         """Isolation estimates that were not finite or not within the surface's travel and
         so never reached the allocation (which then took the fault torque as zero)."""

@@ -23,8 +23,9 @@ I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fracti
     fit = 1 - e_best / e_0. The candidate set A = {j : e_j <= ambiguity * e_best, or
     |cos(g_j, g_best)| >= collinear}: a column that points the way of the best one
     cannot be told from it whatever the fit says (with exact data the fit would still
-    pick one). None if fit < fit_min; the surface if A = {best}; else ambiguous (A).
-    Confidence 1 - e_best / e_second.
+    pick one). None if fit < fit_min; the surface if A = {best}; else ambiguous (A), with
+    the estimate of the surface isolated last when it is among A. Confidence
+    1 - e_best / e_second.
 I8  class of the isolated surface: the best of three one-parameter fits on its sums,
     loss (c = 0, theta = r1 / R11; k = 1 + theta clamped to [0, 1]; a floating surface,
     trailing at 0 deg, gives no moment: k = 0), stuck (theta = -1, c = (r2 + R12) / R22;
@@ -76,6 +77,10 @@ class FdiState(NamedTuple):
     samples: int
     t_iso_s: float | None
     """First time a single surface was isolated (latched)."""
+    last: int
+    """The surface isolated last (-1: none yet)."""
+    last_terms: tuple[int, float, float, float]
+    """Its class, k, offset and shift at that frame."""
 
 
 class FdiTerms(NamedTuple):
@@ -100,7 +105,7 @@ class FdiTerms(NamedTuple):
 
 def fdi_init(m: int) -> FdiState:
     return FdiState((0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
-                    None)
+                    None, -1, (CLASS_NONE, 1.0, 0.0, 0.0))
 
 
 def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_prev: Vec3,
@@ -129,7 +134,8 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         a = min(1.0, dt / p.baseline_s)
         t0 = (t0[0] + a * (tau[0] - t0[0]), t0[1] + a * (tau[1] - t0[1]),
               t0[2] + a * (tau[2] - t0[2]))
-        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s), idle
+        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s,
+                        state.last, state.last_terms), idle
     d0 = w[0] * (tau[0] - t0[0])
     d1 = w[1] * (tau[1] - t0[1])
     d2 = w[2] * (tau[2] - t0[2])
@@ -193,6 +199,11 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     cands = tuple(cl)
     conf = 1.0 - eb / second if second > 0.0 else 0.0
     if len(cands) > 1:
+        lc, lk, lo_, ls = state.last_terms
+        if state.last >= 0 and state.last in cands:  # keep the last isolation's estimate
+            ks0 = tuple([lk if i == state.last else 1.0 for i in range(m)])
+            return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, lc, ks0, lo_, 0.0, ls, conf, fit,
+                                 _t(state.t_iso_s))
         return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m, 0.0, 0.0,
                              0.0, conf, fit, _t(state.t_iso_s))
     cls, k, off, th = classify(R[best], r[best], S, lo[best], hi[best], p.c_min_deg, p.tie)
@@ -200,8 +211,8 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
     th2, c2 = xs[best]
     shift = th2 * delta_prev[best] + c2
-    return new._replace(t_iso_s=t_iso), FdiTerms(best, cands, cls, ks, off, th, shift, conf,
-                                                 fit, t_iso)
+    return (new._replace(t_iso_s=t_iso, last=best, last_terms=(cls, k, off, shift)),
+            FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso))
 
 
 def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo: float,
