@@ -81,9 +81,8 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
     at = len(t) - 1 if first is None else min(len(t) - 1, int(np.searchsorted(
         t, t[first] + 1.0)))
     cls = CLASS_NAMES[int(res.col("fdi_class")[at])] if first is not None else None
-    last = len(t) - 1
-    truth_k = float(res.col("fault_effectiveness")[last])
-    truth_pos = float(res.col(f"{s}_pos_deg")[last])
+    truth_k = float(res.col("fault_effectiveness")[at])  # the truth when it is read
+    truth_pos = float(res.col(f"{s}_pos_deg")[at])
     sm = res.summary
     return {
         "fault": case.name, "controller": ctrl,

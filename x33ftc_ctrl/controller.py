@@ -3,8 +3,11 @@
 ``Controller.step(measurement, t_s)`` runs one control frame: it advances the filter,
 adaptation and observer over the time since the previous frame (with the inputs of that
 frame), then computes the attitude, the residual check (Eq. 7-8), the normal torque
-(Eq. 12-21/33), the compensation (Eq. 31/34) once engaged at Td (Eq. 29), the allocation
-with limits, and returns the limited deflections with every term worth logging.
+(Eq. 12-21/33), the compensation (Eq. 31/34) once engaged at Td (Eq. 29), the fault
+isolation and estimation from Td on (x33ftc_ctrl.fdi, beyond the paper), the allocation
+with limits (with ``controller.reconfigure``, once a surface is isolated: that surface held
+and its estimated fault torque known, the others by WLS), and returns the limited
+deflections with every term worth logging.
 
 Time is passed in, never read; the same inputs give the same outputs.
 """
@@ -239,7 +242,7 @@ class Controller:
         self._held_shift = 0.0
         self.estimates_refused = 0
         """Isolation estimates that were not finite or not within the surface's travel and
-        so never reached the allocation (which then took the fault torque as zero)."""
+        so never reached the allocation (which kept the last accepted one)."""
 
     @property
     def detection_time_s(self) -> float | None:
