@@ -407,3 +407,14 @@ def test_a_dead_pool_worker_costs_a_retry(reference: Path, tmp_path: Path) -> No
     assert _comparable(out) == _comparable(reference)
     rows = Store(out).rows()
     assert any(r["retries"] > 0 for r in rows) and all(r["status"] == "ok" for r in rows)
+
+
+def test_a_worker_killed_holding_a_pool_lock_does_not_hang_the_exit(tmp_path: Path) -> None:
+    """Seen under load: a pool worker SIGKILLed while it held the result queue's lock left
+    the other blocked on it, and the finished campaign spun at exit. The script makes that
+    happen on purpose (see tests/pool_lock_death.py); with the driver's clean-up it ends."""
+    res = subprocess.run([sys.executable, str(ROOT / "tests" / "pool_lock_death.py"),
+                          str(tmp_path / "held")], capture_output=True, text=True,
+                         timeout=300, check=False)
+    assert res.returncode == 0 and "exiting" in res.stdout, res.stderr
+    assert (tmp_path / "held").read_text() == "held"

@@ -164,8 +164,11 @@ class FdiParams:
     """No decision in the first part of a second after Td: the fits need some samples."""
     fit_min: float = 0.5
     """The best hypothesis must explain this fraction of the residual's energy."""
-    ambiguity: float = 2.0
-    """Hypotheses whose fit error is within this factor of the best are candidates too."""
+    ambiguity: float = 4.0
+    """Hypotheses whose fit error is within this factor of the best are candidates too.
+    Over every surface and kind on JSBSim (62 detected faults), 2 named 43 right and 3
+    wrong (inboard for outboard elevon), 4 names 39 right and 1 wrong, 10 names 30 and 0:
+    a wrong surface held is worse than none, so 4."""
     c_min_deg: float = 0.5
     """An offset below this [deg] is no stuck position or bias."""
     ridge: float = 1.0e-3

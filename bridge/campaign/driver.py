@@ -108,6 +108,18 @@ def _stop(executor: Executor) -> None:
         executor.shutdown(wait=False)
 
 
+def _kill_workers(executor: Executor) -> None:
+    """A broken process pool's surviving workers, killed. A worker killed while it held one
+    of the pool's queue locks leaves the others blocked on that lock for ever; CPython
+    3.11's pool then waits for them in a busy loop when the interpreter exits (seen under
+    load: a finished campaign spinning at exit, its last worker stuck in
+    ``SimpleQueue.put``). CPython 3.12 kills them itself."""
+    procs = getattr(executor, "_processes", None) or {}
+    for p in list(procs.values()):
+        with contextlib.suppress(Exception):
+            p.kill()
+
+
 def _now() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds")
 
@@ -238,6 +250,7 @@ def _main_phase(todo: list[tuple[int, RunSpec, str]], engine: Engine,
                 row = fut.result()
             except engine.deaths as exc:
                 if isinstance(exc, BrokenProcessPool):  # every run in it is lost
+                    _kill_workers(current[0])
                     _stop(current[0])
                     current[0] = engine.make()
                     others = list(inflight.values())
