@@ -675,7 +675,7 @@ def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:
 
 def test_isolation_statustext() -> None:
     from x33ftc_ctrl.controller import Controller, Measurement
-    from x33ftc_ctrl.gcs.telemetry import fdi_text
+    from x33ftc_ctrl.gcs.messages import fdi_text
 
     log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
                                         (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
