@@ -10,7 +10,8 @@ elevon loses all its effectiveness. Each fault is flown by
   held surface and its estimated fault torque in the WLS allocation (no delta_C).
 
 For each run: Td, the isolation time and whether it named the right surface, the class
-and estimate 1 s after the isolation (or at the end) against the truth, the RMS and maximum
+and estimate 2.5 s after the isolation (after the reconfiguring controller's probe; or at the end)
+against the truth, the RMS and maximum
 error after the fault (worst axis), the RMS in excess of the same controller's healthy
 run over the same time (the paper's disturbance and the model error leave 0.19 deg of RMS
 angle-of-attack error on the healthy vehicle), the saturated fraction, and whether control
@@ -36,6 +37,7 @@ from x33ftc_ctrl.fdi import CLASS_NAMES
 from x33ftc_ctrl.vehicle import load_vehicle
 
 ONSET_S = 10.0
+READ_AFTER_S = 2.5
 SETTLE_S, MAX_ERROR_DEG, DIVERGENCE_DEG = 5.0, 1.0, 30.0
 
 
@@ -79,7 +81,7 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
     first = int(hit[0]) if hit.size else None
     named = names[int(iso[first])] if first is not None else None
     at = len(t) - 1 if first is None else min(len(t) - 1, int(np.searchsorted(
-        t, t[first] + 1.0)))
+        t, t[first] + READ_AFTER_S)))
     cls = CLASS_NAMES[int(res.col("fdi_class")[at])] if first is not None else None
     truth_k = float(res.col("fault_effectiveness")[at])  # the truth when it is read
     truth_pos = float(res.col(f"{s}_pos_deg")[at])

@@ -105,10 +105,13 @@ def _sums(theta: float, c: float, deltas: list[float]) -> tuple:
     (-1.0, 29.0, CLASS_HARDOVER, 0.0, 29.0), (-1.0, -10.0, CLASS_STUCK, 0.0, -10.0),
     (-1.0, 0.1, CLASS_LOE, 0.0, 0.0),  # floating: no moment
     (-0.4, 0.0, CLASS_LOE, 0.6, 0.0), (0.0, 2.0, CLASS_BIAS, 1.0, 2.0),
-    (0.7, 0.0, CLASS_LOE, 1.0, 0.0)])  # clamped
+    (-1.0, -15.0, CLASS_STUCK, 0.0, -15.0)])  # not a loss with k < 0: theta is kept in [-1, 0]
 def test_classify_with_excitation(theta: float, c: float, cls: int, k: float,
                                   off: float) -> None:
     R, r, S = _sums(theta, c, [2.0 + 5.0 * math.sin(0.1 * j) for j in range(200)])
+    if c == -15.0:  # commanded well away from the stuck position, moving a little
+        R, r, S = _sums(theta, c, [10.0 + math.copysign(1.0, math.sin(0.5 * j))
+                                   for j in range(200)])
     got = classify(R, r, S, -30.0, 30.0, 0.5, 0.1)
     assert got[0] == cls and got[1] == pytest.approx(k, abs=0.05)
     assert got[2] == pytest.approx(off)

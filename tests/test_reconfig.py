@@ -65,15 +65,19 @@ def test_the_reconfiguring_controller_holds_the_isolated_surface() -> None:
     res = _fly(Fault("rft", "floating", 10.0), cfg)
     on = res.col("reconfigured") > 0.5
     assert on.any() and not on[res.col("t_s") < 10.0].any()
-    held = res.col("rft_cmd_deg")[on]
-    assert np.all(held == held[0])  # the command stays where it was at the isolation
+    t, held = res.col("t_s")[on], res.col("rft_cmd_deg")[on]
+    probe = t < t[0] + cfg.fdi.probe_s
+    # the probe: a square wave of probe_deg around the command of the isolation; then held
+    assert set(np.round(np.abs(held[probe] - held[0] + cfg.fdi.probe_deg), 9)) <= {
+        0.0, round(cfg.fdi.probe_deg, 9)}
+    assert np.all(held[~probe] == held[0] - cfg.fdi.probe_deg)
     ref = _fly(Fault("rft", "floating", 10.0), Config().with_overrides(ftc={"enabled": True}))
     rms = max(res.summary["rms_error_deg_after_fault"])
     assert rms < max(ref.summary["rms_error_deg_after_fault"])
 
 
 def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
-    cfg = Config().with_overrides(**RECONF)
+    cfg = Config().with_overrides(**RECONF, fdi={"probe_deg": 0.0})
     c = Controller(cfg)
     c._delta_prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
     B = c._B(150.0, 0.9, 5.0)
@@ -137,3 +141,30 @@ def test_the_faults_experiment_compares_the_three_controllers(tmp_path: Path, ca
     assert (out / "fdi_estimate.png").stat().st_size > 0
     assert (out / "reallocation.png").stat().st_size > 0
     assert "| rft floating | reconfig |" in (out / "results.md").read_text()
+
+
+@pytest.mark.parametrize(("fault", "cls", "k", "offset"), [
+    (Fault("rft", "loe", 10.0, magnitude=0.5), "loe", 0.5, None),
+    (Fault("rft", "stuck", 10.0, magnitude=5.0), "stuck", None, 5.0),
+    (Fault("rft", "floating", 10.0), "loe", 0.0, None),  # trails at 0 deg: no moment
+    (Fault("rft", "hardover", 10.0), "hardover", None, 25.0),
+    (Fault("rft", "bias", 10.0, magnitude=2.0), "bias", None, 2.0),
+    (Fault("lft", "stuck", 10.0, magnitude=-5.0), "stuck", None, -5.0),
+    (Fault("rei", "loe", 10.0, magnitude=1.0), "loe", 0.0, None)],
+    ids=lambda x: f"{x.surface}-{x.kind}" if isinstance(x, Fault) else None)
+def test_the_reconfiguring_controller_tells_the_class_with_its_probe(
+        fault: Fault, cls: str, k: float | None, offset: float | None) -> None:
+    """After the probe on the held surface, the class and the estimate are right: each kind
+    on the paper's surface, its left twin stuck, an inboard elevon lost."""
+    from x33ftc_ctrl.fdi import CLASS_NAMES
+
+    res = _fly(fault, Config().with_overrides(**RECONF), seconds=16.0)
+    t, iso = res.col("t_s"), res.col("fdi_isolated")
+    first = int(np.argmax(iso >= 0))
+    at = int(np.searchsorted(t, t[first] + 2.5))  # the probe lasts 2 s
+    assert NAMES[int(iso[first])] == fault.surface
+    assert CLASS_NAMES[int(res.col("fdi_class")[at])] == cls
+    if k is not None:
+        assert abs(res.col(f"fdi_k_{fault.surface}")[at] - k) <= 0.1
+    if offset is not None:
+        assert abs(res.col("fdi_offset_deg")[at] - offset) <= 1.0

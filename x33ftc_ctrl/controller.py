@@ -108,6 +108,7 @@ class NonFiniteMeasurementError(ControllerError):
 class Controller:
     _held: int
     _held_deg: float
+    _held_t: float
     _held_shift: float
     estimates_refused: int
 
@@ -153,6 +154,7 @@ class Controller:
                               fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear,
                               fi.tie)
         self._fdi_idle = fdi_idle(m)
+        self._probe_deg, self._probe_s, self._probe_hz = fi.probe_deg, fi.probe_s, fi.probe_hz
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
 
@@ -172,15 +174,17 @@ class Controller:
                           torque(B, res.delta_deg))
 
     def _allocate_reconfigured(self, B: BMatrix, u: Vec3, isolated: int,
-                               shift_deg: float) -> Allocation:
+                               shift_deg: float, t_s: float = 0.0) -> Allocation:
         """After isolation: the isolated surface held at its command of that moment (the
-        first isolation is kept), the torque it is off by there, b_i * shift, taken out of
-        u, and the WLS optimum of the others. An estimate that is not finite or beyond the
+        first isolation is kept; for ``fdi.probe_s`` a square wave of ``fdi.probe_deg``
+        around it), the torque it is off by there, b_i * shift, taken out of u, and the WLS
+        optimum of the others. An estimate that is not finite or beyond the
         surface's travel is refused, and so is every frame that does not name the held
         surface alone: the last accepted estimate is used (zero before the first)."""
         if self._held < 0:
             self._held = isolated
             self._held_deg = self._delta_prev[isolated]
+            self._held_t = t_s
         i = self._held
         span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
         if isolated == i and math.isfinite(shift_deg) and abs(shift_deg) <= span:
@@ -199,7 +203,15 @@ class Controller:
             for j in range(len(prev)):
                 lo[j] = max(lo[j], prev[j] - st[j])
                 hi[j] = min(hi[j], prev[j] + st[j])
-        lo[i] = hi[i] = self._held_deg
+        # the probe: a square wave on the held surface for probe_s after the isolation, so
+        # that a loss (moment proportional to the command), a stuck surface and a bias can
+        # be told apart; the other surfaces take up its nominal torque
+        el = t_s - self._held_t
+        dither = 0.0
+        if el < self._probe_s:
+            a = self._probe_deg
+            dither = a if math.sin(2.0 * math.pi * self._probe_hz * el) >= 0.0 else -a
+        lo[i] = hi[i] = min(self._hi[i], max(self._lo[i], self._held_deg + dither))
         res = wls_allocate(B, u_eff, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
                            start=prev, active=self._wls_active)
         self._wls_active = res.active
@@ -239,6 +251,7 @@ class Controller:
         self._held = -1
         """Reconfiguration: the surface held since its isolation (-1: none)."""
         self._held_deg = 0.0
+        self._held_t = 0.0
         self._held_shift = 0.0
         self.estimates_refused = 0
         """Isolation estimates that were not finite or not within the surface's travel and
@@ -313,7 +326,7 @@ class Controller:
         u = add(d.u_N, u_C)
         reconf = False
         if self._reconfigure and (self._held >= 0 or fdi.isolated >= 0):
-            alloc = self._allocate_reconfigured(B, u, fdi.isolated, fdi.shift_deg)
+            alloc = self._allocate_reconfigured(B, u, fdi.isolated, fdi.shift_deg, t_s)
             reconf = True
         elif self._wls:
             alloc = self._allocate_wls(B, u)

@@ -27,7 +27,7 @@ I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fracti
     the estimate of the surface isolated last when it is among A. Confidence
     1 - e_best / e_second.
 I8  class of the isolated surface: the best of three one-parameter fits on its sums,
-    loss (c = 0, theta = r1 / R11; k = 1 + theta clamped to [0, 1]; a floating surface,
+    loss (c = 0, theta = r1 / R11 within [-1, 0], k = 1 + theta; a floating surface,
     trailing at 0 deg, gives no moment: k = 0), stuck (theta = -1, c = (r2 + R12) / R22;
     hard-over when |c| is within 10 % of a limit) and bias (theta = 0, c = r2 / R22); an
     offset below c_min is no stuck position or bias, and a loss within ``tie`` of the
@@ -222,8 +222,9 @@ def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo
     within ``tie`` of the best wins (without excitation the three fit alike)."""
     R11, R12, R22 = R
     r1, r2 = r
-    th = r1 / R11 if R11 > 0.0 else 0.0
-    e_loe = S - th * r1
+    # a loss keeps k = 1 + theta within [0, 1]: its fit is the best theta in [-1, 0]
+    th = min(0.0, max(-1.0, r1 / R11)) if R11 > 0.0 else 0.0
+    e_loe = S - 2.0 * th * r1 + th * th * R11
     c_st = (r2 + R12) / R22 if R22 > 0.0 else 0.0
     e_st = S + 2.0 * r1 + R11 - c_st * (r2 + R12)
     c_b = r2 / R22 if R22 > 0.0 else 0.0
@@ -233,7 +234,7 @@ def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo
     if abs(c_b) < c_min:
         e_b = math.inf
     if e_loe <= (1.0 + tie) * min(e_st, e_b):
-        return CLASS_LOE, min(1.0, max(0.0, 1.0 + th)), 0.0, th
+        return CLASS_LOE, 1.0 + th, 0.0, th
     if e_st <= e_b:
         span = 0.9 * (hi if c_st > 0.0 else -lo)
         return (CLASS_HARDOVER if abs(c_st) >= span else CLASS_STUCK), 0.0, c_st, -1.0
