@@ -108,6 +108,7 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
     out.mkdir(parents=True, exist_ok=True)
     names = load_vehicle().surface_names
     spec = ExperimentSpec(duration_s=duration_s)
+    assert spec.fault.onset_s == ONSET_S  # the healthy runs are measured from the same time
     rows: list[dict[str, Any]] = []
     kept: dict[tuple[str, str], CaseResult] = {}
     healthy: dict[str, float] = {}
@@ -115,9 +116,8 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
         ccfg = cfg.with_overrides(**over)
         res = run_case("jsbsim", ccfg, spec, f"healthy / {ctrl}", False, ccfg.ftc.enabled,
                        faults=[])
-        t = res.col("t_s")
-        z = np.column_stack([res.col(f"z1_{a}_deg") for a in ("bank", "aoa", "beta")])
-        healthy[ctrl] = float(np.max(np.sqrt(np.mean(z[t >= ONSET_S] ** 2, axis=0))))
+        # the summary's error "after the fault" of a healthy case: after the paper's onset
+        healthy[ctrl] = max(res.summary["rms_error_deg_after_fault"])
     for case in CASES:
         for ctrl, over in CONTROLLERS.items():
             ccfg = cfg.with_overrides(**over)

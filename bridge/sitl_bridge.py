@@ -340,7 +340,7 @@ class Bridge:
         if self.mode != "lockstep" or frames == 0:
             return {}
         cycle, jsb = wall / frames * 1e6, self._jsbsim_s / frames * 1e6
-        wait = self.waiter.wait_s_sum / max(1, self.waiter.waits) * 1e6
+        wait = self.waiter.mean_wait_s * 1e6
         return {"cycle_us_mean": round(cycle, 2), "jsbsim_us_mean": round(jsb, 2),
                 "bridge_other_us_mean": round(cycle - jsb - wait, 2)}
 

@@ -3,7 +3,6 @@ estimates, and over MAVLink in lockstep."""
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -13,6 +12,7 @@ import pytest
 from bridge.experiment import ExperimentSpec, run_case
 from bridge.faults import Fault, load_scenario
 from bridge.sitl import resolve_config, run
+from tests.test_sitl import _csv
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.controller import Controller
 from x33ftc_ctrl.vehicle import load_vehicle
@@ -82,21 +82,15 @@ def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
     c._delta_prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
     B = c._B(150.0, 0.9, 5.0)
     for bad in (math.nan, math.inf, 1e6):
-        a = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, bad)
+        a = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, bad, 0.0)
         assert all(math.isfinite(x) for x in a.delta_deg)
         assert a.delta_deg[2] == 5.0  # held
     assert c.estimates_refused == 3
-    good = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, 0.0)
-    assert good.delta_deg == c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, math.nan
-                                                      ).delta_deg  # refused = no shift
+    good = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, 0.0, 0.0)
+    assert good.delta_deg == c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, math.nan,
+                                                      0.0).delta_deg  # refused = no shift
     with pytest.raises(ConfigError, match=r"reconfigure.*needs.*wls"):
         Config().with_overrides(controller={"reconfigure": True})
-
-
-def _csv(path: Path) -> tuple[list[str], np.ndarray]:
-    with path.open() as fh:
-        rows = list(csv.reader(fh))
-    return rows[0], np.array(rows[1:], dtype=float)
 
 
 def test_the_reconfiguring_controller_over_mavlink_equals_the_in_process_run(

@@ -158,23 +158,31 @@ class Controller:
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
 
-    def _allocate_wls(self, B: BMatrix, u: Vec3) -> Allocation:
-        """The WLS optimum within the position limits and what the rate limits reach in one
-        frame, warm-started from the previous frame."""
+    def _wls_bounds(self) -> tuple[list[float], list[float]]:
+        """The WLS bounds of this frame: the position limits, and what the rate limits reach
+        in one frame from the previous command."""
         prev = self._delta_prev
-        lo, hi = self._wls_lo, self._wls_hi
+        lo, hi = list(self._wls_lo), list(self._wls_hi)
         if self._limit_rates:
             st = self._max_step
-            lo = tuple([max(lo[i], prev[i] - st[i]) for i in range(len(prev))])
-            hi = tuple([min(hi[i], prev[i] + st[i]) for i in range(len(prev))])
-        res = wls_allocate(B, u, lo, hi, self._wls_gamma, w_u=self._wls_wu, start=prev,
-                           active=self._wls_active)
+            for j in range(len(prev)):
+                lo[j] = max(lo[j], prev[j] - st[j])
+                hi[j] = min(hi[j], prev[j] + st[j])
+        return lo, hi
+
+    def _allocate_wls(self, B: BMatrix, u: Vec3) -> Allocation:
+        """The WLS optimum within :meth:`_wls_bounds`, warm-started from the previous
+        frame."""
+        prev = self._delta_prev
+        lo, hi = self._wls_bounds()
+        res = wls_allocate(B, u, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
+                           start=prev, active=self._wls_active)
         self._wls_active = res.active
         return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), res.saturated,
                           torque(B, res.delta_deg))
 
     def _allocate_reconfigured(self, B: BMatrix, u: Vec3, isolated: int,
-                               shift_deg: float, t_s: float = 0.0) -> Allocation:
+                               shift_deg: float, t_s: float) -> Allocation:
         """After isolation: the isolated surface held at its command of that moment (the
         first isolation is kept; for ``fdi.probe_s`` a square wave of ``fdi.probe_deg``
         around it), the torque it is off by there, b_i * shift, taken out of u, and the WLS
@@ -197,12 +205,7 @@ class Controller:
         u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
                  u[2] - B[2][i] * shift_deg)
         prev = self._delta_prev
-        lo, hi = list(self._wls_lo), list(self._wls_hi)
-        if self._limit_rates:
-            st = self._max_step
-            for j in range(len(prev)):
-                lo[j] = max(lo[j], prev[j] - st[j])
-                hi[j] = min(hi[j], prev[j] + st[j])
+        lo, hi = self._wls_bounds()
         # the probe: a square wave on the held surface for probe_s after the isolation, so
         # that a loss (moment proportional to the command), a stuck surface and a bias can
         # be told apart; the other surfaces take up its nominal torque

@@ -144,6 +144,11 @@ class Waiter:
             self.switches += 1
 
     @property
+    def mean_wait_s(self) -> float:
+        """The mean wait so far [s] (0 before the first)."""
+        return self.wait_s_sum / max(1, self.waits)
+
+    @property
     def window(self) -> float:
         """The poll window now [s] (0 while blocking)."""
         return self.window_s if self.polling else 0.0
@@ -157,4 +162,4 @@ class Waiter:
                 "polling_fraction": round(self.epochs["poll"] / total, 4),
                 "switches": self.switches, "waits": self.waits,
                 "answered_in_poll": round(self.polled / n, 4),
-                "wait_us_mean": round(self.wait_s_sum / n * 1e6, 2)}
+                "wait_us_mean": round(self.mean_wait_s * 1e6, 2)}
