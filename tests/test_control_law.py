@@ -12,7 +12,7 @@ from x33ftc_ctrl.dsc import DscParams, DscState, dsc_step
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics
-from x33ftc_ctrl.vec import inv3
+from x33ftc_ctrl.vec import finite, inv3
 
 J = ((1.0, 0.0, 0.0), (0.0, 2.0, 0.0), (0.0, 0.0, 3.0))
 
@@ -132,3 +132,11 @@ def test_inv3() -> None:
     np.testing.assert_allclose(np.array(inv3(M)) @ np.array(M), np.eye(3), atol=1e-12)
     with pytest.raises(ValueError, match="singular"):
         inv3(((1.0, 2.0, 3.0), (2.0, 4.0, 6.0), (0.0, 0.0, 1.0)))
+
+
+@pytest.mark.parametrize("x", [0.0, -0.0, 1.0, -2.5, 5e-324, 1.7976931348623157e308,
+                               -1.7976931348623157e308, math.inf, -math.inf, math.nan])
+def test_finite_is_math_isfinite(x: float) -> None:
+    """The hot path's finiteness check (arithmetic, so that it compiles to C) answers as
+    math.isfinite does, the extremes included."""
+    assert finite(x) is math.isfinite(x)

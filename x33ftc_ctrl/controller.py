@@ -37,7 +37,7 @@ from x33ftc_ctrl.fdi import (
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
-from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, inv3, matvec, sub
+from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
 from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
 from x33ftc_ctrl.wls import wls_allocate
 
@@ -111,6 +111,14 @@ class Controller:
     _held_t: float
     _held_shift: float
     estimates_refused: int
+    _period: float
+    _nominal_aero: bool
+    _r2: bool
+    _arm_s: float
+    _ftc_on: bool
+    _lambda_ftc: float
+    _sigma_bar: float
+    _rho2: float
 
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
@@ -157,6 +165,13 @@ class Controller:
         self._probe_deg, self._probe_s, self._probe_hz = fi.probe_deg, fi.probe_s, fi.probe_hz
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
+        # read once here: the configuration's attributes are interpreter lookups compiled
+        ft = self.config.ftc
+        self._period = 1.0 / c.rate_hz
+        self._nominal_aero, self._r2 = c.nominal_aero, c.kinematics is Kinematics.R2
+        self._arm_s = f.arm_time_s
+        self._ftc_on, self._lambda_ftc, self._sigma_bar = ft.enabled, ft.lambda_ftc, ft.sigma_bar
+        self._rho2 = c.rho2
 
     def _wls_bounds(self) -> tuple[list[float], list[float]]:
         """The WLS bounds of this frame: the position limits, and what the rate limits reach
@@ -195,7 +210,7 @@ class Controller:
             self._held_t = t_s
         i = self._held
         span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
-        if isolated == i and math.isfinite(shift_deg) and abs(shift_deg) <= span:
+        if isolated == i and finite(shift_deg) and abs(shift_deg) <= span:
             self._held_shift = shift_deg
         elif isolated == i:
             self.estimates_refused += 1
@@ -237,7 +252,7 @@ class Controller:
 
     @property
     def period_s(self) -> float:
-        return 1.0 / self.config.controller.rate_hz
+        return self._period
 
     def reset(self) -> None:
         self._t_prev: float | None = None
@@ -266,15 +281,17 @@ class Controller:
 
     def attitude(self, m: Measurement) -> Vec3:
         """x1 = gamma in the configured kinematics' convention."""
-        if self.config.controller.kinematics is Kinematics.R2:
+        if self._r2:
             return reentry_attitude(m.q_nb, m.v_body_m_s)
         return quat_to_euler(m.q_nb)
 
     def step(self, m: Measurement, t_s: float) -> StepLog:
-        if not all(map(math.isfinite, (*m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa,
-                                       m.mach, t_s))):
+        q, v, w = m.q_nb, m.v_body_m_s, m.omega_rad_s
+        if not (finite(q[0]) and finite(q[1]) and finite(q[2]) and finite(q[3])
+                and finite(v[0]) and finite(v[1]) and finite(v[2]) and finite(w[0])
+                and finite(w[1]) and finite(w[2]) and finite(m.qbar_pa) and finite(m.mach)
+                and finite(t_s)):
             raise NonFiniteMeasurementError(f"non-finite measurement at t = {t_s!r}: {m!r}")
-        cfg = self.config
         omega = m.omega_rad_s
         if self._t_prev is None or self._dsc_state is None or self._fdo_state is None:
             dsc_state = dsc_init(omega)
@@ -294,14 +311,14 @@ class Controller:
         aoa = math.atan2(w_, u_)
         qbar_psf = m.qbar_pa * _PA_TO_PSF
         B = self._B(qbar_psf, m.mach, aoa * _DEG)
-        if cfg.controller.nominal_aero:
+        if self._nominal_aero:
             vt_fps = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_) * _M_TO_FT
             beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
             M_aero = self._M_aero(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
         else:
             M_aero = (0.0, 0.0, 0.0)
 
-        fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, cfg.fdo.arm_time_s)
+        fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, self._arm_s)
         B_prev = self._B_prev
         if B_prev is not None and self._t_prev is not None:
             dt_prev = t_s - self._t_prev
@@ -316,12 +333,12 @@ class Controller:
             fdi = self._fdi_idle
         dsc_next, d = dsc_step(
             dsc_state, x1, omega, self._gamma_d, (0.0, 0.0, 0.0), self._J, M_aero, self._dsc,
-            self.period_s,
+            self._period,
         )
-        engaged = cfg.ftc.enabled and fdo_terms.alarm
+        engaged = self._ftc_on and fdo_terms.alarm
         if engaged:
             u_C = compensation_torque(
-                d.z2, d.u_N, cfg.ftc.lambda_ftc, cfg.ftc.sigma_bar, cfg.controller.rho2,
+                d.z2, d.u_N, self._lambda_ftc, self._sigma_bar, self._rho2,
                 self._dsc.sign_switching,
             )
         else:

@@ -51,12 +51,18 @@ def matvec(M: Mat3, v: Vec3) -> Vec3:
     )
 
 
+def finite(x: float) -> bool:
+    """``math.isfinite`` in arithmetic (x - x is 0 unless x is NaN or infinite): compiled,
+    it stays a C expression, where ``math.isfinite`` is a call through the interpreter."""
+    return x - x == 0.0
+
+
 def inv3(M: Mat3) -> Mat3:
     """Inverse of a 3x3 matrix by cofactors; ValueError when singular."""
     (a, b, c), (d, e, f), (g, h, i) = M
     A, B, C = e * i - f * h, -(d * i - f * g), d * h - e * g
     det = a * A + b * B + c * C
-    if det == 0.0 or not math.isfinite(det):
+    if det == 0.0 or not finite(det):
         raise ValueError(f"matrix is singular (det = {det!r})")
     r = 1.0 / det
     return (

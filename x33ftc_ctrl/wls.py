@@ -29,10 +29,9 @@ the torque direction where the other surfaces can.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
-from x33ftc_ctrl.vec import inv3
+from x33ftc_ctrl.vec import finite, inv3
 
 Row = tuple[float, ...]
 
@@ -63,7 +62,7 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
     if len(hi) != m or len(B[0]) != m or len(B[1]) != m or len(B[2]) != m:
         raise WlsError(f"allocation sizes differ: B rows {len(B[0])}/{len(B[1])}/{len(B[2])},"
                        f" bounds {m}/{len(hi)}")
-    if not (math.isfinite(gamma) and gamma > 0.0):
+    if not (finite(gamma) and gamma > 0.0):
         raise WlsError(f"allocation: gamma must be finite and > 0, got {gamma!r}")
     kk = k if k is not None else (1.0,) * m
     wd = w_d if w_d is not None else (1.0,) * m
@@ -71,30 +70,27 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
     if len(kk) != m or len(wd) != m or len(dp) != m:
         raise WlsError(f"allocation: k, w_d and d_pref need {m} entries, got {len(kk)},"
                        f" {len(wd)} and {len(dp)}")
-    if not (math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(u[2])
-            and math.isfinite(w_u[0]) and math.isfinite(w_u[1]) and math.isfinite(w_u[2])):
+    if not (finite(u[0]) and finite(u[1]) and finite(u[2])
+            and finite(w_u[0]) and finite(w_u[1]) and finite(w_u[2])):
         raise WlsError(f"allocation: u or w_u is not finite: {u!r}, {w_u!r}")
+    # A's torque block, scaled so that gamma is dimensionless (s found while checking)
+    s = 0.0
     for i in range(m):
-        if not (math.isfinite(kk[i]) and math.isfinite(wd[i]) and wd[i] > 0.0
-                and math.isfinite(dp[i]) and math.isfinite(lo[i]) and math.isfinite(hi[i])):
+        if not (finite(kk[i]) and finite(wd[i]) and wd[i] > 0.0
+                and finite(dp[i]) and finite(lo[i]) and finite(hi[i])):
             raise WlsError(f"allocation: surface {i}: k {kk[i]!r}, w_d {wd[i]!r}, d_pref"
                            f" {dp[i]!r}, lo {lo[i]!r}, hi {hi[i]!r} (finite, w_d > 0)")
         if lo[i] > hi[i]:
             raise WlsError(f"allocation: surface {i} has lo {lo[i]!r} > hi {hi[i]!r}")
-    # A's torque block, scaled so that gamma is dimensionless
-    a0 = [w_u[0] * B[0][i] * kk[i] for i in range(m)]
-    a1 = [w_u[1] * B[1][i] * kk[i] for i in range(m)]
-    a2 = [w_u[2] * B[2][i] * kk[i] for i in range(m)]
-    s = 0.0
-    for i in range(m):
-        s = max(s, abs(a0[i]), abs(a1[i]), abs(a2[i]))
+        s = max(s, abs(w_u[0] * B[0][i] * kk[i]))
+        s = max(s, abs(w_u[1] * B[1][i] * kk[i]))
+        s = max(s, abs(w_u[2] * B[2][i] * kk[i]))
     if s == 0.0:
         s = 1.0
     inv = 1.0 / s
-    for i in range(m):
-        a0[i] *= inv
-        a1[i] *= inv
-        a2[i] *= inv
+    a0 = [w_u[0] * B[0][i] * kk[i] * inv for i in range(m)]
+    a1 = [w_u[1] * B[1][i] * kk[i] * inv for i in range(m)]
+    a2 = [w_u[2] * B[2][i] * kk[i] * inv for i in range(m)]
     b0, b1, b2 = w_u[0] * u[0] * inv, w_u[1] * u[1] * inv, w_u[2] * u[2] * inv
     w = [gamma * wd[i] * wd[i] for i in range(m)]
     # a feasible start (clipped into the bounds) and its active set
