@@ -17,28 +17,50 @@ from x33ftc_ctrl.fdi import (
     ISOLATED_NONE,
     FdiParams,
     classify,
+    command_correlation,
     fdi_idle,
     fdi_init,
     fdi_step,
 )
 
-P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99, 0.1)
+P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99, 0.1, 0.5, 0.2)
 W = (1e-5, 1e-5, 1e-5)
 DT = 0.004
-RNG = np.random.default_rng(3)
 # four surfaces: 0 and 1 a left/right pair (roll opposite), 2 almost parallel to 0, 3 yaw
 B = ((-800.0, 800.0, -790.0, 30.0), (3000.0, 3000.0, 2990.0, 0.0), (200.0, -200.0, 205.0, 900.0))
 LO, HI = (-30.0,) * 4, (30.0,) * 4
 
 
-def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: float = 0.0):
-    """Commands that vary (as a controller's do); the torque residual a fault of
-    ``surface`` gives, from detection on."""
+def _varied(t: float, j: int) -> float:
+    """Commands that vary, each its own way (as a controller's do)."""
+    return 5.0 * math.sin(2.0 * t + j) + 2.0
+
+
+def _in_step(t: float, j: int) -> float:
+    """Surface 2 commanded as surface 0, as one allocation does with like columns."""
+    return _varied(t, 0 if j == 2 else j)
+
+
+def _probed(t: float, j: int) -> float:
+    """In step for a second, then 0 and 2 held there, each with its own square wave (the
+    reconfiguring controller's probe of an ambiguous set)."""
+    if t < 1.0 or j not in (0, 2):
+        return _in_step(t, j)
+    f = 2.0 if j == 0 else 4.0
+    return _in_step(1.0, j) + (1.0 if math.sin(2.0 * math.pi * f * (t - 1.0)) >= 0.0 else -1.0)
+
+
+def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: float = 0.0,
+         cmd=_varied, b=None):
+    """The torque residual a fault of ``surface`` gives, from detection on, under the
+    commands ``cmd(t, j)``."""
+    B_ = b or B
+    rng = np.random.default_rng(3)
     st = fdi_init(4)
     out = None
     for k in range(int(seconds / DT)):
         t = k * DT
-        delta = tuple(5.0 * math.sin(2.0 * t + j) + 2.0 for j in range(4))
+        delta = tuple(cmd(t, j) for j in range(4))
         actual = list(delta)
         if kind == "loe":
             actual[surface] *= value
@@ -47,11 +69,11 @@ def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: flo
         elif kind == "bias":
             actual[surface] += value
         err = [actual[j] - delta[j] for j in range(4)]
-        tau = tuple(sum(B[a][j] * err[j] for j in range(4)) + noise * RNG.standard_normal()
+        tau = tuple(sum(B_[a][j] * err[j] for j in range(4)) + noise * rng.standard_normal()
                     for a in range(3))
-        st, out = fdi_step(st, tau, W, B, delta, kind != "none", t, 0.0, DT, LO, HI, P,
+        st, out = fdi_step(st, tau, W, B_, delta, kind != "none", t, 0.0, DT, LO, HI, P,
                            fdi_idle(4))
-    return out
+    return out, st
 
 
 @pytest.mark.parametrize(("surface", "kind", "value", "cls"), [
@@ -59,7 +81,7 @@ def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: flo
     (3, "stuck", 29.5, CLASS_HARDOVER), (1, "bias", 2.0, CLASS_BIAS)])
 def test_each_kind_is_isolated_and_estimated(surface: int, kind: str, value: float,
                                              cls: int) -> None:
-    out = _fly(surface, kind, value)
+    out = _fly(surface, kind, value)[0]
     assert out.isolated == surface and out.candidates == (surface,)
     assert out.fault_class == cls
     if kind == "loe":
@@ -75,18 +97,61 @@ def test_each_kind_is_isolated_and_estimated(surface: int, kind: str, value: flo
 
 
 def test_the_left_right_pair_is_told_apart() -> None:
-    assert _fly(0, "loe", 0.5).isolated != _fly(1, "loe", 0.5).isolated
+    assert _fly(0, "loe", 0.5)[0].isolated != _fly(1, "loe", 0.5)[0].isolated
 
 
-def test_two_parallel_columns_are_ambiguous_not_guessed() -> None:
-    out = _fly(0, "loe", 0.5)
-    assert out.isolated == ISOLATED_AMBIGUOUS and set(out.candidates) == {0, 2}
-    assert out.k_hat == (1.0,) * 4
+def test_two_parallel_columns_commanded_in_step_are_ambiguous_not_guessed() -> None:
+    for surface in (0, 2):
+        out, st = _fly(surface, "loe", 0.5, cmd=_in_step)
+        assert out.isolated == ISOLATED_AMBIGUOUS and set(out.candidates) == {0, 2}
+        assert out.alike and out.k_hat == (1.0,) * 4
+        assert command_correlation(st, 0, 2) == pytest.approx(1.0)
+
+
+TWIN = tuple((row[0], row[1], row[0], row[3]) for row in B)
+"""Surfaces 0 and 2 identical (as the X-33's rudders are)."""
+
+
+@pytest.mark.parametrize(("surface", "kind", "value", "twin"), [
+    (0, "loe", 0.5, False), (2, "loe", 0.5, False), (2, "loe", 0.0, False),
+    (0, "stuck", 6.6, False), (2, "stuck", -4.0, False), (0, "loe", 0.0, True),
+    (2, "stuck", 5.0, True)])
+def test_parallel_columns_commanded_apart_are_told_by_their_thetas(
+        surface: int, kind: str, value: float, twin: bool) -> None:
+    """I9-I10: once the commands of the pair moved independently (the probe), the
+    surface whose moment follows its own command is the failed one; for identical
+    columns with a noisy residual too, where I7's errors stay within ``ambiguity`` of each
+    other and only I10 tells them (these two fail without it)."""
+    out, st = _fly(surface, kind, value, seconds=2.5, cmd=_probed,
+                   b=TWIN if twin else None, noise=2000.0 if twin else 0.0)
+    assert command_correlation(st, 0, 2) < P.apart
+    assert out.isolated == surface and out.candidates == (surface,)
+    assert out.confidence > 0.5
+
+
+def test_a_bias_on_one_of_two_identical_columns_stays_ambiguous() -> None:
+    """No command tells a bias on one identical column from one on the other: the same
+    moment either way."""
+    for surface in (0, 2):
+        out, st = _fly(surface, "bias", 2.0, seconds=2.5, cmd=_probed, b=TWIN)
+        assert command_correlation(st, 0, 2) < P.apart
+        assert out.isolated == ISOLATED_AMBIGUOUS and set(out.candidates) == {0, 2}
+
+
+def test_the_command_correlation() -> None:
+    """|rho| of I9: 1 in step, 1 when a command holds still, small when independent."""
+    _, st = _fly(0, "loe", 0.5, cmd=_in_step)
+    assert command_correlation(st, 0, 2) == pytest.approx(1.0)
+    assert command_correlation(st, 2, 0) == command_correlation(st, 0, 2)
+    _, st = _fly(0, "loe", 0.5, cmd=lambda t, j: 3.0 if j == 1 else _varied(t, j))
+    assert command_correlation(st, 0, 1) == 1.0 and command_correlation(st, 1, 3) == 1.0
+    _, st = _fly(0, "loe", 0.5, seconds=2.5, cmd=_probed)
+    assert command_correlation(st, 0, 2) < 0.5 and command_correlation(st, 0, 0) == 1.0
 
 
 def test_nothing_before_detection_and_noise_alone_is_not_isolated() -> None:
-    assert _fly(1, "none", 0.0).isolated == ISOLATED_NONE
-    out = _fly(1, "loe", 1.0, noise=50.0)  # detected, but no fault in the residual
+    assert _fly(1, "none", 0.0)[0].isolated == ISOLATED_NONE
+    out = _fly(1, "loe", 1.0, noise=50.0)[0]  # detected, but no fault in the residual
     assert out.isolated == ISOLATED_NONE and out.fit < P.fit_min
 
 

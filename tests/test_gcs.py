@@ -713,8 +713,10 @@ def test_each_isolation_is_announced_once_over_the_link() -> None:
                                             (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
         state = StateFrame(*([0] * len(StateFrame._fields)))
         seq = [dict(fdi_isolated=-1), dict(fdi_isolated=-2), dict(fdi_isolated=2, fdi_class=1),
-               dict(fdi_isolated=-2), dict(fdi_isolated=2, fdi_class=1),
+               dict(fdi_isolated=-2, reconfigured=True), dict(fdi_isolated=-2, reconfigured=True),
+               dict(fdi_isolated=2, fdi_class=1),
                dict(fdi_isolated=2, fdi_class=1, reconfigured=True),
+               dict(fdi_isolated=-2, reconfigured=True),
                dict(fdi_isolated=2, fdi_class=1, reconfigured=True)]
         for f in seq:
             tel.frame(log._replace(**f), state)
@@ -728,6 +730,7 @@ def test_each_isolation_is_announced_once_over_the_link() -> None:
         texts = [m.text for m in mav.parse_buffer(data) or [] if m.get_type() == "STATUSTEXT"]
         assert texts == ["FDI: ambiguous at t=0.00 s (columns alike)",
                          "FDI: rft loss, k 1.00 (conf 0.00)",
+                         "RECONF: probing the ambiguous surfaces t=0.00",
                          "RECONF: surface held, others reallocated t=0.00"]
     finally:
         gcs.close()

@@ -162,3 +162,25 @@ def test_the_reconfiguring_controller_tells_the_class_with_its_probe(
         assert abs(res.col(f"fdi_k_{fault.surface}")[at] - k) <= 0.1
     if offset is not None:
         assert abs(res.col("fdi_offset_deg")[at] - offset) <= 1.0
+
+
+def test_the_reconfiguring_controller_tells_the_rudders_apart_with_its_probe() -> None:
+    """The two rudders' columns are identical: without the probe a stuck rudder is only
+    ever ambiguous; probed apart (fdi I9, I10), the stuck one is named, the other never."""
+    from x33ftc_ctrl.fdi import CLASS_NAMES
+
+    fault = Fault("lvr", "stuck", 10.0, magnitude=5.0)
+    plain = _fly(fault, Config().with_overrides(ftc={"enabled": False}), seconds=14.0)
+    iso = plain.col("fdi_isolated")
+    assert (iso == -2).any() and not (iso >= 0).any()
+    res = _fly(fault, Config().with_overrides(**RECONF), seconds=14.0)
+    t, iso, rc = res.col("t_s"), res.col("fdi_isolated"), res.col("reconfigured")
+    assert {NAMES[int(i)] for i in iso if i >= 0} == {"lvr"}
+    t_amb, t_iso = t[np.argmax(iso == -2)], t[np.argmax(iso >= 0)]
+    assert t[np.argmax(rc > 0)] == t_amb < t_iso  # the probe starts at the ambiguity
+    assert CLASS_NAMES[int(res.col("fdi_class")[-1])] == "stuck"
+    # one allocation commands the two alike; the probe moves them apart by its 2 x 1 deg
+    lvr, rvr = res.col("lvr_cmd_deg"), res.col("rvr_cmd_deg")
+    before, probe = t < t_amb, (t >= t_amb) & (t < t_iso)
+    assert np.array_equal(lvr[before], rvr[before])
+    assert np.max(np.abs(lvr[probe] - rvr[probe])) == pytest.approx(2.0)

@@ -11,7 +11,7 @@ TOML layout (every key optional; unknown keys are an error)::
                       reconfigure, nominal_aero
     [fdo]             lambda_obs, threshold, arm_time_s
     [fdi]             baseline_s, memory_s, min_time_s, fit_min, ambiguity, c_min_deg, ridge,
-                      collinear, tie, probe_deg, probe_s, probe_hz
+                      collinear, tie, apart, theta_min, probe_deg, probe_s, probe_hz
     [ftc]             enabled, lambda_ftc, loe_bound
 """
 
@@ -178,6 +178,13 @@ class FdiParams:
     tie: float = 0.1
     """The loss hypothesis is taken when its fit error is within this fraction of the best
     class's (a command that holds still cannot tell a loss from an offset)."""
+    apart: float = 0.5
+    """An ambiguous set is told apart once its commands' correlation over the memory,
+    |rho|, is below this (I9, I10): one allocation commands like columns in step
+    (|rho| = 1), and then no fit can separate them."""
+    theta_min: float = 0.2
+    """I10: the surface told from an ambiguous set must have its moment off by at least
+    this fraction of its own command's (a loss of 20 %)."""
     probe_deg: float = 1.0
     """Reconfiguration: amplitude of the square wave put on the held surface after its
     isolation [deg] (0: none). While the command holds still a loss, a stuck surface and a
@@ -281,6 +288,8 @@ def validate(cfg: Config) -> None:
     _range("fdi.ridge", i_.ridge, 0.0, 1.0)
     _range("fdi.collinear", i_.collinear, 0.0, 1.0)
     _range("fdi.tie", i_.tie, 0.0, 10.0, lo_open=False)
+    _range("fdi.apart", i_.apart, 0.0, 1.0)
+    _range("fdi.theta_min", i_.theta_min, 0.0, 1.0)
     _range("fdi.probe_deg", i_.probe_deg, 0.0, 10.0, lo_open=False)
     _range("fdi.probe_s", i_.probe_s, 0.0, 60.0, lo_open=False)
     _range("fdi.probe_hz", i_.probe_hz, 0.0, 50.0)

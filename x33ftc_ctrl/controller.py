@@ -6,8 +6,9 @@ frame), then computes the attitude, the residual check (Eq. 7-8), the normal tor
 (Eq. 12-21/33), the compensation (Eq. 31/34) once engaged at Td (Eq. 29), the fault
 isolation and estimation from Td on (x33ftc_ctrl.fdi, beyond the paper), the allocation
 with limits (with ``controller.reconfigure``, once a surface is isolated: that surface held
-and its estimated fault torque known, the others by WLS), and returns the limited
-deflections with every term worth logging.
+and its estimated fault torque known, the others by WLS; while isolation names an
+ambiguous set of up to three like columns, those probed independently so that the fit
+can tell them apart), and returns the limited deflections with every term worth logging.
 
 Time is passed in, never read; the same inputs give the same outputs.
 """
@@ -27,6 +28,7 @@ from x33ftc_ctrl.allocation import (
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
 from x33ftc_ctrl.fdi import (
+    ISOLATED_AMBIGUOUS,
     FdiParams,
     FdiState,
     fdi_idle,
@@ -44,6 +46,11 @@ from x33ftc_ctrl.wls import wls_allocate
 _PA_TO_PSF = 0.3048**2 / 4.4482216152605
 _M_TO_FT = 1.0 / 0.3048
 _DEG = 180.0 / math.pi
+
+
+MAX_PROBED = 3
+"""The largest ambiguous set the reconfiguring controller probes (square waves at 1, 2 and
+4 times ``fdi.probe_hz``; faster ones the rate limits would flatten)."""
 
 
 class Measurement(NamedTuple):
@@ -111,6 +118,10 @@ class Controller:
     _held_t: float
     _held_shift: float
     estimates_refused: int
+    _amb: tuple[int, ...]
+    _amb_deg: tuple[float, ...]
+    _amb_t: float
+    _amb_done: bool
     _period: float
     _nominal_aero: bool
     _r2: bool
@@ -160,7 +171,7 @@ class Controller:
         fi = self.config.fdi
         self._fdi = FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min,
                               fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear,
-                              fi.tie)
+                              fi.tie, fi.apart, fi.theta_min)
         self._fdi_idle = fdi_idle(m)
         self._probe_deg, self._probe_s, self._probe_hz = fi.probe_deg, fi.probe_s, fi.probe_hz
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
@@ -206,8 +217,13 @@ class Controller:
         surface alone: the last accepted estimate is used (zero before the first)."""
         if self._held < 0:
             self._held = isolated
+            # a surface probed as one of an ambiguous set is held where the probe began
             self._held_deg = self._delta_prev[isolated]
+            for j in range(len(self._amb)):
+                if self._amb[j] == isolated:
+                    self._held_deg = self._amb_deg[j]
             self._held_t = t_s
+            self._amb, self._amb_done = (), True
         i = self._held
         span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
         if isolated == i and finite(shift_deg) and abs(shift_deg) <= span:
@@ -237,6 +253,45 @@ class Controller:
         saturated = False  # the held surface is at its bounds by construction: not counted
         for j in range(len(act)):
             if j != i and act[j] != 0:
+                saturated = True
+        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
+                          torque(B, res.delta_deg))
+
+    def _allocate_probing(self, B: BMatrix, u: Vec3, candidates: tuple[int, ...],
+                          t_s: float) -> Allocation | None:
+        """While isolation names an ambiguous set of like columns (``alike``, up to
+        ``MAX_PROBED`` surfaces) and nothing is held yet: for ``fdi.probe_s`` the set held
+        at its commands of that moment, each with its own square wave of ``fdi.probe_deg``
+        (``fdi.probe_hz`` times 1, 2, 4: orthogonal over a period), the others by WLS.
+        Like columns are commanded in step by any allocation, and no fit tells them apart
+        then (fdi I9, I10); commanded independently, the faulty one's moment follows its
+        own command. Once, for the first such set; None when it is over or not started
+        (the plain WLS then). Sets of differing columns (the elevons of one side) are not
+        probed: on JSBSim that told none more apart and, holding a hard-over elevon with
+        its healthy twin for the probe, doubled the worst error (0.31 to 0.68 deg)."""
+        if not self._amb:
+            if (self._amb_done or not 2 <= len(candidates) <= MAX_PROBED
+                    or self._probe_deg <= 0.0 or self._probe_s <= 0.0):
+                return None
+            self._amb = candidates
+            self._amb_deg = tuple([self._delta_prev[j] for j in candidates])
+            self._amb_t = t_s
+        el = t_s - self._amb_t
+        if el >= self._probe_s:
+            self._amb, self._amb_done = (), True
+            return None
+        lo, hi = self._wls_bounds()
+        a, f = self._probe_deg, self._probe_hz
+        for n in range(len(self._amb)):
+            j = self._amb[n]
+            dither = a if math.sin(2.0 * math.pi * f * float(1 << n) * el) >= 0.0 else -a
+            lo[j] = hi[j] = min(self._hi[j], max(self._lo[j], self._amb_deg[n] + dither))
+        res = wls_allocate(B, u, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
+                           start=self._delta_prev, active=self._wls_active)
+        self._wls_active = res.active
+        saturated = False  # the probed surfaces are at their bounds by construction
+        for j in range(len(res.active)):
+            if res.active[j] != 0 and j not in self._amb:
                 saturated = True
         return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
                           torque(B, res.delta_deg))
@@ -274,6 +329,11 @@ class Controller:
         self.estimates_refused = 0
         """Isolation estimates that were not finite or not within the surface's travel and
         so never reached the allocation (which kept the last accepted one)."""
+        self._amb = ()
+        """Reconfiguration: the ambiguous set being probed (empty: none)."""
+        self._amb_deg = ()
+        self._amb_t = 0.0
+        self._amb_done = False
 
     @property
     def detection_time_s(self) -> float | None:
@@ -345,8 +405,15 @@ class Controller:
             u_C = (0.0, 0.0, 0.0)
         u = add(d.u_N, u_C)
         reconf = False
+        probed: Allocation | None = None
+        if self._reconfigure and self._held < 0 and fdi.isolated < 0 and (
+                self._amb or fdi.isolated == ISOLATED_AMBIGUOUS):
+            probed = self._allocate_probing(B, u, fdi.candidates if fdi.alike else (), t_s)
         if self._reconfigure and (self._held >= 0 or fdi.isolated >= 0):
             alloc = self._allocate_reconfigured(B, u, fdi.isolated, fdi.shift_deg, t_s)
+            reconf = True
+        elif probed is not None:
+            alloc = probed
             reconf = True
         elif self._wls:
             alloc = self._allocate_wls(B, u)

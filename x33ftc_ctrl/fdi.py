@@ -10,6 +10,7 @@ each fitted by least squares with forgetting to the torque residual.
 | theta_i | I5  | hypothesis i: d = g_i (theta_i delta_i + c_i)                 | -           |
 | c_i     | I5  | (delta_i the command of the previous frame)                   | deg         |
 | e_i     | I6  | discounted squared fit error of hypothesis i; e_0 = no fault  | rad^2/s^4   |
+| rho_ij  | I9  | correlation of the commands of surfaces i and j over the memory | -         |
 
 I1  tau = J (omega - omega_prev) / dt + omega_prev x J omega_prev - M_aero_prev - B_prev delta_prev
 I2  before Td: tau0 <- tau0 + (dt / baseline_s) (tau - tau0); frozen from Td on
@@ -21,17 +22,31 @@ I5  per hypothesis, with mu = exp(-dt / memory_s): R_i <- mu R_i + phi_i^T phi_i
 I6  e_i = S - 2 x_i.r_i + x_i^T R_i x_i (x_i = (theta_i, c_i)); e_0 = S
 I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fraction
     fit = 1 - e_best / e_0. The candidate set A = {j : e_j <= ambiguity * e_best, or
-    |cos(g_j, g_best)| >= collinear}: a column that points the way of the best one
-    cannot be told from it whatever the fit says (with exact data the fit would still
-    pick one). None if fit < fit_min; the surface if A = {best}; else ambiguous (A), with
-    the estimate of the surface isolated last when it is among A. Confidence
-    1 - e_best / e_second.
+    |cos(g_j, g_best)| >= collinear and |rho_j,best| >= apart}: a column that points the
+    way of the best one, commanded in step with it, cannot be told from it whatever the
+    fit says (with exact data the fit would still pick one). None if fit < fit_min; the
+    surface if A = {best}; else ambiguous (A), with the estimate of the surface isolated
+    last when it is among A. Confidence 1 - e_best / e_second.
 I8  class of the isolated surface: the best of three one-parameter fits on its sums,
     loss (c = 0, theta = r1 / R11 within [-1, 0], k = 1 + theta; a floating surface,
     trailing at 0 deg, gives no moment: k = 0), stuck (theta = -1, c = (r2 + R12) / R22;
     hard-over when |c| is within 10 % of a limit) and bias (theta = 0, c = r2 / R22); an
     offset below c_min is no stuck position or bias, and a loss within ``tie`` of the
     best is taken (while the command holds still the three fit alike).
+I10 an ambiguous set A of collinear columns (|cos(g_j, g_top)| >= collinear) whose
+    commands moved apart (|rho_j,top| < apart) is told by the thetas of I5:
+    top = argmax |theta_j| over A is isolated when |theta_top| >= theta_min and every
+    other |theta_j| <= |theta_top| / 2 (confidence 1 - |theta_second| / |theta_top|),
+    unless another surface was isolated before. The faulty surface's moment follows its
+    own command (theta = k - 1, or -1 stuck), a healthy one's does not (theta ~ 0); the
+    errors of I6 cannot show it while the offset c dominates both fits. Columns that
+    differ (the elevons of one side, |cos| = 0.989) are left to I7's errors: the thetas
+    of their fits also take up the fault's onset, and told a bias on one for the other
+    on JSBSim.
+I9  from Td, with the same mu: n <- mu n + 1, s_i <- mu s_i + delta_i,
+    q_i <- mu q_i + delta_i^2, p_ij <- mu p_ij + delta_i delta_j, and
+    rho_ij = (n p_ij - s_i s_j) / sqrt((n q_i - s_i^2)(n q_j - s_j^2)); |rho| = 1 when a
+    command held still (its variance below (1e-3 deg)^2).
 
 Why this method: a fault of surface i changes the torque only along b_i (d = g_i times a
 scalar), so the direction of the residual names the surface, and the scalar's dependence
@@ -39,7 +54,13 @@ on the command separates a loss (proportional to delta_i) from a stuck surface o
 (an offset). Least squares with forgetting is recursive least squares written in its
 information form; with one direction per hypothesis it needs two dot products per surface
 a frame. Two columns that point the same way (the inboard and outboard elevon of one
-side) fit alike: A then holds both and nothing is guessed.
+side) fit alike: A then holds both and nothing is guessed. Their hypotheses differ only
+through the commands: b_i (theta delta_i + c) and b_j (theta' delta_j + c') fit the same
+data whenever delta_j is an affine function of delta_i, which is what one allocation does
+to two like columns, so they are told apart only once the commands have moved
+independently (I9; the reconfiguring controller probes them so). A bias (theta = 0) on one
+of two identical columns adds the same moment as on the other: no command tells them
+apart, and it stays ambiguous.
 """
 
 from __future__ import annotations
@@ -66,6 +87,8 @@ class FdiParams(NamedTuple):
     ridge: float
     collinear: float
     tie: float
+    apart: float
+    theta_min: float
 
 
 class FdiState(NamedTuple):
@@ -81,6 +104,12 @@ class FdiState(NamedTuple):
     """The surface isolated last (-1: none yet)."""
     last_terms: tuple[int, float, float, float]
     """Its class, k, offset and shift at that frame."""
+    n: float
+    """I9: the discounted count, and per surface the sums of the command and its square,
+    and per pair i < j (in the order (0,1), (0,2), ..., (1,2), ...) of their product."""
+    s: tuple[float, ...]
+    q: tuple[float, ...]
+    pq: tuple[float, ...]
 
 
 class FdiTerms(NamedTuple):
@@ -101,11 +130,32 @@ class FdiTerms(NamedTuple):
     confidence: float
     fit: float
     t_iso_s: float
+    alike: bool
+    """An ambiguous set whose columns all point the way of the best one (|cos| >=
+    collinear): only commands that move apart can tell them (I10)."""
 
 
 def fdi_init(m: int) -> FdiState:
     return FdiState((0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
-                    None, -1, (CLASS_NONE, 1.0, 0.0, 0.0))
+                    None, -1, (CLASS_NONE, 1.0, 0.0, 0.0), 0.0, (0.0,) * m, (0.0,) * m,
+                    (0.0,) * (m * (m - 1) // 2))
+
+
+def command_correlation(state: FdiState, i: int, j: int) -> float:
+    """|rho_ij| of I9 (1 when either command held still, or before any sample)."""
+    if i == j:
+        return 1.0
+    a, b = (i, j) if i < j else (j, i)
+    m = len(state.s)
+    n = state.n
+    sa, sb = state.s[a], state.s[b]
+    va = n * state.q[a] - sa * sa
+    vb = n * state.q[b] - sb * sb
+    floor = 1e-6 * n * n
+    if va <= floor or vb <= floor:
+        return 1.0
+    cov = n * state.pq[a * m - a * (a + 1) // 2 + b - a - 1] - sa * sb
+    return min(1.0, abs(cov) / math.sqrt(va * vb))
 
 
 def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_prev: Vec3,
@@ -134,8 +184,7 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         a = min(1.0, dt / p.baseline_s)
         t0 = (t0[0] + a * (tau[0] - t0[0]), t0[1] + a * (tau[1] - t0[1]),
               t0[2] + a * (tau[2] - t0[2]))
-        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s,
-                        state.last, state.last_terms), idle
+        return state._replace(tau0=t0), idle
     d0 = w[0] * (tau[0] - t0[0])
     d1 = w[1] * (tau[1] - t0[1])
     d2 = w[2] * (tau[2] - t0[2])
@@ -172,7 +221,22 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         xs.append((th, c))
         e = S - 2.0 * (th * r1 + c * r2) + th * th * R11 + 2.0 * th * c * R12 + c * c * R22
         errs.append(max(e, 0.0))
-    new = state._replace(R=tuple(R), r=tuple(r), S=S, samples=state.samples + 1)
+    # I9
+    sn: list[float] = []
+    qn: list[float] = []
+    for i in range(m):
+        di = delta_prev[i]
+        sn.append(mu * state.s[i] + di)
+        qn.append(mu * state.q[i] + di * di)
+    pn: list[float] = []
+    kp = 0
+    for i in range(m):
+        di = delta_prev[i]
+        for j in range(i + 1, m):
+            pn.append(mu * state.pq[kp] + di * delta_prev[j])
+            kp += 1
+    new = state._replace(R=tuple(R), r=tuple(r), S=S, samples=state.samples + 1,
+                         n=mu * state.n + 1.0, s=tuple(sn), q=tuple(qn), pq=tuple(pn))
     if t_s - td_s < p.min_time_s or S <= 0.0:
         return new, _nothing(m, state.t_iso_s)
     best = 0
@@ -190,29 +254,55 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     gb = gs[best]
     nb = math.sqrt(gb[0] * gb[0] + gb[1] * gb[1] + gb[2] * gb[2])
     cl: list[int] = []
+    alike = True
     for i in range(m):
         g = gs[i]
         ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
         cos = abs(g[0] * gb[0] + g[1] * gb[1] + g[2] * gb[2]) / (ng * nb + 1e-300)
-        if i == best or errs[i] <= p.ambiguity * eb or cos >= p.collinear:
+        if i == best or errs[i] <= p.ambiguity * eb or (
+                cos >= p.collinear and command_correlation(new, i, best) >= p.apart):
             cl.append(i)
+            alike = alike and cos >= p.collinear
     cands = tuple(cl)
     conf = 1.0 - eb / second if second > 0.0 else 0.0
+    if len(cands) > 1:  # I10: a set whose commands moved apart is told by its thetas
+        top, t1, t2 = -1, 0.0, 0.0
+        for i in cands:
+            ti = abs(xs[i][0])
+            if ti > t1:
+                top, t1, t2 = i, ti, t1
+            elif ti > t2:
+                t2 = ti
+        # never away from the surface isolated last (as for a single candidate, it is kept)
+        told = (top >= 0 and (state.last < 0 or state.last == top) and t1 >= p.theta_min
+                and t2 <= 0.5 * t1)
+        if told:
+            gt = gs[top]
+            nt = math.sqrt(gt[0] * gt[0] + gt[1] * gt[1] + gt[2] * gt[2])
+            for i in cands:
+                g = gs[i]
+                ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+                cos = abs(g[0] * gt[0] + g[1] * gt[1] + g[2] * gt[2]) / (ng * nt + 1e-300)
+                if i != top and (cos < p.collinear
+                                 or command_correlation(new, i, top) >= p.apart):
+                    told = False
+        if told:
+            best, cands, conf = top, (top,), 1.0 - t2 / t1
     if len(cands) > 1:
         lc, lk, lo_, ls = state.last_terms
         if state.last >= 0 and state.last in cands:  # keep the last isolation's estimate
             ks0 = tuple([lk if i == state.last else 1.0 for i in range(m)])
             return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, lc, ks0, lo_, 0.0, ls, conf, fit,
-                                 _t(state.t_iso_s))
+                                 _t(state.t_iso_s), alike)
         return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m, 0.0, 0.0,
-                             0.0, conf, fit, _t(state.t_iso_s))
+                             0.0, conf, fit, _t(state.t_iso_s), alike)
     cls, k, off, th = classify(R[best], r[best], S, lo[best], hi[best], p.c_min_deg, p.tie)
     ks = tuple([k if i == best else 1.0 for i in range(m)])
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
     th2, c2 = xs[best]
     shift = th2 * delta_prev[best] + c2
     return (new._replace(t_iso_s=t_iso, last=best, last_terms=(cls, k, off, shift)),
-            FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso))
+            FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso, False))
 
 
 def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo: float,
@@ -252,4 +342,4 @@ def _t(t: float | None) -> float:
 
 def _nothing(m: int, t_iso: float | None) -> FdiTerms:
     return FdiTerms(ISOLATED_NONE, (), CLASS_NONE, (1.0,) * m, 0.0, 0.0, 0.0, 0.0, 0.0,
-                    _t(t_iso))
+                    _t(t_iso), False)

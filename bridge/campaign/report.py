@@ -134,7 +134,7 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
-    out += isolation_blocks(det, det_h, det_v)
+    out += isolation_blocks(fault_ok, healthy_ok, variants, isolation_variant(meta, det_v))
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),
             ("p", f"Recovered: {_criterion(meta)}."),
@@ -315,18 +315,37 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
 
 # -- rendering -----------------------------------------------------------------------------
 
-def isolation_blocks(det: list[dict[str, Any]], healthy: list[dict[str, Any]],
-                     variant: str) -> list[Block]:
-    """Fault isolation on the detection variant's runs: right and wrong among the detected,
-    isolations on healthy runs, the time to isolate, and the confusion matrix (failed
-    surface against the first surface named alone)."""
-    detected = [r for r in det if r["detected"]]
-    if not detected or "isolated_surface" not in detected[0]:
+def isolation_variant(meta: dict[str, Any], det_v: str) -> str:
+    """The variant whose isolation the confusion matrix shows: the last that reconfigures
+    (its controller probes what isolation cannot tell apart), else the detection one."""
+    variants: dict[str, Any] = meta["spec"].get("variants") or {}
+    out = det_v
+    for name, overlay in variants.items():
+        if overlay.get("controller", {}).get("reconfigure") is True:
+            out = str(name)
+    return out
+
+
+def isolation_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
+                     variants: list[str], shown: str) -> list[Block]:
+    """Fault isolation per variant: right and wrong among the detected, a frame naming
+    another surface, isolations on healthy runs; for variant ``shown`` the time to isolate
+    and the confusion matrix (failed surface against the first surface named alone)."""
+    if not any(r["detected"] for r in fault_ok) or "isolated_surface" not in fault_ok[0]:
         return []
-    right = sum(r["isolation_right"] is True for r in detected)
-    wrong = sum(r["isolation_right"] is False for r in detected)
-    ever_wrong = sum((r["isolated_wrong_frames"] or 0) > 0 for r in detected)
-    h_iso = sum((r["isolated_wrong_frames"] or 0) > 0 for r in healthy)
+    per = []
+    for v in variants:
+        detected = [r for r in fault_ok if r["variant"] == v and r["detected"]]
+        healthy = [r for r in healthy_ok if r["variant"] == v]
+        if not detected:
+            continue
+        right = sum(r["isolation_right"] is True for r in detected)
+        wrong = sum(r["isolation_right"] is False for r in detected)
+        ever_wrong = sum((r["isolated_wrong_frames"] or 0) > 0 for r in detected)
+        h_iso = sum((r["isolated_wrong_frames"] or 0) > 0 for r in healthy)
+        per.append([v, str(len(detected)), _rate(right, len(detected)),
+                    _rate(wrong, len(detected)), str(ever_wrong), _rate(h_iso, len(healthy))])
+    detected = [r for r in fault_ok if r["variant"] == shown and r["detected"]]
     surfaces = sorted({r["surface"] for r in detected})
     named = sorted({r["isolated_surface"] for r in detected if r["isolated_surface"]})
     cols = [*dict.fromkeys(surfaces + named)]
@@ -340,11 +359,13 @@ def isolation_blocks(det: list[dict[str, Any]], healthy: list[dict[str, Any]],
              for k in dict.fromkeys(r["kind"] for r in detected)]
     return [
         ("h2", "Fault isolation"),
-        ("p", f"On variant `{variant}`, of {len(detected)} detected faults the first surface"
-              f" named alone was the failed one in {_rate(right, len(detected))} and another"
-              f" in {_rate(wrong, len(detected))}; a frame named another surface at some"
-              f" time in {ever_wrong} runs. Healthy runs that isolated anything:"
-              f" {_rate(h_iso, len(healthy))}."),
+        ("p", "Right: the first surface named alone was the failed one; wrong: it was"
+              " another. A reconfiguring variant probes an ambiguous set, so its isolation"
+              " can differ from the others'."),
+        ("table", ["variant", "detected", "right", "wrong", "runs with a frame naming"
+                   " another", "healthy runs isolating"], per),
+        ("p", f"Variant `{shown}`: failed surface against the first surface named alone,"
+              " and the time to isolate."),
         ("table", ["failed → named", *cols, "none"], rows),
         ("table", ["kind", "time to isolate after the onset [s]: median (min, max)"], times),
     ]

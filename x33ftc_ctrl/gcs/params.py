@@ -62,6 +62,9 @@ PARAMS: tuple[ParamSpec, ...] = (
     ParamSpec("FDI_FIT_MIN", "fdi", "fit_min", doc="residual share the best fit must explain"),
     ParamSpec("FDI_AMBIGUITY", "fdi", "ambiguity", doc="fit-error factor of the candidates"),
     ParamSpec("FDI_COLLINEAR", "fdi", "collinear", doc="|cos| of columns not told apart"),
+    ParamSpec("FDI_APART", "fdi", "apart", doc="|command correlation| below which like"
+              " columns are told apart"),
+    ParamSpec("FDI_PROBE_DEG", "fdi", "probe_deg", doc="reconfiguration probe amplitude [deg]"),
     ParamSpec("REF_BANK_DEG", "reference", "bank_deg", doc="commanded bank [deg]"),
     ParamSpec("REF_AOA_DEG", "reference", "aoa_deg", doc="commanded angle of attack [deg]"),
     ParamSpec("REF_BETA_DEG", "reference", "beta_deg", doc="commanded sideslip [deg]"),

@@ -34,7 +34,9 @@ Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
   ``fdi_iso`` (the isolated surface's index in aircraft/x33 order; -1 none, -2 ambiguous).
 - STATUSTEXT on events: fault detection (CRITICAL), FTC engagement, each surface isolated
   (``FDI: rft stuck at 6.6 deg (conf 0.97)``, once per surface; an ambiguous isolation
-  once), the reconfiguration engaged, flight-model link lost and restored.
+  once), the reconfiguration engaged (``RECONF: probing the ambiguous surfaces`` when it
+  first probes an ambiguous set of like columns, ``RECONF: surface held, others
+  reallocated`` once a surface is held), flight-model link lost and restored.
 
 SYS_STATUS health: 3D_GYRO, ABSOLUTE_PRESSURE, DIFFERENTIAL_PRESSURE and
 ANGULAR_RATE_CONTROL healthy while state frames arrive; ATTITUDE_STABILIZATION healthy
@@ -115,6 +117,7 @@ class Telemetry(Messages):
         self._fdi_said: set[int] = set()
         """Isolated surfaces announced (STATUSTEXT once each; -2: ambiguous)."""
         self._reconf_said = False
+        self._probe_said = False
         self._drops_read = False
         """The kernel drop counts were read for this batch of messages."""
         fast = 1.0 / telemetry_hz
@@ -164,10 +167,15 @@ class Telemetry(Messages):
         if iso not in self._fdi_said and (iso >= 0 or iso == ISOLATED_AMBIGUOUS):
             self._fdi_said.add(iso)
             self.out.statustext(mavlink.MAV_SEVERITY_WARNING, fdi_text(log, self.surfaces))
-        if log.reconfigured and not self._reconf_said:
+        if log.reconfigured and iso >= 0 and not self._reconf_said:
             self._reconf_said = True
             self.out.statustext(mavlink.MAV_SEVERITY_WARNING,
                                 f"RECONF: surface held, others reallocated t={log.t_s:.2f}")
+        elif (log.reconfigured and iso == ISOLATED_AMBIGUOUS and not self._reconf_said
+              and not self._probe_said):
+            self._probe_said = True
+            self.out.statustext(mavlink.MAV_SEVERITY_WARNING,
+                                f"RECONF: probing the ambiguous surfaces t={log.t_s:.2f}")
 
     def set_link_lost(self, lost: bool, timeout_s: float) -> None:
         if lost == self.link_lost:
