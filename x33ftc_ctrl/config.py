@@ -154,7 +154,7 @@ class FtcParams:
 
 @dataclass(frozen=True)
 class FdiParams:
-    """Fault isolation and estimation after detection (x33ftc_ctrl.fdi, I1-I8)."""
+    """Fault isolation and estimation after detection (x33ftc_ctrl.fdi, I1-I10)."""
 
     baseline_s: float = 1.0
     """Time constant of the healthy torque residual's average before Td [s]."""

@@ -10,7 +10,7 @@ each fitted by least squares with forgetting to the torque residual.
 | theta_i | I5  | hypothesis i: d = g_i (theta_i delta_i + c_i)                 | -           |
 | c_i     | I5  | (delta_i the command of the previous frame)                   | deg         |
 | e_i     | I6  | discounted squared fit error of hypothesis i; e_0 = no fault  | rad^2/s^4   |
-| rho_ij  | I9  | correlation of the commands of surfaces i and j over the memory | -         |
+| rho_ij  | I9  | correlation of the commands of surfaces i and j (memory)     | -           |
 
 I1  tau = J (omega - omega_prev) / dt + omega_prev x J omega_prev - M_aero_prev - B_prev delta_prev
 I2  before Td: tau0 <- tau0 + (dt / baseline_s) (tau - tau0); frozen from Td on
@@ -33,6 +33,12 @@ I8  class of the isolated surface: the best of three one-parameter fits on its s
     hard-over when |c| is within 10 % of a limit) and bias (theta = 0, c = r2 / R22); an
     offset below c_min is no stuck position or bias, and a loss within ``tie`` of the
     best is taken (while the command holds still the three fit alike).
+I9  from Td, with the same mu, for the pairs of like columns (|cos| >= collinear) at the
+    first frame after Td: n <- mu n + 1, s_i <- mu s_i + delta_i,
+    q_i <- mu q_i + delta_i^2, p_ij <- mu p_ij + delta_i delta_j, and
+    rho_ij = (n p_ij - s_i s_j) / sqrt((n q_i - s_i^2)(n q_j - s_j^2)); |rho| = 1 when a
+    command held still (its variance below (1e-3 deg)^2) and for any other pair (I7 then
+    keeps like columns together, as without I9).
 I10 an ambiguous set A of collinear columns (|cos(g_j, g_top)| >= collinear) whose
     commands moved apart (|rho_j,top| < apart) is told by the thetas of I5:
     top = argmax |theta_j| over A is isolated when |theta_top| >= theta_min and every
@@ -43,10 +49,6 @@ I10 an ambiguous set A of collinear columns (|cos(g_j, g_top)| >= collinear) who
     differ (the elevons of one side, |cos| = 0.989) are left to I7's errors: the thetas
     of their fits also take up the fault's onset, and told a bias on one for the other
     on JSBSim.
-I9  from Td, with the same mu: n <- mu n + 1, s_i <- mu s_i + delta_i,
-    q_i <- mu q_i + delta_i^2, p_ij <- mu p_ij + delta_i delta_j, and
-    rho_ij = (n p_ij - s_i s_j) / sqrt((n q_i - s_i^2)(n q_j - s_j^2)); |rho| = 1 when a
-    command held still (its variance below (1e-3 deg)^2).
 
 Why this method: a fault of surface i changes the torque only along b_i (d = g_i times a
 scalar), so the direction of the residual names the surface, and the scalar's dependence
@@ -105,11 +107,12 @@ class FdiState(NamedTuple):
     last_terms: tuple[int, float, float, float]
     """Its class, k, offset and shift at that frame."""
     n: float
-    """I9: the discounted count, and per surface the sums of the command and its square,
-    and per pair i < j (in the order (0,1), (0,2), ..., (1,2), ...) of their product."""
-    s: tuple[float, ...]
-    q: tuple[float, ...]
-    pq: tuple[float, ...]
+    """I9: the discounted count."""
+    pairs: tuple[tuple[int, int], ...]
+    """I9: the pairs i < j of like columns at the first frame after Td, whose commands'
+    correlation is kept."""
+    psums: tuple[tuple[float, float, float, float, float], ...]
+    """Per pair: (s_i, s_j, q_i, q_j, p_ij)."""
 
 
 class FdiTerms(NamedTuple):
@@ -137,25 +140,39 @@ class FdiTerms(NamedTuple):
 
 def fdi_init(m: int) -> FdiState:
     return FdiState((0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
-                    None, -1, (CLASS_NONE, 1.0, 0.0, 0.0), 0.0, (0.0,) * m, (0.0,) * m,
-                    (0.0,) * (m * (m - 1) // 2))
+                    None, -1, (CLASS_NONE, 1.0, 0.0, 0.0), 0.0, (), ())
 
 
 def command_correlation(state: FdiState, i: int, j: int) -> float:
-    """|rho_ij| of I9 (1 when either command held still, or before any sample)."""
-    if i == j:
-        return 1.0
+    """|rho_ij| of I9: 1 when either command held still, before any sample, and for a
+    pair not kept (columns unlike at the first frame after Td)."""
     a, b = (i, j) if i < j else (j, i)
-    m = len(state.s)
-    n = state.n
-    sa, sb = state.s[a], state.s[b]
-    va = n * state.q[a] - sa * sa
-    vb = n * state.q[b] - sb * sb
-    floor = 1e-6 * n * n
-    if va <= floor or vb <= floor:
-        return 1.0
-    cov = n * state.pq[a * m - a * (a + 1) // 2 + b - a - 1] - sa * sb
-    return min(1.0, abs(cov) / math.sqrt(va * vb))
+    for k in range(len(state.pairs)):
+        pr = state.pairs[k]
+        if pr[0] == a and pr[1] == b:
+            sa, sb, qa, qb, pab = state.psums[k]
+            n = state.n
+            va = n * qa - sa * sa
+            vb = n * qb - sb * sb
+            floor = 1e-6 * n * n
+            if va <= floor or vb <= floor:
+                return 1.0
+            return min(1.0, abs(n * pab - sa * sb) / math.sqrt(va * vb))
+    return 1.0
+
+
+def _like_pairs(gs: list[Vec3], collinear: float) -> tuple[tuple[int, int], ...]:
+    """The pairs i < j whose columns point the same way (|cos| >= collinear)."""
+    out: list[tuple[int, int]] = []
+    for i in range(len(gs)):
+        a = gs[i]
+        na = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+        for j in range(i + 1, len(gs)):
+            g = gs[j]
+            ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
+            if abs(a[0] * g[0] + a[1] * g[1] + a[2] * g[2]) >= collinear * (na * ng + 1e-300):
+                out.append((i, j))
+    return tuple(out)
 
 
 def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_prev: Vec3,
@@ -184,7 +201,8 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         a = min(1.0, dt / p.baseline_s)
         t0 = (t0[0] + a * (tau[0] - t0[0]), t0[1] + a * (tau[1] - t0[1]),
               t0[2] + a * (tau[2] - t0[2]))
-        return state._replace(tau0=t0), idle
+        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s,
+                        state.last, state.last_terms, state.n, state.pairs, state.psums), idle
     d0 = w[0] * (tau[0] - t0[0])
     d1 = w[1] * (tau[1] - t0[1])
     d2 = w[2] * (tau[2] - t0[2])
@@ -221,22 +239,22 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         xs.append((th, c))
         e = S - 2.0 * (th * r1 + c * r2) + th * th * R11 + 2.0 * th * c * R12 + c * c * R22
         errs.append(max(e, 0.0))
-    # I9
-    sn: list[float] = []
-    qn: list[float] = []
-    for i in range(m):
-        di = delta_prev[i]
-        sn.append(mu * state.s[i] + di)
-        qn.append(mu * state.q[i] + di * di)
-    pn: list[float] = []
-    kp = 0
-    for i in range(m):
-        di = delta_prev[i]
-        for j in range(i + 1, m):
-            pn.append(mu * state.pq[kp] + di * delta_prev[j])
-            kp += 1
-    new = state._replace(R=tuple(R), r=tuple(r), S=S, samples=state.samples + 1,
-                         n=mu * state.n + 1.0, s=tuple(sn), q=tuple(qn), pq=tuple(pn))
+    # I9: the like pairs chosen once, at the first frame after Td
+    pairs = state.pairs
+    psums = state.psums
+    if state.samples == 0:
+        pairs = _like_pairs(gs, p.collinear)
+        psums = ((0.0, 0.0, 0.0, 0.0, 0.0),) * len(pairs)
+    ps: list[tuple[float, float, float, float, float]] = []
+    for ip in range(len(pairs)):
+        pa, pb = pairs[ip]
+        da, db = delta_prev[pa], delta_prev[pb]
+        sa, sb, qa, qb, pab = psums[ip]
+        ps.append((mu * sa + da, mu * sb + db, mu * qa + da * da, mu * qb + db * db,
+                   mu * pab + da * db))
+    # (built whole: a NamedTuple's _replace is an interpreted call, compiled or not)
+    new = FdiState(t0, tuple(R), tuple(r), S, state.samples + 1, state.t_iso_s, state.last,
+                   state.last_terms, mu * state.n + 1.0, pairs, tuple(ps))
     if t_s - td_s < p.min_time_s or S <= 0.0:
         return new, _nothing(m, state.t_iso_s)
     best = 0
@@ -301,7 +319,8 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
     th2, c2 = xs[best]
     shift = th2 * delta_prev[best] + c2
-    return (new._replace(t_iso_s=t_iso, last=best, last_terms=(cls, k, off, shift)),
+    return (FdiState(t0, new.R, new.r, S, new.samples, t_iso, best, (cls, k, off, shift),
+                     new.n, pairs, new.psums),
             FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso, False))
 
 

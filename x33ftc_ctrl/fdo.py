@@ -106,4 +106,5 @@ def fdo_propagate(
         fl[1] + dt * (-lam[1] * fl[1] + bound[1]),
         fl[2] + dt * (-lam[2] * fl[2] + bound[2]),
     )
-    return state._replace(omega_hat=oh_next, filt=fl_next)
+    # built whole: a NamedTuple's _replace is an interpreted call, compiled or not
+    return FdoState(oh_next, fl_next, state.residual0, state.t0_s, state.td_s)
