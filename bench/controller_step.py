@@ -97,6 +97,7 @@ def main() -> dict[str, float]:
         "experiment_jsbsim_wall_s": round(wall, 3),
         "calibration_us": round(cal, 3),
         "controller_step_over_calibration": round(med / cal, 3),
+        "controller_step_reconfig_over_calibration": round(statistics.median(rec) / cal, 3),
         "controller_compiled": bool(x33ftc_ctrl.COMPILED),
     }
     print(f"controller step: median {med:.1f} us; in-process JSBSim experiment: real-time"

@@ -192,6 +192,8 @@ def test_what_the_rows_say(reference: Path) -> None:
     for r in named:
         assert r["isolation_right"] == (r["isolated_surface"] == r["surface"])
         assert r["isolation_s"] >= r["delay_s"]
+        assert r["isolated_class"] in ("loe", "stuck", "hardover", "bias")
+    assert all(r["isolated_class"] == "" for r in rows if not r["isolated_surface"])
     # time series for the chosen runs (all recovered here: the worst one and one by id)
     camp = load_campaign(str(reference.parent / "tiny.toml"))
     chosen = pick_series(camp, rows)

@@ -22,8 +22,10 @@
 - ``diverged``: \\|e_i\\| > divergence_deg or a non-finite state; the run stops there;
 - isolation (x33ftc_ctrl.fdi): ``isolated_surface`` the first surface named alone ("" if
   none), ``isolation_right`` whether it is the failed one (None on healthy runs and
-  without an isolation), ``isolation_s`` its time after t_f, ``isolated_wrong_frames`` the
-  frames naming any other surface (on a healthy run: any surface).
+  without an isolation), ``isolation_s`` its time after t_f, ``isolated_class`` the class
+  given to it at the last frame naming it alone (``x33ftc_ctrl.fdi.CLASS_NAMES``; "" if
+  none), ``isolated_wrong_frames`` the frames naming any other surface (on a healthy run:
+  any surface).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from typing import Any
 
 from bridge.faults import FaultInjector
 from x33ftc_ctrl.controller import StepLog
+from x33ftc_ctrl.fdi import CLASS_NAMES
 
 SCALES = (0.5, 0.75, 1.0, 1.5, 2.0)
 DEG = 180.0 / math.pi
@@ -63,6 +66,7 @@ class RunMetrics:
         self.iso_first = -1
         self.iso_t = math.nan
         self.iso_wrong = 0
+        self.iso_class = -1
         self.arm = arm_time_s
         self.settle_at = math.inf if onset_s is None else onset_s + settle_s
         self.max_error, self.divergence = max_error_deg, divergence_deg
@@ -96,6 +100,8 @@ class RunMetrics:
         if iso >= 0:
             if self.iso_first < 0:
                 self.iso_first, self.iso_t = iso, t
+            if iso == self.iso_first:
+                self.iso_class = log.fdi_class
             if iso != self.failed:
                 self.iso_wrong += 1
         pk = max(map(abs, plant.applied_deg()))
@@ -168,5 +174,6 @@ class RunMetrics:
             else None
         out["isolation_s"] = (self.iso_t - onset if first >= 0 and onset is not None
                               else None)
+        out["isolated_class"] = CLASS_NAMES[self.iso_class] if self.iso_class >= 0 else ""
         out["isolated_wrong_frames"] = self.iso_wrong
         return out

@@ -315,6 +315,12 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
 
 # -- rendering -----------------------------------------------------------------------------
 
+CLASS_OF_KIND = {"loe": "loe", "floating": "loe", "stuck": "stuck", "hardover": "hardover",
+                 "bias": "bias"}
+"""The class isolation should give each injected kind: a floating surface trails at 0 deg
+and gives no moment, which is a loss with k = 0."""
+
+
 def isolation_variant(meta: dict[str, Any], det_v: str) -> str:
     """The variant whose isolation the confusion matrix shows: the last that reconfigures
     (its controller probes what isolation cannot tell apart), else the detection one."""
@@ -343,8 +349,11 @@ def isolation_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, 
         wrong = sum(r["isolation_right"] is False for r in detected)
         ever_wrong = sum((r["isolated_wrong_frames"] or 0) > 0 for r in detected)
         h_iso = sum((r["isolated_wrong_frames"] or 0) > 0 for r in healthy)
+        cls = sum(r["isolation_right"] is True
+                  and r.get("isolated_class") == CLASS_OF_KIND.get(r["kind"]) for r in detected)
         per.append([v, str(len(detected)), _rate(right, len(detected)),
-                    _rate(wrong, len(detected)), str(ever_wrong), _rate(h_iso, len(healthy))])
+                    _rate(wrong, len(detected)), _rate(cls, right), str(ever_wrong),
+                    _rate(h_iso, len(healthy))])
     detected = [r for r in fault_ok if r["variant"] == shown and r["detected"]]
     surfaces = sorted({r["surface"] for r in detected})
     named = sorted({r["isolated_surface"] for r in detected if r["isolated_surface"]})
@@ -360,10 +369,12 @@ def isolation_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, 
     return [
         ("h2", "Fault isolation"),
         ("p", "Right: the first surface named alone was the failed one; wrong: it was"
-              " another. A reconfiguring variant probes an ambiguous set, so its isolation"
-              " can differ from the others'."),
-        ("table", ["variant", "detected", "right", "wrong", "runs with a frame naming"
-                   " another", "healthy runs isolating"], per),
+              " another. Class right: of the right ones, the class at the last frame naming"
+              " the surface is the injected kind's (a floating surface is a loss, k = 0). A"
+              " reconfiguring variant probes an ambiguous set and the held surface, so its"
+              " isolation and classes can differ from the others'."),
+        ("table", ["variant", "detected", "right", "wrong", "class right", "runs with a frame"
+                   " naming another", "healthy runs isolating"], per),
         ("p", f"Variant `{shown}`: failed surface against the first surface named alone,"
               " and the time to isolate."),
         ("table", ["failed → named", *cols, "none"], rows),

@@ -50,7 +50,7 @@ METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float6
               ("recovered", pa.bool_()), ("diverged", pa.bool_()),
               ("diverged_why", pa.string()), ("isolated_surface", pa.string()),
               ("isolation_right", pa.bool_()), ("isolation_s", pa.float64()),
-              ("isolated_wrong_frames", pa.int64())])
+              ("isolated_class", pa.string()), ("isolated_wrong_frames", pa.int64())])
 SCHEMA = pa.schema(AXES + RUN + METRICS)
 METRIC_NAMES = [n for n, _ in METRICS]
 """What a rerun must reproduce exactly (the run's own figures)."""
