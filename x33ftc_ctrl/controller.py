@@ -101,7 +101,8 @@ class StepLog(NamedTuple):
     fdi_confidence: float
     fdi_fit: float
     reconfigured: bool
-    """The reconfiguring allocation is in use (controller.reconfigure, after isolation)."""
+    """The reconfiguring allocation is in use (controller.reconfigure: after isolation, or
+    while an ambiguous set of like columns is probed)."""
 
 
 class ControllerError(ValueError):
