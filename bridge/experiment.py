@@ -26,15 +26,9 @@ from bridge.metrics import CaseResult, summarise
 from bridge.plant import JSBSimPlant, PlantState
 from bridge.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import (
-    Controller,
-    Measurement,
-    StepLog,
-    log_columns,
-    log_scales,
-    log_values,
-)
+from x33ftc_ctrl.controller import Controller, Measurement
 from x33ftc_ctrl.kinematics import attitude_from_reentry
+from x33ftc_ctrl.steplog import StepLog, log_columns, log_scales, log_values
 from x33ftc_ctrl.vehicle import Vehicle, load_vehicle, qbar_psf_from_pa
 from x33ftc_ctrl.wire import (
     CommandFrame,

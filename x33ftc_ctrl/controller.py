@@ -39,6 +39,7 @@ from x33ftc_ctrl.fdi import (
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.steplog import StepLog
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
 from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
 from x33ftc_ctrl.wls import wls_allocate
@@ -63,46 +64,6 @@ class Measurement(NamedTuple):
     omega_rad_s: Vec3
     qbar_pa: float
     mach: float
-
-
-class StepLog(NamedTuple):
-    """Every term of one frame (rad, rad/s, ft*lbf, deg)."""
-
-    t_s: float
-    gamma: Vec3
-    gamma_d: Vec3
-    omega: Vec3
-    x2d: Vec3
-    alpha2: Vec3
-    z1: Vec3
-    z2: Vec3
-    eta_hat: Vec3
-    u_N: Vec3
-    u_C: Vec3
-    u: Vec3
-    M_aero: Vec3
-    delta_deg: tuple[float, ...]
-    """Commanded after limiting."""
-    delta_unlimited_deg: tuple[float, ...]
-    saturated: bool
-    residual: Vec3
-    threshold: Vec3
-    exceeded: bool
-    alarm: bool
-    ftc_engaged: bool
-    fdi_isolated: int
-    """The isolated surface's index; -1 none, -2 ambiguous (x33ftc_ctrl.fdi)."""
-    fdi_class: int
-    """x33ftc_ctrl.fdi.CLASS_NAMES index of the isolated surface's fault."""
-    fdi_k: tuple[float, ...]
-    """Estimated effectiveness per surface."""
-    fdi_offset_deg: float
-    fdi_shift_deg: float
-    fdi_confidence: float
-    fdi_fit: float
-    reconfigured: bool
-    """The reconfiguring allocation is in use (controller.reconfigure: after isolation, or
-    while an ambiguous set of like columns is probed)."""
 
 
 class ControllerError(ValueError):
@@ -236,8 +197,6 @@ class Controller:
         shift_deg = self._held_shift
         u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
                  u[2] - B[2][i] * shift_deg)
-        prev = self._delta_prev
-        lo, hi = self._wls_bounds()
         # the probe: a square wave on the held surface for probe_s after the isolation, so
         # that a loss (moment proportional to the command), a stuck surface and a bias can
         # be told apart; the other surfaces take up its nominal torque
@@ -246,14 +205,23 @@ class Controller:
         if el < self._probe_s:
             a = self._probe_deg
             dither = a if math.sin(2.0 * math.pi * self._probe_hz * el) >= 0.0 else -a
-        lo[i] = hi[i] = min(self._hi[i], max(self._lo[i], self._held_deg + dither))
-        res = wls_allocate(B, u_eff, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
-                           start=prev, active=self._wls_active)
+        return self._allocate_pinned(B, u_eff, u, (i,), (self._held_deg + dither,))
+
+    def _allocate_pinned(self, B: BMatrix, u_alloc: Vec3, u: Vec3, pins: tuple[int, ...],
+                         at_deg: tuple[float, ...]) -> Allocation:
+        """The WLS optimum of ``u_alloc`` with the surfaces ``pins`` pinned at ``at_deg``
+        (within their position limits), the others within :meth:`_wls_bounds`; saturated
+        when another surface is at a bound (the pinned ones are by construction)."""
+        lo, hi = self._wls_bounds()
+        for n in range(len(pins)):
+            j = pins[n]
+            lo[j] = hi[j] = min(self._hi[j], max(self._lo[j], at_deg[n]))
+        res = wls_allocate(B, u_alloc, tuple(lo), tuple(hi), self._wls_gamma,
+                           w_u=self._wls_wu, start=self._delta_prev, active=self._wls_active)
         self._wls_active = res.active
-        act = res.active
-        saturated = False  # the held surface is at its bounds by construction: not counted
-        for j in range(len(act)):
-            if j != i and act[j] != 0:
+        saturated = False
+        for j in range(len(res.active)):
+            if res.active[j] != 0 and j not in pins:
                 saturated = True
         return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
                           torque(B, res.delta_deg))
@@ -281,21 +249,12 @@ class Controller:
         if el >= self._probe_s:
             self._amb, self._amb_done = (), True
             return None
-        lo, hi = self._wls_bounds()
         a, f = self._probe_deg, self._probe_hz
+        at: list[float] = []
         for n in range(len(self._amb)):
-            j = self._amb[n]
             dither = a if math.sin(2.0 * math.pi * f * float(1 << n) * el) >= 0.0 else -a
-            lo[j] = hi[j] = min(self._hi[j], max(self._lo[j], self._amb_deg[n] + dither))
-        res = wls_allocate(B, u, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
-                           start=self._delta_prev, active=self._wls_active)
-        self._wls_active = res.active
-        saturated = False  # the probed surfaces are at their bounds by construction
-        for j in range(len(res.active)):
-            if res.active[j] != 0 and j not in self._amb:
-                saturated = True
-        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
-                          torque(B, res.delta_deg))
+            at.append(self._amb_deg[n] + dither)
+        return self._allocate_pinned(B, u, u, self._amb, tuple(at))
 
     def reconfigure(self, config: Config) -> None:
         """New gains or settings from the next step on, keeping the state (filter, adaptation,
@@ -438,56 +397,3 @@ class Controller:
             engaged, fdi.isolated, fdi.fault_class, fdi.k_hat, fdi.offset_deg, fdi.shift_deg,
             fdi.confidence, fdi.fit, reconf,
         )
-
-
-_DEG_TERMS = ("gamma", "gamma_d", "omega", "x2d", "alpha2", "z1", "z2")
-
-
-def log_columns(surfaces: tuple[str, ...]) -> list[str]:
-    """Column names of the controller log, one row per :class:`StepLog` (units in names)."""
-    att = ("bank", "aoa", "beta")
-
-    def v3(base: str, unit: str) -> list[str]:
-        return [f"{base}_{a}_{unit}" for a in ("x", "y", "z")]
-
-    cols = ["t_s"]
-    cols += [f"{a}_deg" for a in att] + [f"{a}_cmd_deg" for a in att]
-    cols += [f"{a}_deg_s" for a in ("p", "q", "r")]
-    cols += v3("x2d", "deg_s") + v3("alpha2", "deg_s") + [f"z1_{a}_deg" for a in att]
-    cols += v3("z2", "deg_s") + v3("eta_hat", "ftlbf")
-    cols += v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("u", "ftlbf") + v3("m_aero", "ftlbf")
-    cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_unlimited_deg" for s in surfaces]
-    cols += ["saturated", *v3("residual", "rad_s"), *v3("threshold", "rad_s")]
-    cols += ["exceeded", "alarm", "ftc_engaged", "fdi_isolated", "fdi_class"]
-    cols += [f"fdi_k_{s}" for s in surfaces]
-    cols += ["fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit", "reconfigured"]
-    return cols
-
-
-def log_scales(surfaces: tuple[str, ...]) -> list[float]:
-    """Per column of :func:`log_columns`: the factor from :func:`log_values` to the column's
-    unit (radians to degrees for the attitude and rate terms)."""
-    out: list[float] = []
-    for name, value in zip(StepLog._fields, _field_sizes(len(surfaces)), strict=True):
-        out += [_DEG if name in _DEG_TERMS else 1.0] * value
-    return out
-
-
-def _field_sizes(m: int) -> list[int]:
-    sizes = {"delta_deg": m, "delta_unlimited_deg": m, "fdi_k": m}
-    scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged", "fdi_isolated",
-               "fdi_class", "fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit",
-               "reconfigured"}
-    return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
-
-
-def log_values(log: StepLog) -> list[float]:
-    """The StepLog flattened in :func:`log_columns` order, raw units (radians)."""
-    row: list[float] = []
-    ext = row.extend
-    for value in log:
-        if isinstance(value, tuple):
-            ext(value)
-        else:
-            row.append(float(value))
-    return row

@@ -47,13 +47,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.binlog import BinaryLog
 from x33ftc_ctrl.config import ConfigError, load_config
-from x33ftc_ctrl.controller import (
-    Controller,
-    ControllerError,
-    log_columns,
-    log_scales,
-    log_values,
-)
+from x33ftc_ctrl.controller import Controller, ControllerError
 from x33ftc_ctrl.cycletrace import CONTROLLER_MARKS, CycleTrace
 from x33ftc_ctrl.gcs import (
     DEFAULT_GCS_PORT,
@@ -64,6 +58,7 @@ from x33ftc_ctrl.gcs import (
     load_key,
     param_get,
 )
+from x33ftc_ctrl.steplog import log_columns, log_scales, log_values
 from x33ftc_ctrl.udp import kernel_drops, udp_socket
 from x33ftc_ctrl.wait import STRATEGIES, Waiter
 from x33ftc_ctrl.wire import (

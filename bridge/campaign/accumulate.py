@@ -34,8 +34,8 @@ import math
 from typing import Any
 
 from bridge.faults import FaultInjector
-from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.fdi import CLASS_NAMES
+from x33ftc_ctrl.steplog import StepLog
 
 SCALES = (0.5, 0.75, 1.0, 1.5, 2.0)
 DEG = 180.0 / math.pi

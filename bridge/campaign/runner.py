@@ -23,8 +23,9 @@ from bridge.campaign.spec import RunSpec
 from bridge.experiment import ExperimentSpec, History, build_case, columns, fly
 from bridge.faults import FaultInjector
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import NonFiniteMeasurementError, StepLog
+from x33ftc_ctrl.controller import NonFiniteMeasurementError
 from x33ftc_ctrl.kinematics import KinematicsSingularError
+from x33ftc_ctrl.steplog import StepLog
 from x33ftc_ctrl.vehicle import Vehicle, load_vehicle
 
 _VEHICLE: list[Vehicle] = []

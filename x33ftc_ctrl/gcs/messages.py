@@ -9,10 +9,10 @@ from collections.abc import Callable
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.fdi import CLASS_NAMES
 from x33ftc_ctrl.gcs.outbox import Outbox
 from x33ftc_ctrl.kinematics import quat_to_euler
+from x33ftc_ctrl.steplog import StepLog
 from x33ftc_ctrl.wire import MAV_MODE_FLAG_HIL_ENABLED, MAV_MODE_FLAG_SAFETY_ARMED, StateFrame
 
 COUNTERS = ("rx_dgram", "rx_ok", "rx_bad", "rx_crc", "rx_unknown", "rx_target", "rx_value",

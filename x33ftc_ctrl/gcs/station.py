@@ -31,12 +31,12 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink
 
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.gcs.failure import FailureForwarder, FailureRequest
 from x33ftc_ctrl.gcs.outbox import Outbox
 from x33ftc_ctrl.gcs.params import ParamProtocol
 from x33ftc_ctrl.gcs.signing import Verifier, sign_outgoing
 from x33ftc_ctrl.gcs.telemetry import COUNTERS, Telemetry
+from x33ftc_ctrl.steplog import StepLog
 from x33ftc_ctrl.udp import kernel_drops
 from x33ftc_ctrl.wire import CrcError, StateFrame, WireError, iter_frames
 

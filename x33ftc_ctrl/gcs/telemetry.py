@@ -55,10 +55,10 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from x33ftc_ctrl.controller import StepLog
 from x33ftc_ctrl.fdi import ISOLATED_AMBIGUOUS
 from x33ftc_ctrl.gcs.messages import COUNTERS, LINK_COUNTERS, Messages, fdi_text
 from x33ftc_ctrl.gcs.outbox import Outbox
+from x33ftc_ctrl.steplog import StepLog
 from x33ftc_ctrl.wire import StateFrame
 
 __all__ = ["COUNTERS", "LINK_COUNTERS", "Telemetry", "fdi_text"]
