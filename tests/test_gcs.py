@@ -427,8 +427,8 @@ def test_message_intervals_from_the_ground_station() -> None:
         fast = st.run(2.0)
         assert 99 <= _count(fast, "ATTITUDE") <= 101 and _count(fast, "VFR_HUD") == 0
         assert 19 <= _count(fast, "ALTITUDE") <= 21
-        # one stream: 9 FDO values, fdi_k_<surface> for each surface, fdi_iso
-        n = 9 + len(SURFACES) + 1
+        # one stream: 9 FDO values, fdi_k_<surface> for each surface, fdi_iso, fdi_set
+        n = 9 + len(SURFACES) + 2
         assert n * 19 <= _count(fast, "NAMED_VALUE_FLOAT") <= n * 21
         # read back: the interval, -1 for off, 0 for a message that is not streamed
         for mid, want in ((S.MAVLINK_MSG_ID_ATTITUDE, 20000), (S.MAVLINK_MSG_ID_VFR_HUD, -1),
@@ -689,7 +689,8 @@ def test_isolation_statustext() -> None:
          "FDI: rei loss, k 0.56 (conf 0.99)"),
         (dict(fdi_isolated=2, fdi_class=4, fdi_offset_deg=2.0, fdi_confidence=0.9),
          "FDI: rft bias +2.0 deg (conf 0.90)"),
-        (dict(fdi_isolated=-2), "FDI: ambiguous at t=0.00 s (columns alike)"),
+        (dict(fdi_isolated=-2, fdi_set=0b110000), "FDI: ambiguous rvr/lvr at t=0.00 s"),
+        (dict(fdi_isolated=-2, fdi_set=0b11110011), "FDI: ambiguous 6 surfaces at t=0.00 s"),
     ]
     for fields, text in cases:
         got = fdi_text(log._replace(**fields), SURFACES)
@@ -712,7 +713,8 @@ def test_each_isolation_is_announced_once_over_the_link() -> None:
         log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
                                             (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
         state = StateFrame(*([0] * len(StateFrame._fields)))
-        seq = [dict(fdi_isolated=-1), dict(fdi_isolated=-2), dict(fdi_isolated=2, fdi_class=1),
+        seq = [dict(fdi_isolated=-1), dict(fdi_isolated=-2, fdi_set=0b1010),
+               dict(fdi_isolated=2, fdi_class=1),
                dict(fdi_isolated=-2, reconfigured=True), dict(fdi_isolated=-2, reconfigured=True),
                dict(fdi_isolated=2, fdi_class=1),
                dict(fdi_isolated=2, fdi_class=1, reconfigured=True),
@@ -728,7 +730,7 @@ def test_each_isolation_is_announced_once_over_the_link() -> None:
                 data += gcs.recv(65535)
         mav = mavlink.MAVLink(None)
         texts = [m.text for m in mav.parse_buffer(data) or [] if m.get_type() == "STATUSTEXT"]
-        assert texts == ["FDI: ambiguous at t=0.00 s (columns alike)",
+        assert texts == ["FDI: ambiguous lei/lft at t=0.00 s",
                          "FDI: rft loss, k 1.00 (conf 0.00)",
                          "RECONF: probing the ambiguous surfaces t=0.00",
                          "RECONF: surface held, others reallocated t=0.00"]

@@ -178,6 +178,12 @@ def test_the_reconfiguring_controller_tells_the_rudders_apart_with_its_probe() -
     assert {NAMES[int(i)] for i in iso if i >= 0} == {"lvr"}
     t_amb, t_iso = t[np.argmax(iso == -2)], t[np.argmax(iso >= 0)]
     assert t[np.argmax(rc > 0)] == t_amb < t_iso  # the probe starts at the ambiguity
+    # the log names the set, and the time of the isolation from then on
+    rudders = 1 << NAMES.index("lvr") | 1 << NAMES.index("rvr")
+    assert res.col("fdi_set")[np.argmax(iso == -2)] == rudders  # the set probed
+    assert set(res.col("fdi_set")[iso >= 0]) == {1 << NAMES.index("lvr")}
+    t_col = res.col("fdi_t_iso_s")
+    assert np.all(t_col[t < t_iso] == -1.0) and np.all(t_col[t >= t_iso] == t_iso)
     assert CLASS_NAMES[int(res.col("fdi_class")[-1])] == "stuck"
     # one allocation commands the two alike; the probe moves them apart by its 2 x 1 deg
     lvr, rvr = res.col("lvr_cmd_deg"), res.col("rvr_cmd_deg")

@@ -39,7 +39,7 @@ from x33ftc_ctrl.fdi import (
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
-from x33ftc_ctrl.steplog import StepLog
+from x33ftc_ctrl.steplog import StepLog, surface_bits
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
 from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
 from x33ftc_ctrl.wls import wls_allocate
@@ -394,6 +394,7 @@ class Controller:
             t_s, x1, self._gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
             u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
-            engaged, fdi.isolated, fdi.fault_class, fdi.k_hat, fdi.offset_deg, fdi.shift_deg,
-            fdi.confidence, fdi.fit, reconf,
+            engaged, fdi.isolated, surface_bits(fdi.candidates), fdi.fault_class, fdi.k_hat,
+            fdi.offset_deg, fdi.shift_deg, fdi.confidence, fdi.fit,
+            fdi.t_iso_s if finite(fdi.t_iso_s) else -1.0, reconf,
         )

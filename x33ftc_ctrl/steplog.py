@@ -49,6 +49,9 @@ class StepLog(NamedTuple):
     ftc_engaged: bool
     fdi_isolated: int
     """The isolated surface's index; -1 none, -2 ambiguous (x33ftc_ctrl.fdi)."""
+    fdi_set: int
+    """The candidate surfaces as bits (bit i: surface i in aircraft/x33 order): the
+    isolated one alone, or the ambiguous set; 0 for none."""
     fdi_class: int
     """x33ftc_ctrl.fdi.CLASS_NAMES index of the isolated surface's fault."""
     fdi_k: tuple[float, ...]
@@ -57,12 +60,28 @@ class StepLog(NamedTuple):
     fdi_shift_deg: float
     fdi_confidence: float
     fdi_fit: float
+    fdi_t_iso_s: float
+    """When a surface was first isolated alone; -1 before (a number, so that logs compare
+    exactly)."""
     reconfigured: bool
     """The reconfiguring allocation is in use (controller.reconfigure: after isolation, or
     while an ambiguous set of like columns is probed)."""
 
 
 _DEG_TERMS = ("gamma", "gamma_d", "omega", "x2d", "alpha2", "z1", "z2")
+
+
+def surface_bits(surfaces: tuple[int, ...]) -> int:
+    """Surface indices as bits (``fdi_set``)."""
+    out = 0
+    for i in surfaces:
+        out |= 1 << i
+    return out
+
+
+def surfaces_of(bits: int, names: tuple[str, ...]) -> list[str]:
+    """The names of the surfaces set in ``bits``, in aircraft/x33 order."""
+    return [n for i, n in enumerate(names) if bits >> i & 1]
 
 
 def log_columns(surfaces: tuple[str, ...]) -> list[str]:
@@ -80,9 +99,10 @@ def log_columns(surfaces: tuple[str, ...]) -> list[str]:
     cols += v3("u_n", "ftlbf") + v3("u_c", "ftlbf") + v3("u", "ftlbf") + v3("m_aero", "ftlbf")
     cols += [f"{s}_cmd_deg" for s in surfaces] + [f"{s}_unlimited_deg" for s in surfaces]
     cols += ["saturated", *v3("residual", "rad_s"), *v3("threshold", "rad_s")]
-    cols += ["exceeded", "alarm", "ftc_engaged", "fdi_isolated", "fdi_class"]
+    cols += ["exceeded", "alarm", "ftc_engaged", "fdi_isolated", "fdi_set", "fdi_class"]
     cols += [f"fdi_k_{s}" for s in surfaces]
-    cols += ["fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit", "reconfigured"]
+    cols += ["fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit", "fdi_t_iso_s",
+             "reconfigured"]
     return cols
 
 
@@ -98,8 +118,8 @@ def log_scales(surfaces: tuple[str, ...]) -> list[float]:
 def _field_sizes(m: int) -> list[int]:
     sizes = {"delta_deg": m, "delta_unlimited_deg": m, "fdi_k": m}
     scalars = {"t_s", "saturated", "exceeded", "alarm", "ftc_engaged", "fdi_isolated",
-               "fdi_class", "fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit",
-               "reconfigured"}
+               "fdi_set", "fdi_class", "fdi_offset_deg", "fdi_shift_deg", "fdi_confidence",
+               "fdi_fit", "fdi_t_iso_s", "reconfigured"}
     return [1 if f in scalars else sizes.get(f, 3) for f in StepLog._fields]
 
 

@@ -12,7 +12,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from x33ftc_ctrl.fdi import CLASS_NAMES
 from x33ftc_ctrl.gcs.outbox import Outbox
 from x33ftc_ctrl.kinematics import quat_to_euler
-from x33ftc_ctrl.steplog import StepLog
+from x33ftc_ctrl.steplog import StepLog, surfaces_of
 from x33ftc_ctrl.wire import MAV_MODE_FLAG_HIL_ENABLED, MAV_MODE_FLAG_SAFETY_ARMED, StateFrame
 
 COUNTERS = ("rx_dgram", "rx_ok", "rx_bad", "rx_crc", "rx_unknown", "rx_target", "rx_value",
@@ -34,7 +34,9 @@ def fdi_text(log: StepLog, surfaces: tuple[str, ...]) -> str:
     """The STATUSTEXT of an isolation (at most 50 characters)."""
     i = log.fdi_isolated
     if i < 0 or i >= len(surfaces):
-        return f"FDI: ambiguous at t={log.t_s:.2f} s (columns alike)"
+        names = surfaces_of(log.fdi_set, surfaces)
+        which = "/".join(names) + " " if len(names) <= 4 else f"{len(names)} surfaces "
+        return f"FDI: ambiguous {which}at t={log.t_s:.2f} s"
     name, cls, conf = surfaces[i], CLASS_NAMES[log.fdi_class], log.fdi_confidence
     if cls in ("stuck", "hardover"):
         what = f"{'hard-over' if cls == 'hardover' else 'stuck'} at {log.fdi_offset_deg:.1f} deg"
@@ -190,6 +192,8 @@ class Messages:
             self.out.queue(mavlink.MAVLink_named_value_float_message(ms, name.encode(), k))
         self.out.queue(mavlink.MAVLink_named_value_float_message(
             ms, b"fdi_iso", float(log.fdi_isolated)))
+        self.out.queue(mavlink.MAVLink_named_value_float_message(
+            ms, b"fdi_set", float(log.fdi_set)))
 
     def _scaled_pressure(self) -> None:
         st = self._frame()[1]

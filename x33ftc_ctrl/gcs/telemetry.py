@@ -31,7 +31,9 @@ Content (NAMED_VALUE_INT and NAMED_VALUE_FLOAT are one stream each):
   NAMED_VALUE_FLOAT ``fdo_res_p/q/r`` (residual) and ``fdo_thr_p/q/r`` (threshold)
   [rad/s], ``fdo_alarm`` and ``ftc_on`` (0/1), ``fdo_td`` (detection time [s], -1 before),
   ``fdi_k_<surface>`` (the isolation's estimated effectiveness, x33ftc_ctrl.fdi) and
-  ``fdi_iso`` (the isolated surface's index in aircraft/x33 order; -1 none, -2 ambiguous).
+  ``fdi_iso`` (the isolated surface's index in aircraft/x33 order; -1 none, -2 ambiguous)
+  and ``fdi_set`` (the candidate surfaces as bits, bit i surface i: the isolated one or the
+  ambiguous set).
 - STATUSTEXT on events: fault detection (CRITICAL), FTC engagement, each surface isolated
   (``FDI: rft stuck at 6.6 deg (conf 0.97)``, once per surface; an ambiguous isolation
   once), the reconfiguration engaged (``RECONF: probing the ambiguous surfaces`` when it
