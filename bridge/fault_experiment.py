@@ -1,17 +1,20 @@
 """``x33-sitl experiment faults``: each fault kind, three controllers, on JSBSim.
 
 At the paper's condition (reentry, the paper's disturbance, fault at 10 s, 30 s flown) the
-right body flap (the paper's surface) fails in each of the five ways, and the left inboard
-elevon loses all its effectiveness. Each fault is flown by
+right body flap (the paper's surface) fails in each of the five ways, the left inboard
+elevon loses all its effectiveness, and the left rudder sticks at 5 deg (the rudders'
+columns are identical: isolation can only tell them apart once they are commanded
+apart). Each fault is flown by
 
 - ``delta_N``: the paper's normal controller (no compensation), pseudo-inverse allocation;
 - ``delta_F``: the paper's scheme, delta_N + delta_C from Td;
 - ``reconfig``: detection, then isolation and estimation (x33ftc_ctrl.fdi), then the
   held surface and its estimated fault torque in the WLS allocation (no delta_C).
 
-For each run: Td, the isolation time and whether it named the right surface, the class
-and estimate 2.5 s after the isolation (after the reconfiguring controller's probe; or at the end)
-against the truth, the RMS and maximum
+For each run: Td, the isolation time and whether it named the right surface (or the
+first ambiguous set when it named none), the class and estimate 2.5 s after the isolation
+(after the reconfiguring controller's probe; or at the end) against the truth, the RMS and
+maximum
 error after the fault (worst axis), the RMS in excess of the same controller's healthy
 run over the same time (the paper's disturbance and the model error leave 0.19 deg of RMS
 angle-of-attack error on the healthy vehicle), the saturated fraction, and whether control
@@ -33,7 +36,8 @@ from bridge.experiment import ExperimentSpec, run_case
 from bridge.faults import Fault
 from bridge.metrics import CaseResult
 from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.fdi import CLASS_NAMES
+from x33ftc_ctrl.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
+from x33ftc_ctrl.steplog import surfaces_of
 from x33ftc_ctrl.vehicle import load_vehicle
 
 ONSET_S = 10.0
@@ -55,6 +59,9 @@ CASES = (
     FaultCase("rft hard-over", Fault("rft", "hardover", ONSET_S), "hardover"),
     FaultCase("rft bias 2 deg", Fault("rft", "bias", ONSET_S, magnitude=2.0), "bias"),
     FaultCase("lei loss 100 %", Fault("lei", "loe", ONSET_S, magnitude=1.0), "loe"),
+    # the rudders' columns are identical: only the reconfiguring controller's probe of the
+    # ambiguous set tells which one failed
+    FaultCase("lvr stuck at 5 deg", Fault("lvr", "stuck", ONSET_S, magnitude=5.0), "stuck"),
 )
 CONTROLLERS: dict[str, dict[str, dict[str, Any]]] = {
     "delta_N": {"ftc": {"enabled": False}},
@@ -83,6 +90,9 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
     at = len(t) - 1 if first is None else min(len(t) - 1, int(np.searchsorted(
         t, t[first] + READ_AFTER_S)))
     cls = CLASS_NAMES[int(res.col("fdi_class")[at])] if first is not None else None
+    amb = np.flatnonzero(iso == ISOLATED_AMBIGUOUS)
+    ambiguous = (surfaces_of(int(res.col("fdi_set")[amb[0]]), names) if amb.size
+                 else [])
     truth_k = float(res.col("fault_effectiveness")[at])  # the truth when it is read
     truth_pos = float(res.col(f"{s}_pos_deg")[at])
     sm = res.summary
@@ -91,6 +101,7 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
         "detection_time_s": sm["detection_time_s"],
         "isolation_time_s": None if first is None else round(float(t[first]), 3),
         "isolated": named, "isolation_right": None if named is None else named == s,
+        "ambiguous_first": ambiguous,
         "class": cls, "class_truth": case.truth_class,
         "k_hat": round(float(res.col(f"fdi_k_{s}")[at]), 3), "k_truth": round(truth_k, 3),
         "offset_hat_deg": round(float(res.col("fdi_offset_deg")[at]), 2),
@@ -148,12 +159,13 @@ def table(rows: list[dict[str, Any]]) -> str:
             "saturated", "kept")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        est = (f"k {r['k_hat']} ({r['k_truth']})" if r["class"] in ("loe", None)
-               else f"{r['offset_hat_deg']}° (at {r['position_truth_deg']}°)")
+        est = ("–" if r["class"] is None else f"k {r['k_hat']} ({r['k_truth']})"
+               if r["class"] == "loe" else
+               f"{r['offset_hat_deg']}° (at {r['position_truth_deg']}°)")
         td = "–" if r["detection_time_s"] is None else f"{r['detection_time_s']:.3f}"
         iso = "–" if r["isolation_time_s"] is None else f"{r['isolation_time_s']:.3f}"
-        surf = "–" if r["isolated"] is None else (
-            r["isolated"] + ("" if r["isolation_right"] else " (wrong)"))
+        surf = r["isolated"] + ("" if r["isolation_right"] else " (wrong)") if r["isolated"] \
+            else "ambiguous " + "/".join(r["ambiguous_first"]) if r["ambiguous_first"] else "–"
         lines.append("| " + " | ".join([
             r["fault"], r["controller"], td, iso, surf,
             f"{r['class'] or '–'} ({r['class_truth']})", est, f"{r['rms_error_deg']:.4f}",

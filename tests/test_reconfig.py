@@ -124,17 +124,22 @@ def test_the_faults_experiment_compares_the_three_controllers(tmp_path: Path, ca
 
     res = json.loads((out / "results.json").read_text())
     runs = res["runs"]
-    assert len(runs) == 6 * 3 and set(res["healthy_rms_deg"]) == {"delta_N", "delta_F",
+    assert len(runs) == 7 * 3 and set(res["healthy_rms_deg"]) == {"delta_N", "delta_F",
                                                                    "reconfig"}
-    for r in runs:  # every fault is detected and the failed surface named, never another
-        assert r["detection_time_s"] is not None and r["isolation_right"] is True
+    for r in runs:  # every fault is detected and the failed surface named, never another;
+        assert r["detection_time_s"] is not None  # a rudder only by the probing controller
+        if r["fault"].startswith("lvr") and r["controller"] != "reconfig":
+            assert r["isolated"] is None and r["ambiguous_first"] == ["rvr", "lvr"]
+        else:
+            assert r["isolation_right"] is True
     by = {(r["fault"], r["controller"]): r for r in runs}
     # the reconfiguring controller beats the paper's scheme where a surface stops working
     for fault in ("rft loss 50 %", "rft floating", "lei loss 100 %"):
         assert by[(fault, "reconfig")]["rms_error_deg"] < by[(fault, "delta_F")]["rms_error_deg"]
     assert (out / "fdi_estimate.png").stat().st_size > 0
     assert (out / "reallocation.png").stat().st_size > 0
-    assert "| rft floating | reconfig |" in (out / "results.md").read_text()
+    md = (out / "results.md").read_text()
+    assert "| rft floating | reconfig |" in md and "| ambiguous rvr/lvr |" in md
 
 
 @pytest.mark.parametrize(("fault", "cls", "k", "offset"), [

@@ -189,8 +189,8 @@ class FdiParams:
     """Reconfiguration: amplitude of the square wave put on the held surface after its
     isolation [deg] (0: none). While the command holds still a loss, a stuck surface and a
     bias fit alike; the probe makes them differ. On JSBSim at the paper's condition it
-    turned the classes of the six faults of ``x33-sitl experiment faults`` from four right
-    to six under the reconfiguring controller, tracking unchanged (RMS within 0.0011
+    turned the classes of the six flap and elevon faults of ``x33-sitl experiment faults``
+    from four right to six under the reconfiguring controller, tracking unchanged (RMS within 0.0011
     deg)."""
     probe_s: float = 2.0
     """How long the probe lasts after the isolation [s]."""
