@@ -164,8 +164,12 @@ def table(rows: list[dict[str, Any]]) -> str:
                f"{r['offset_hat_deg']}° (at {r['position_truth_deg']}°)")
         td = "–" if r["detection_time_s"] is None else f"{r['detection_time_s']:.3f}"
         iso = "–" if r["isolation_time_s"] is None else f"{r['isolation_time_s']:.3f}"
-        surf = r["isolated"] + ("" if r["isolation_right"] else " (wrong)") if r["isolated"] \
-            else "ambiguous " + "/".join(r["ambiguous_first"]) if r["ambiguous_first"] else "–"
+        if r["isolated"]:
+            surf = r["isolated"] + ("" if r["isolation_right"] else " (wrong)")
+        elif r["ambiguous_first"]:
+            surf = "ambiguous " + "/".join(r["ambiguous_first"])
+        else:
+            surf = "–"
         lines.append("| " + " | ".join([
             r["fault"], r["controller"], td, iso, surf,
             f"{r['class'] or '–'} ({r['class_truth']})", est, f"{r['rms_error_deg']:.4f}",

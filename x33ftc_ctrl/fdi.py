@@ -71,7 +71,7 @@ import math
 from typing import NamedTuple
 
 from x33ftc_ctrl.allocation import BMatrix
-from x33ftc_ctrl.vec import Mat3, Vec3, cross, matvec
+from x33ftc_ctrl.vec import Mat3, Vec3, cross, matvec, norm
 
 CLASS_NONE, CLASS_LOE, CLASS_STUCK, CLASS_HARDOVER, CLASS_BIAS = 0, 1, 2, 3, 4
 CLASS_NAMES = ("none", "loe", "stuck", "hardover", "bias")
@@ -165,14 +165,15 @@ def _like_pairs(gs: list[Vec3], collinear: float) -> tuple[tuple[int, int], ...]
     """The pairs i < j whose columns point the same way (|cos| >= collinear)."""
     out: list[tuple[int, int]] = []
     for i in range(len(gs)):
-        a = gs[i]
-        na = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
         for j in range(i + 1, len(gs)):
-            g = gs[j]
-            ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
-            if abs(a[0] * g[0] + a[1] * g[1] + a[2] * g[2]) >= collinear * (na * ng + 1e-300):
+            if _abs_cos(gs[i], gs[j]) >= collinear:
                 out.append((i, j))
     return tuple(out)
+
+
+def _abs_cos(a: Vec3, b: Vec3) -> float:
+    """|cos| of the angle between two columns (0 when either is zero)."""
+    return abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b) + 1e-300)
 
 
 def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_prev: Vec3,
@@ -269,14 +270,10 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     fit = 1.0 - eb / S
     if fit < p.fit_min:
         return new, _nothing(m, state.t_iso_s)
-    gb = gs[best]
-    nb = math.sqrt(gb[0] * gb[0] + gb[1] * gb[1] + gb[2] * gb[2])
     cl: list[int] = []
     alike = True
     for i in range(m):
-        g = gs[i]
-        ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
-        cos = abs(g[0] * gb[0] + g[1] * gb[1] + g[2] * gb[2]) / (ng * nb + 1e-300)
+        cos = _abs_cos(gs[i], gs[best])
         if i == best or errs[i] <= p.ambiguity * eb or (
                 cos >= p.collinear and command_correlation(new, i, best) >= p.apart):
             cl.append(i)
@@ -295,13 +292,8 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         told = (top >= 0 and (state.last < 0 or state.last == top) and t1 >= p.theta_min
                 and t2 <= 0.5 * t1)
         if told:
-            gt = gs[top]
-            nt = math.sqrt(gt[0] * gt[0] + gt[1] * gt[1] + gt[2] * gt[2])
             for i in cands:
-                g = gs[i]
-                ng = math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2])
-                cos = abs(g[0] * gt[0] + g[1] * gt[1] + g[2] * gt[2]) / (ng * nt + 1e-300)
-                if i != top and (cos < p.collinear
+                if i != top and (_abs_cos(gs[i], gs[top]) < p.collinear
                                  or command_correlation(new, i, top) >= p.apart):
                     told = False
         if told:
