@@ -159,15 +159,8 @@ class Controller:
         return lo, hi
 
     def _allocate_wls(self, B: BMatrix, u: Vec3) -> Allocation:
-        """The WLS optimum within :meth:`_wls_bounds`, warm-started from the previous
-        frame."""
-        prev = self._delta_prev
-        lo, hi = self._wls_bounds()
-        res = wls_allocate(B, u, tuple(lo), tuple(hi), self._wls_gamma, w_u=self._wls_wu,
-                           start=prev, active=self._wls_active)
-        self._wls_active = res.active
-        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), res.saturated,
-                          torque(B, res.delta_deg))
+        """The WLS optimum within :meth:`_wls_bounds`, nothing pinned."""
+        return self._allocate_pinned(B, u, u, (), ())
 
     def _allocate_reconfigured(self, B: BMatrix, u: Vec3, isolated: int,
                                shift_deg: float, t_s: float) -> Allocation:
@@ -210,8 +203,10 @@ class Controller:
     def _allocate_pinned(self, B: BMatrix, u_alloc: Vec3, u: Vec3, pins: tuple[int, ...],
                          at_deg: tuple[float, ...]) -> Allocation:
         """The WLS optimum of ``u_alloc`` with the surfaces ``pins`` pinned at ``at_deg``
-        (within their position limits), the others within :meth:`_wls_bounds`; saturated
-        when another surface is at a bound (the pinned ones are by construction)."""
+        (within their position limits), the others within :meth:`_wls_bounds`,
+        warm-started from the previous frame; saturated when another surface is at a bound
+        (the pinned ones are by construction). ``u``: the commanded torque, whose
+        unlimited pseudo-inverse is logged."""
         lo, hi = self._wls_bounds()
         for n in range(len(pins)):
             j = pins[n]
