@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from bridge.experiment import ExperimentSpec, run_case
-from bridge.faults import Fault
+from bridge.faults import CLASS_OF_KIND, Fault
 from bridge.metrics import CaseResult
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
@@ -49,19 +49,18 @@ SETTLE_S, MAX_ERROR_DEG, DIVERGENCE_DEG = 5.0, 1.0, 30.0
 class FaultCase:
     name: str
     fault: Fault
-    truth_class: str
 
 
 CASES = (
-    FaultCase("rft loss 50 %", Fault("rft", "loe", ONSET_S, magnitude=0.5), "loe"),
-    FaultCase("rft stuck at 5 deg", Fault("rft", "stuck", ONSET_S, magnitude=5.0), "stuck"),
-    FaultCase("rft floating", Fault("rft", "floating", ONSET_S), "loe"),
-    FaultCase("rft hard-over", Fault("rft", "hardover", ONSET_S), "hardover"),
-    FaultCase("rft bias 2 deg", Fault("rft", "bias", ONSET_S, magnitude=2.0), "bias"),
-    FaultCase("lei loss 100 %", Fault("lei", "loe", ONSET_S, magnitude=1.0), "loe"),
+    FaultCase("rft loss 50 %", Fault("rft", "loe", ONSET_S, magnitude=0.5)),
+    FaultCase("rft stuck at 5 deg", Fault("rft", "stuck", ONSET_S, magnitude=5.0)),
+    FaultCase("rft floating", Fault("rft", "floating", ONSET_S)),
+    FaultCase("rft hard-over", Fault("rft", "hardover", ONSET_S)),
+    FaultCase("rft bias 2 deg", Fault("rft", "bias", ONSET_S, magnitude=2.0)),
+    FaultCase("lei loss 100 %", Fault("lei", "loe", ONSET_S, magnitude=1.0)),
     # the rudders' columns are identical: only the reconfiguring controller's probe of the
     # ambiguous set tells which one failed
-    FaultCase("lvr stuck at 5 deg", Fault("lvr", "stuck", ONSET_S, magnitude=5.0), "stuck"),
+    FaultCase("lvr stuck at 5 deg", Fault("lvr", "stuck", ONSET_S, magnitude=5.0)),
 )
 CONTROLLERS: dict[str, dict[str, dict[str, Any]]] = {
     "delta_N": {"ftc": {"enabled": False}},
@@ -102,7 +101,7 @@ def _row(case: FaultCase, ctrl: str, res: CaseResult, names: tuple[str, ...],
         "isolation_time_s": None if first is None else round(float(t[first]), 3),
         "isolated": named, "isolation_right": None if named is None else named == s,
         "ambiguous_first": ambiguous,
-        "class": cls, "class_truth": case.truth_class,
+        "class": cls, "class_truth": CLASS_OF_KIND[case.fault.kind],
         "k_hat": round(float(res.col(f"fdi_k_{s}")[at]), 3), "k_truth": round(truth_k, 3),
         "offset_hat_deg": round(float(res.col("fdi_offset_deg")[at]), 2),
         "position_truth_deg": round(truth_pos, 2),

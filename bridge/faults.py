@@ -45,6 +45,10 @@ from pathlib import Path
 from typing import Any, Protocol
 
 KINDS = ("loe", "stuck", "floating", "hardover", "bias")
+CLASS_OF_KIND = {"loe": "loe", "stuck": "stuck", "floating": "loe", "hardover": "hardover",
+                 "bias": "bias"}
+"""The class fault isolation should give each kind (x33ftc_ctrl.fdi.CLASS_NAMES): a
+floating surface trails at 0 deg and gives no moment, which is a loss with k = 0."""
 
 
 class ScenarioError(ValueError):

@@ -35,6 +35,7 @@ from scipy.stats import binomtest
 
 from bridge.campaign.accumulate import SCALES, scale_key
 from bridge.campaign.store import Store
+from bridge.faults import CLASS_OF_KIND
 
 Block = tuple[Any, ...]
 """("h2", text) | ("p", text) | ("img", file, alt) | ("table", header, rows) | ("code", text)."""
@@ -314,12 +315,6 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
 
 
 # -- rendering -----------------------------------------------------------------------------
-
-CLASS_OF_KIND = {"loe": "loe", "floating": "loe", "stuck": "stuck", "hardover": "hardover",
-                 "bias": "bias"}
-"""The class isolation should give each injected kind: a floating surface trails at 0 deg
-and gives no moment, which is a loss with k = 0."""
-
 
 def isolation_variant(meta: dict[str, Any], det_v: str) -> str:
     """The variant whose isolation the confusion matrix shows: the last that reconfigures
