@@ -85,6 +85,19 @@ class Fault:
         if self.ramp_s and self.kind != "loe":
             raise ScenarioError(f"{where}: `ramp_s` applies to kind 'loe' only")
 
+    def effectiveness_at(self, t: float) -> float:
+        """A loss's effectiveness at ``t`` [s]: 1 - magnitude * r, with the ramp's fraction
+        r = (t - onset_s) / ramp_s held to [0, 1] (1 without a ramp). With the magnitude in
+        [0, 1] the result lies in [0, 1] by construction, also in floating point (a
+        product of two numbers in [0, 1] rounds into [0, 1]), and it never rises as t
+        grows. Before the onset r is 0, so a fault switched on a hair early (the injector
+        starts faults at onset_s - 1e-9) begins at exactly 1."""
+        m = self.magnitude or 0.0
+        if self.ramp_s == 0.0:
+            return 1.0 - m
+        r = min(1.0, max(0.0, (t - self.onset_s) / self.ramp_s))
+        return 1.0 - m * r
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -134,8 +147,7 @@ class FaultInjector:
         for i, f in enumerate(self.faults):
             on = not self._cancelled[i] and f.onset_s - eps <= t < f.end_s - eps
             if on and f.kind == "loe":
-                frac = 1.0 if f.ramp_s == 0 else min(1.0, (t - f.onset_s) / f.ramp_s)
-                value = 1.0 - (f.magnitude or 0.0) * frac
+                value = f.effectiveness_at(t)
                 if value != self.effectiveness[f.surface]:
                     plant.set_effectiveness(f.surface, value)
                     self.effectiveness[f.surface] = value

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -105,3 +106,21 @@ def test_shipped_scenarios() -> None:
     s, _ = load_scenario("paper-fault-ftc")
     assert s.controller == {"ftc": {"enabled": True}}
     assert s.faults == (Fault("rft", "loe", 10.0, magnitude=0.5),)
+
+
+def test_a_ramped_loss_whose_onset_falls_between_frames_starts_healthy() -> None:
+    """The case that crashed 32 runs of a user's campaign: onset 12 s, a 2 s ramp. The
+    plant's clock sums its steps, so the frame nearest 12 s falls a hair before it, where
+    the injector already starts the fault; the loss must begin at exactly 1."""
+    p = JSBSimPlant(physics_hz=1000.0)
+    f = Fault("rei", "loe", onset_s=12.0, magnitude=0.4, ramp_s=2.0)
+    inj = FaultInjector([f], p.vehicle.surface_names)
+    eff = []
+    while p.t_s < 14.5:
+        inj.apply(p, p.t_s, p.surface_positions_deg)
+        p.set_commands(CMD)
+        p.step(4)
+        eff.append(p.effectiveness("rei"))
+    assert all(0.6 <= e <= 1.0 for e in eff) and eff[-1] == pytest.approx(0.6)
+    assert all(b <= a for a, b in itertools.pairwise(eff))
+    assert f.effectiveness_at(12.0 - 1e-10) == 1.0 and f.effectiveness_at(13.0) == 0.8
