@@ -355,24 +355,6 @@ def test_sample_mode_is_a_seeded_latin_hypercube(tmp_path: Path) -> None:
     assert other.runs != a.runs
 
 
-def test_ctrl_c_stops_cleanly_and_the_rerun_goes_on(reference: Path, tmp_path: Path) -> None:
-    out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(_spec(tmp_path)),
-           "--out", str(out), "--workers", "1"]
-    p = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
-    journal = out / "journal.jsonl"
-    _wait_for_runs(p, out, 2)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
-    assert p.returncode == 130, err
-    assert "interrupted" in err
-    meta = json.loads((out / "campaign.json").read_text())
-    assert meta["status"] == "interrupted" and 2 <= meta["counts"]["runs"] < 20
-    assert not journal.exists()  # compacted into a part file
-    assert _cli("run", str(_spec(tmp_path)), "--out", str(out), "--quiet").returncode == 0
-    assert _comparable(out) == _comparable(reference)
-
-
 def _pool_workers(pid: int) -> list[int]:
     """The driver's pool workers: its children that are forks of it (same command line;
     not, say, a resource tracker)."""

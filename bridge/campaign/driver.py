@@ -14,7 +14,12 @@ worker are in flight, so a killed driver loses at most those.
   and is bounded by ``--retries`` (start an external scheduler with
   ``DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES=0`` for the same).
 - Ctrl-C (SIGINT) or SIGTERM stops cleanly: nothing new is submitted, what is recorded
-  is compacted into the part files, and ``campaign.json`` says ``interrupted``.
+  is compacted into the part files, and ``campaign.json`` says ``interrupted`` (exit 130).
+  The same holds in every phase: during the runs; after the last run, while the chosen
+  time series are flown (every run is recorded, the series written so far are kept, and
+  the rerun writes the rest and says ``complete``). While the record is being closed (the
+  journal compacted, ``campaign.json`` written) both signals are ignored, so the record is
+  always whole and its status is what the campaign had reached.
 """
 
 from __future__ import annotations
@@ -159,6 +164,17 @@ def counts(rows: list[dict[str, Any]]) -> dict[str, int]:
 
 
 @contextlib.contextmanager
+def _signals_ignored() -> Iterator[None]:
+    """SIGINT and SIGTERM ignored (the record is being closed: it must be written whole)."""
+    old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextlib.contextmanager
 def _sigterm_as_interrupt() -> Iterator[None]:
     def on_term(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
@@ -204,12 +220,13 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
         print(f"x33-sitl campaign: interrupted; {out} keeps every finished run (rerun the"
               " same command to go on)", file=sys.stderr)
     finally:
-        _stop(current[0])
-        engine.close()
-        store.close()
-        rows = store.rows()
-        meta.update(ended=_now(), status=status, counts=counts(rows))
-        _write_meta(out, meta)
+        with _signals_ignored():
+            _stop(current[0])
+            engine.close()
+            store.close()
+            rows = store.rows()
+            meta.update(ended=_now(), status=status, counts=counts(rows))
+            _write_meta(out, meta)
     return rc
 
 
