@@ -37,8 +37,10 @@ from controller_step import step_times_us
 from bridge.campaign.driver import Engine, dask_engine, pool_engine, run_campaign
 from bridge.campaign.spec import Campaign, campaign_from_dict
 from bridge.campaign.store import Store
-from bridge.experiment import ExperimentSpec, JSBSimAdapter, build_case
-from bridge.plant import JSBSimPlant
+from bridge.experiments.loop import build_case
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.adapters import JSBSimAdapter
+from bridge.plants.jsbsim import JSBSimPlant
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller
 
@@ -77,7 +79,7 @@ def floor_us(frames_per_run: int, ratio: int) -> tuple[float, float, float]:
 
 def in_loop_us(campaign: Campaign) -> dict[str, float]:
     """Where a run's frame goes, timed inside the loop of one run (the steps of
-    :func:`bridge.experiment.fly`, each timed): us per frame."""
+    :func:`bridge.experiments.loop.fly`, each timed): us per frame."""
     from bridge.campaign.accumulate import RunMetrics
     from bridge.campaign.runner import preload, run_config
 

@@ -29,10 +29,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _calibration import calibration_us
 
 import x33ftc_ctrl
-from bridge.experiment import CASES, ExperimentSpec, JSBSimAdapter, run_case
+from bridge.experiments.paper import run_case
+from bridge.experiments.spec import CASES, ExperimentSpec
+from bridge.plants.adapters import JSBSimAdapter
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, Measurement
-from x33ftc_ctrl.vehicle import load_vehicle
 
 
 def record(seconds: float = 30.0) -> list[tuple[Measurement, float]]:

@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
-from bridge.sitl import run  # noqa: E402
+from bridge.sitl.orchestrator import run  # noqa: E402
 
 
 class Listener:

@@ -56,11 +56,11 @@ from _load import Load, cores  # noqa: E402
 from controller_step import record, step_times_us  # noqa: E402
 
 import x33ftc_ctrl  # noqa: E402
-from bridge.plant import JSBSimPlant  # noqa: E402
-from bridge.sitl import run  # noqa: E402
+from bridge.plants.jsbsim import JSBSimPlant  # noqa: E402
+from bridge.sitl.orchestrator import run  # noqa: E402
 from x33ftc_ctrl.config import Config  # noqa: E402
 from x33ftc_ctrl.controller import Controller  # noqa: E402
-from x33ftc_ctrl.node import set_niceness  # noqa: E402
+from x33ftc_ctrl.process import set_niceness  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
 
@@ -134,7 +134,7 @@ def memory_soak(hours: float, out: Path) -> dict[str, Any]:
                             text=True)
     assert ctrl.stdout is not None
     addr = ctrl.stdout.readline().split()[-1]
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--scenario", "paper-healthy", "--out", str(out),
                                "--duration", str(hours * 3600.0)])
     samples: list[tuple[float, int, int, int]] = []

@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _calibration import calibration_us
 
-from bridge.plant import JSBSimPlant
+from bridge.plants.jsbsim import JSBSimPlant
 
 
 def main(batches: int = 30, steps_per_batch: int = 1000) -> dict[str, float]:

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bridge.plant import PSF_TO_PA, JSBSimPlant
-from x33ftc_ctrl.node import nice_arg, rt_priority_arg
+from bridge.plants.jsbsim import PSF_TO_PA, JSBSimPlant
+from x33ftc_ctrl.process import nice_arg, rt_priority_arg
 from x33ftc_ctrl.wait import STRATEGIES
 
 
@@ -41,7 +41,8 @@ def _info(_: argparse.Namespace) -> int:
 
 
 def _experiment(args: argparse.Namespace) -> int:
-    from bridge.experiment import ExperimentSpec, run_experiment
+    from bridge.experiments.paper import run_experiment
+    from bridge.experiments.spec import ExperimentSpec
     from x33ftc_ctrl.config import ConfigError, load_config
 
     try:
@@ -58,7 +59,7 @@ def _experiment(args: argparse.Namespace) -> int:
             print("x33-sitl: experiment faults flies JSBSim only (--plant jsbsim): the fault"
                   " kinds are JSBSim's", file=sys.stderr)
             return 2
-        from bridge.fault_experiment import run_fault_experiment, table
+        from bridge.experiments.faults import run_fault_experiment, table
 
         rows = run_fault_experiment(cfg, Path(args.out), args.duration,
                                     figures=not args.no_figures)
@@ -82,8 +83,8 @@ def _given(args: argparse.Namespace, *names: str) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from bridge.faults import ScenarioError
-    from bridge.sitl import run
+    from bridge.plants.faults import ScenarioError
+    from bridge.sitl.orchestrator import run
     from x33ftc_ctrl.config import ConfigError
 
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",

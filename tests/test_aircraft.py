@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from x33ftc_ctrl.vehicle import default_root
+from x33ftc_ctrl.aircraft import default_root
 
 ROOT = default_root()
 BAD = re.compile(r"unknown|not found|could not|does not exist|error|warning", re.IGNORECASE)
@@ -57,7 +57,7 @@ def test_standalone_check_catches_a_misspelled_property(tmp_path: Path) -> None:
 
 def test_project_load_prints_no_unknown_property_messages() -> None:
     code = (
-        "from bridge.plant import JSBSimPlant\n"
+        "from bridge.plants.jsbsim import JSBSimPlant\n"
         "p = JSBSimPlant(debug_level=1)\n"
         "p.step(10)\n"
         "print('loaded', p.t_s)\n"

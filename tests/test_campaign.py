@@ -29,7 +29,7 @@ from bridge.campaign.driver import (
 )
 from bridge.campaign.spec import Campaign, CampaignError, campaign_from_dict, load_campaign
 from bridge.campaign.store import METRIC_NAMES, VOLATILE, Store
-from bridge.metrics import summarise
+from bridge.experiments.metrics import summarise
 
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent

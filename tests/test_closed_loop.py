@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from bridge.experiment import CASES, ExperimentSpec, reentry_condition, run_case
-from bridge.rigid import RigidBodyPlant
+from bridge.experiments.paper import run_case
+from bridge.experiments.spec import CASES, ExperimentSpec
+from bridge.plants.adapters import reentry_condition
+from bridge.plants.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, Measurement
 from x33ftc_ctrl.dsc import virtual_control

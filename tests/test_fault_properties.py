@@ -17,9 +17,10 @@ from hypothesis import strategies as st
 
 from bridge.campaign.runner import execute
 from bridge.campaign.spec import CampaignError, campaign_from_dict
-from bridge.faults import KINDS, Fault, FaultInjector, ScenarioError, scenario_from_dict
-from bridge.plant import JSBSimPlant
-from x33ftc_ctrl.vehicle import load_vehicle
+from bridge.plants.faults import KINDS, Fault, FaultInjector, ScenarioError
+from bridge.plants.jsbsim import JSBSimPlant
+from bridge.scenarios import scenario_from_dict
+from x33ftc_ctrl.aircraft import load_vehicle
 
 VEHICLE = load_vehicle()
 SURFACES = VEHICLE.surface_names

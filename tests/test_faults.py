@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.faults import Fault, FaultInjector, ScenarioError, load_scenario, shipped_scenarios
-from bridge.plant import JSBSimPlant
+from bridge.plants.faults import Fault, FaultInjector, ScenarioError
+from bridge.plants.jsbsim import JSBSimPlant
+from bridge.scenarios import load_scenario, shipped_scenarios
 
 
 def _fly(faults: list[Fault], cmd: list[float], seconds: float = 3.0,

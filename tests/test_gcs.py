@@ -24,7 +24,7 @@ os.environ.setdefault("MAVLINK20", "1")
 from pymavlink import mavutil
 from pymavlink.dialects.v20 import common as mavlink
 
-from bridge.faults import Fault, FaultInjector
+from bridge.plants.faults import Fault, FaultInjector
 from tests.test_sitl import _csv
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.gcs import (
@@ -633,7 +633,7 @@ def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:
     (regression: the controller looked at its ground-station socket only when idle)."""
     import threading
 
-    from bridge.sitl import run
+    from bridge.sitl.orchestrator import run
 
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.bind(("127.0.0.1", 0))

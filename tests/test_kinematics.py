@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bridge.plant import JSBSimPlant
+from bridge.plants.jsbsim import JSBSimPlant
 from x33ftc_ctrl.kinematics import (
     R1,
     R2,

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bridge.plant import JSBSimPlant, PlantError
+from bridge.plants.jsbsim import JSBSimPlant, PlantError
 from tests.conftest import J0_PAPER
 from x33ftc_ctrl.vehicle import Vehicle
 
@@ -143,7 +143,7 @@ def test_bad_inputs_are_clear_errors(tmp_path) -> None:
 def test_missing_property_is_named_at_load(tmp_path) -> None:
     import shutil
 
-    from x33ftc_ctrl.vehicle import default_root
+    from x33ftc_ctrl.aircraft import default_root
 
     shutil.copytree(default_root() / "aircraft", tmp_path / "aircraft")
     xml = tmp_path / "aircraft" / "x33" / "x33.xml"
@@ -206,8 +206,8 @@ def test_actuator_lag_below_the_rate_limit(vehicle: Vehicle, physics_hz: float) 
 
 
 def test_disturbance_in_jsbsim_is_the_papers_eta() -> None:
-    """The XML disturbance function and bridge.rigid.paper_eta are the same formula."""
-    from bridge.rigid import paper_eta
+    """The XML disturbance function and bridge.plants.rigid.paper_eta are the same formula."""
+    from bridge.plants.rigid import paper_eta
 
     p = JSBSimPlant(initial_commands_deg=[3.0, -2.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0])
     p.set_disturbance(1000.0, 0.7, (10.0, -20.0, 30.0))

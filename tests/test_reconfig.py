@@ -9,13 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.experiment import ExperimentSpec, run_case
-from bridge.faults import Fault, load_scenario
-from bridge.sitl import resolve_config, run
+from bridge.experiments.paper import run_case
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.faults import Fault
+from bridge.scenarios import load_scenario
+from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.controller import Controller
-from x33ftc_ctrl.vehicle import load_vehicle
 
 NAMES = load_vehicle().surface_names
 RECONF = {"controller": {"allocation": "wls", "reconfigure": True}, "ftc": {"enabled": False}}

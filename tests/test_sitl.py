@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.experiment import ExperimentSpec, run_case
-from bridge.faults import load_scenario
-from bridge.sitl import resolve_config, run
+from bridge.experiments.paper import run_case
+from bridge.experiments.spec import ExperimentSpec
+from bridge.scenarios import load_scenario
+from bridge.sitl.orchestrator import resolve_config, run
 from tests.impair import ImpairedLink, via_impaired_link
 from x33ftc_ctrl.wire import CommandFrame, Packer, StateFrame
 
@@ -137,7 +138,7 @@ def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path
     sink.bind(("127.0.0.1", 0))  # nobody answers
     t0 = time.monotonic()
     res = subprocess.run(
-        [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl",
+        [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl",
          f"127.0.0.1:{sink.getsockname()[1]}", "--out", str(tmp_path), "--duration", "2",
          "--resend-timeout", "0.02", "--max-resends", "10"],
         capture_output=True, text=True, timeout=120, check=False)
@@ -199,7 +200,7 @@ def _start_ctrl(log: Path) -> tuple[subprocess.Popen, str]:
 
 def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--mode", "realtime", "--out", str(tmp_path), "--duration", "6",
                                "--link-timeout", "0.2"])
     time.sleep(3.0)
@@ -223,7 +224,7 @@ def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
 
 def test_sigterm_to_the_controller_stops_both(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--mode", "realtime", "--out", str(tmp_path), "--duration", "60"])
     time.sleep(3.0)
     ctrl.send_signal(signal.SIGTERM)
@@ -276,7 +277,7 @@ def test_malformed_datagrams_are_counted_and_ignored(tmp_path: Path) -> None:
 def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
     port = _free_port()
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--listen", f"127.0.0.1:{port}", "--out", str(tmp_path),
                                "--duration", "8"])
     deadline = time.monotonic() + 60
@@ -294,17 +295,16 @@ def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     # from an address other than the controller's: not even parsed
     assert loop["completed"] and loop["wrong_source"] == 60 and loop["packets_rejected"] == 0
     # the same datagrams as if from the controller: parsed, counted, never applied
-    from bridge.sitl_bridge import Bridge as BridgeProcess
-    from bridge.sitl_bridge import TLog, build_parser
+    from bridge.sitl.bridge import Bridge as BridgeProcess
+    from bridge.sitl.bridge import build_parser
     b = BridgeProcess(build_parser().parse_args(["--ctrl", "127.0.0.1:9", "--out",
                                                  str(tmp_path / "inproc")]))
-    b.tlog = TLog(tmp_path / "inproc" / "t.tlog")
+    b.link.open_log(tmp_path / "inproc" / "t.tlog")
     nan_cmd = Packer(1, 1).command(CommandFrame(1, (math.nan,) * 8, 0, 1))
     for d in [*bad, nan_cmd]:
-        assert b._commands_in(d, b.ctrl_addr) == []
+        assert b.link.commands_in(d, b.link.ctrl_addr) == []
     assert b.counters["packets_rejected"] == len(bad) + 1
-    b.tlog.close()
-    b.sock.close()
+    b.link.close()
 
 
 def test_gcs_telemetry_uses_float_fields(tmp_path: Path) -> None:
@@ -367,10 +367,10 @@ def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
         run("paper-healthy", "lockstep", tmp_path / "x", extra_bridge=["--rate", "500"])
 
 
-@pytest.mark.parametrize("module", ["bridge.sitl_bridge", "x33ftc_ctrl.node"])
+@pytest.mark.parametrize("module", ["bridge.sitl.bridge", "x33ftc_ctrl.node"])
 def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
     args = [sys.executable, "-m", module, "--spin-us", "-5", "--listen", "127.0.0.1:0"]
-    if module == "bridge.sitl_bridge":
+    if module == "bridge.sitl.bridge":
         args += ["--out", str(tmp_path)]
     res = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
     assert res.returncode == 2 and "--spin-us must be in [0, 100000], got -5.0" in res.stderr

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from tests.conftest import J0_PAPER, PAPER_SURFACE_ORDER
-from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError, default_root, load_vehicle
+from x33ftc_ctrl.aircraft import default_root, load_vehicle
+from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -89,8 +90,8 @@ def test_missing_table_is_named(tmp_path: Path) -> None:
 def test_vehicle_module_does_not_import_jsbsim() -> None:
     code = (
         "import sys\n"
-        "import x33ftc_ctrl.vehicle, x33ftc_ctrl.kinematics\n"
-        "x33ftc_ctrl.vehicle.load_vehicle()\n"
+        "import x33ftc_ctrl.aircraft, x33ftc_ctrl.vehicle, x33ftc_ctrl.kinematics\n"
+        "x33ftc_ctrl.aircraft.load_vehicle()\n"
         "bad = [m for m in sys.modules if m.split('.')[0] in ('jsbsim', 'bridge')]\n"
         "print(bad)\n"
     )
@@ -112,7 +113,7 @@ def test_vehicle_data_from_an_installed_wheel(tmp_path: Path) -> None:
         assert "x33ftc_ctrl/data/aircraft/x33/reentry.xml" in zf.namelist()
         zf.extractall(site)
     code = (
-        "import x33ftc_ctrl.vehicle as v\n"
+        "import x33ftc_ctrl.aircraft as v\n"
         "V = v.load_vehicle()\n"
         "print(v.__file__)\n"
         "print(V.root)\n"

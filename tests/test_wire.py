@@ -240,7 +240,7 @@ def test_binary_log_round_trips_exactly_and_in_chunks(tmp_path) -> None:
 def test_histogram_quantiles_within_a_tenth_of_a_percent() -> None:
     import numpy as np
 
-    from bridge.histogram import Histogram
+    from bridge.sitl.histogram import Histogram
 
     rng = np.random.default_rng(2)
     v = np.concatenate([rng.exponential(0.3, 50000), rng.uniform(5, 60, 500)])

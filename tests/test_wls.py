@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.allocation import pseudo_inverse_apply
-from x33ftc_ctrl.vehicle import load_vehicle, qbar_psf_from_pa
+from x33ftc_ctrl.vehicle import qbar_psf_from_pa
 from x33ftc_ctrl.wls import WlsError, wls_allocate
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.allocation import (
     Allocation,
     BMatrix,
@@ -41,7 +42,7 @@ from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.steplog import StepLog, surface_bits
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
-from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle, load_vehicle
+from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
 from x33ftc_ctrl.wls import wls_allocate
 
 _PA_TO_PSF = 0.3048**2 / 4.4482216152605

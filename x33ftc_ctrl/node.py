@@ -32,15 +32,12 @@ import argparse
 import contextlib
 import gc
 import json
-import os
 import select
-import signal
 import socket
 import sys
 import time
 from array import array
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink
@@ -51,12 +48,32 @@ from x33ftc_ctrl.controller import Controller, ControllerError
 from x33ftc_ctrl.cycletrace import CONTROLLER_MARKS, CycleTrace
 from x33ftc_ctrl.gcs import (
     DEFAULT_GCS_PORT,
-    FAILURE_UNIT_SYSTEM_SERVO,
     PARAMS,
     FailureRequest,
     GroundStation,
     load_key,
     param_get,
+)
+from x33ftc_ctrl.mavcmd import (
+    COMMAND_ACK_ID,
+    COMP_AUTOPILOT,
+    COMP_BRIDGE,
+    failure_command,
+    is_shutdown,
+    packed,
+    parse_frames,
+    shutdown_command,
+)
+from x33ftc_ctrl.process import (
+    ignore_stop_signals,
+    nice_arg,
+    parse_gcs,
+    parse_hostport,
+    rt_priority_arg,
+    set_niceness,
+    set_rt_priority,
+    spin_seconds,
+    stop_on_signals,
 )
 from x33ftc_ctrl.steplog import log_columns, log_scales, log_values
 from x33ftc_ctrl.udp import kernel_drops, udp_socket
@@ -81,162 +98,6 @@ from x33ftc_ctrl.wire import (
 
 GCS_BATCH = 8
 """Ground-station datagrams handled between two looks at the flight-model link."""
-COMMAND_ACK_ID = 77
-MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN = 246
-SHUTDOWN_PARAM1 = 2.0
-COMP_AUTOPILOT = 1
-COMP_BRIDGE = 200
-"""The bridge's MAVLink component id (a simulator; no standard id exists)."""
-
-
-def parse_hostport(text: str, what: str) -> tuple[str, int]:
-    host, sep, port = text.rpartition(":")
-    if not sep or not host:
-        raise ValueError(f"{what} must be HOST:PORT, got {text!r}")
-    try:
-        p = int(port)
-    except ValueError:
-        raise ValueError(f"{what}: port must be an integer, got {port!r}") from None
-    if not 0 <= p <= 65535:
-        raise ValueError(f"{what}: port must be in [0, 65535], got {p}")
-    return host, p
-
-
-def parse_gcs(text: str) -> tuple[str, int]:
-    """``--gcs HOST[:PORT]``; the port defaults to 14550."""
-    if ":" not in text:
-        text = f"{text}:{DEFAULT_GCS_PORT}"
-    return parse_hostport(text, "--gcs")
-
-
-def packed(packer: Packer, mav: mavlink.MAVLink, msg: Any) -> bytes:
-    """``msg`` packed by pymavlink as the next frame of ``packer``'s sequence: one sender
-    (system, component) keeps one sequence number, by which a receiver counts losses.
-    ``mav`` has the packer's system and component."""
-    mav.seq = packer.seq
-    data = bytes(msg.pack(mav))
-    packer.seq = (packer.seq + 1) & 0xFF
-    return data
-
-
-def failure_command(req: FailureRequest, surfaces: tuple[str, ...]) -> Any:
-    """MAV_CMD_INJECT_FAILURE to the flight model, one surface or all."""
-    inst = 0 if len(req.surfaces) == len(surfaces) else surfaces.index(req.surfaces[0]) + 1
-    ftype = {"clear": 0, "stuck": 2}.get(req.action, 4)
-    frac = req.magnitude if req.action == "loe" else 0.0
-    msg = mavlink.MAVLink_command_long_message(
-        1, COMP_BRIDGE, mavlink.MAV_CMD_INJECT_FAILURE, 0, FAILURE_UNIT_SYSTEM_SERVO, ftype,
-        inst, frac or 0.0, 0, 0, 0)
-    return msg
-
-
-def shutdown_command(target_system: int, target_component: int) -> Any:
-    """The COMMAND_LONG by which either process tells the other that the run ends."""
-    return mavlink.MAVLink_command_long_message(
-        target_system, target_component, MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN, 0, SHUTDOWN_PARAM1,
-        0, 0, 0, 0, 0, 0)
-
-
-def parse_frames(raw: bytes) -> list[Any] | None:
-    """The messages in ``raw`` decoded by pymavlink (the frames off the hot path), or None
-    when it is not valid MAVLink."""
-    try:
-        return mavlink.MAVLink(None).parse_buffer(raw) or []
-    except mavlink.MAVError:
-        return None
-
-
-def command_long(raw: bytes, command: int) -> Any:
-    """The COMMAND_LONG ``command`` in ``raw``, or None."""
-    for m in parse_frames(raw) or []:
-        if m.get_type() == "COMMAND_LONG" and m.command == command:
-            return m
-    return None
-
-
-def is_shutdown(raw: bytes) -> bool:
-    m = command_long(raw, MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN)
-    return m is not None and m.param1 == SHUTDOWN_PARAM1
-
-
-def spin_seconds(spin_us: float) -> float:
-    """``--spin-us`` (both processes) in seconds, range-checked."""
-    s = float(spin_us) * 1e-6
-    if not 0.0 <= s <= 0.1:
-        raise ValueError(f"--spin-us must be in [0, 100000], got {spin_us!r}")
-    return s
-
-
-def stop_on_signals(proc: Any) -> None:
-    """SIGINT and SIGTERM set ``proc.stop``; its loop then ends cleanly."""
-
-    def on_signal(signum: int, frame: FrameType | None) -> None:
-        proc.stop = True
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
-
-
-def nice_arg(text: str) -> int:
-    """``--nice`` (both processes): an integer niceness in -20..19."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if not -20 <= n <= 19:
-        raise argparse.ArgumentTypeError(f"must be in -20..19, got {n}")
-    return n
-
-
-def set_niceness(target: int) -> int:
-    """Run at niceness ``target`` (see :func:`nice_arg`) where the system allows it (lowering
-    it needs root or CAP_SYS_NICE); returns the niceness in effect."""
-    current = os.getpriority(os.PRIO_PROCESS, 0)
-    if target != current:
-        with contextlib.suppress(PermissionError):
-            os.setpriority(os.PRIO_PROCESS, 0, target)
-    return os.getpriority(os.PRIO_PROCESS, 0)
-
-
-def rt_priority_arg(text: str) -> int:
-    """``--rt-priority`` (both processes): 0 (off) or a SCHED_FIFO priority in 1..99."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if not 0 <= n <= 99:
-        raise argparse.ArgumentTypeError(f"must be in 0..99 (0: off), got {n}")
-    return n
-
-
-def set_rt_priority(priority: int) -> int:
-    """Real time only: run under SCHED_FIFO at ``priority`` (1..99) where the system allows
-    it (root or CAP_SYS_NICE); returns the priority in effect (0: the fair scheduler).
-
-    Beside busy processes at niceness 0 a realtime bridge at niceness -10 still lost whole
-    time slices to them (67-245 of 5,000 deadlines missed in a 20 s run at 250 Hz with two
-    busy processes on 2 cores); under SCHED_FIFO it missed none in 6 runs, nor with four.
-    The waits block (``select``) until shortly before each deadline (the bridge polls for at
-    most half the period), so the process leaves the core idle at least half the time and
-    the kernel's RT throttling (95 % of each second) never bites; lockstep, which may poll
-    without pause, stays under the fair scheduler."""
-    if priority <= 0:
-        return 0
-    with contextlib.suppress(PermissionError, OSError):
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    if os.sched_getscheduler(0) == os.SCHED_FIFO:
-        return int(os.sched_getparam(0).sched_priority)
-    return 0
-
-
-def ignore_stop_signals() -> None:
-    """Once the run is over and its logs are written: ignore SIGINT and SIGTERM for the rest
-    of the exit. A terminal's Ctrl-C reaches every process of the group and the orchestrator
-    forwards a SIGTERM as well; CPython restores the default action of signals with a Python
-    handler while it shuts down, so that second signal, arriving late on a busy machine,
-    killed a process that had already stopped cleanly (exit status -15)."""
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class ControllerNode:

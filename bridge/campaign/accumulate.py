@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from bridge.faults import FaultInjector
+from bridge.plants.faults import FaultInjector
 from x33ftc_ctrl.fdi import CLASS_NAMES
 from x33ftc_ctrl.steplog import StepLog
 
@@ -55,7 +55,7 @@ def _ratio(r: float, thr: float) -> float:
 
 
 class RunMetrics:
-    """A frame observer (see :func:`bridge.experiment.fly`) for one campaign run."""
+    """A frame observer (see :func:`bridge.experiments.loop.fly`) for one campaign run."""
 
     def __init__(self, onset_s: float | None, arm_time_s: float, settle_s: float,
                  max_error_deg: float, divergence_deg: float,

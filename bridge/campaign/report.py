@@ -35,7 +35,7 @@ from scipy.stats import binomtest
 
 from bridge.campaign.accumulate import SCALES, scale_key
 from bridge.campaign.store import Store
-from bridge.faults import CLASS_OF_KIND
+from bridge.plants.faults import CLASS_OF_KIND
 
 Block = tuple[Any, ...]
 """("h2", text) | ("p", text) | ("img", file, alt) | ("table", header, rows) | ("code", text)."""

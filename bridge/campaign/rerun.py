@@ -11,8 +11,8 @@ from typing import Any
 from bridge.campaign.runner import fly_run
 from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.campaign.store import METRIC_NAMES, Store, clean, versions
-from bridge.experiment import write_csv
-from bridge.metrics import CaseResult
+from bridge.experiments.metrics import CaseResult
+from bridge.experiments.paper import write_csv
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -43,8 +43,8 @@ def rerun(d: Path, run_id: str, out: Path) -> int:
     out.mkdir(parents=True, exist_ok=True)
     res = CaseResult(run_id, cols, table, row, 0.0)
     write_csv(res, out / f"{run_id}.csv")
-    from bridge.figures import plot_case
-    from x33ftc_ctrl.vehicle import load_vehicle
+    from bridge.experiments.figures import plot_case
+    from x33ftc_ctrl.aircraft import load_vehicle
 
     plot_case(res, out, load_vehicle().surface_names, None if r.kind == "none" else r.onset_s)
     diff = {k: {"recorded": recorded.get(k), "rerun": clean(row.get(k))} for k in METRIC_NAMES

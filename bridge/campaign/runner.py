@@ -1,6 +1,6 @@
 """One campaign run, where a worker runs it: it builds its own JSBSim (or rigid plant) and
 its own compiled controller from the plain :class:`RunSpec`, flies the same closed loop as
-``experiment`` (:func:`bridge.experiment.fly`) and returns one plain row.
+``experiment`` (:func:`bridge.experiments.loop.fly`) and returns one plain row.
 
 A run that raises is returned as status ``error`` with its message; a run past its
 timeout (checked every 250 frames: cooperative, so it works on every engine) as
@@ -20,13 +20,15 @@ import numpy as np
 
 from bridge.campaign.accumulate import RunMetrics
 from bridge.campaign.spec import RunSpec
-from bridge.experiment import ExperimentSpec, History, build_case, columns, fly
-from bridge.faults import FaultInjector
+from bridge.experiments.loop import History, build_case, columns, fly
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.faults import FaultInjector
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import NonFiniteMeasurementError
 from x33ftc_ctrl.kinematics import KinematicsSingularError
 from x33ftc_ctrl.steplog import StepLog
-from x33ftc_ctrl.vehicle import Vehicle, load_vehicle
+from x33ftc_ctrl.vehicle import Vehicle
 
 _VEHICLE: list[Vehicle] = []
 

@@ -65,9 +65,10 @@ from typing import Any
 
 import numpy as np
 
-from bridge.faults import KINDS, Fault, ScenarioError
+from bridge.plants.faults import KINDS, Fault, ScenarioError
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.vehicle import Vehicle, load_vehicle
+from x33ftc_ctrl.vehicle import Vehicle
 
 PLANT_KINDS = {"jsbsim": KINDS, "rigid": ("loe",)}
 """Fault kinds each plant applies (the rigid plant has effectiveness only)."""

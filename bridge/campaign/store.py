@@ -71,15 +71,16 @@ def versions() -> dict[str, str]:
     aircraft data and JSBSim."""
     import bridge
     import x33ftc_ctrl
-    from x33ftc_ctrl.vehicle import load_vehicle
+    from x33ftc_ctrl.aircraft import load_vehicle
 
     ctrl_dir, bridge_dir = Path(x33ftc_ctrl.__file__).parent, Path(bridge.__file__).parent
     h = hashlib.sha256()
-    code = sorted(ctrl_dir.glob("*.py")) + [
-        bridge_dir / n for n in ("experiment.py", "plant.py", "rigid.py", "faults.py")
+    code = sorted(ctrl_dir.glob("*.py")) + sorted((bridge_dir / "plants").glob("*.py")) + [
+        bridge_dir / "experiments" / n for n in ("spec.py", "loop.py")
     ] + [bridge_dir / "campaign" / n for n in ("accumulate.py", "runner.py")]
     for p in code:
-        h.update(p.name.encode() + b"\0" + p.read_bytes())
+        name = p.relative_to(bridge_dir.parent).as_posix()
+        h.update(name.encode() + b"\0" + p.read_bytes())
     a = hashlib.sha256()
     for p in sorted((load_vehicle().root / "aircraft" / "x33").iterdir()):
         if p.is_file():

@@ -1,1 +1,109 @@
-"""Shipped SITL scenarios (TOML); see bridge.faults for the format."""
+"""SITL scenarios: the shipped ones (TOML files beside this module) and the reading of any.
+
+A scenario names its duration, the controller options it needs and a list of faults (the
+fault table of :mod:`bridge.plants.faults`, shared with the experiments and campaigns):
+
+    name = "paper-fault-ftc"
+    description = "..."
+    duration_s = 30.0
+    [controller]            # overrides of the controller configuration, by section
+    ftc = { enabled = true }
+    [[fault]]
+    surface = "rft"         # a surface of aircraft/x33
+    kind = "loe"            # loe | stuck | floating | hardover | bias
+    onset_s = 10.0
+    end_s = 1e9             # optional: the fault clears at end_s
+    magnitude = 0.5         # loe: fraction of effectiveness lost (0..1); bias: degrees;
+                            # stuck: position in degrees (optional: stuck where it is)
+    ramp_s = 0.0            # loe only: the loss grows linearly over ramp_s
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from bridge.plants.faults import Fault, ScenarioError
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str = ""
+    duration_s: float = 30.0
+    controller: dict[str, dict[str, Any]] = field(default_factory=dict)
+    faults: tuple[Fault, ...] = ()
+
+
+def _fault_from_table(raw: Any, where: str) -> Fault:
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: each [[fault]] must be a table")
+    allowed = {"surface", "kind", "onset_s", "end_s", "magnitude", "ramp_s"}
+    unknown = sorted(set(raw) - allowed)
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)};"
+                            f" allowed: {', '.join(sorted(allowed))}")
+    for key in ("surface", "kind", "onset_s"):
+        if key not in raw:
+            raise ScenarioError(f"{where}: missing `{key}`")
+    try:
+        return Fault(
+            surface=str(raw["surface"]), kind=str(raw["kind"]), onset_s=float(raw["onset_s"]),
+            end_s=float(raw.get("end_s", math.inf)),
+            magnitude=None if raw.get("magnitude") is None else float(raw["magnitude"]),
+            ramp_s=float(raw.get("ramp_s", 0.0)),
+        )
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ScenarioError):
+            raise ScenarioError(f"{where}: {exc}") from None
+        raise ScenarioError(f"{where}: {exc}") from None
+
+
+def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
+    allowed = {"name", "description", "duration_s", "controller", "fault"}
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)}")
+    duration = data.get("duration_s", 30.0)
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration > 0:
+        raise ScenarioError(f"{where}: `duration_s` must be a number > 0, got {duration!r}")
+    ctrl = data.get("controller", {})
+    if not isinstance(ctrl, dict) or not all(isinstance(v, dict) for v in ctrl.values()):
+        raise ScenarioError(f"{where}: [controller] must hold tables of overrides by section")
+    faults = tuple(_fault_from_table(f, f"{where}: fault {i + 1}")
+                   for i, f in enumerate(data.get("fault", [])))
+    return Scenario(str(data.get("name", where)), str(data.get("description", "")),
+                    float(duration), ctrl, faults)
+
+
+def shipped_scenarios() -> list[str]:
+    return sorted(p.name[:-5] for p in resources.files("bridge.scenarios").iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def load_scenario(name_or_path: str) -> tuple[Scenario, Path | None]:
+    """A shipped scenario by name, or a TOML file by path."""
+    path: Path | None = Path(name_or_path)
+    assert path is not None
+    if path.suffix == ".toml" or path.exists():
+        if not path.is_file():
+            raise ScenarioError(f"scenario file not found: {path}")
+        text = path.read_text()
+        where = str(path)
+    else:
+        res = resources.files("bridge.scenarios") / f"{name_or_path}.toml"
+        if not res.is_file():
+            raise ScenarioError(f"unknown scenario {name_or_path!r}; shipped:"
+                                f" {', '.join(shipped_scenarios())}, or give a .toml path")
+        text = res.read_text()
+        where = name_or_path
+        path = None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{where}: not valid TOML ({exc})") from None
+    return scenario_from_dict(data, where), path

@@ -32,13 +32,14 @@ from typing import Any
 
 import numpy as np
 
-from bridge.experiment import ExperimentSpec, run_case
-from bridge.faults import CLASS_OF_KIND, Fault
-from bridge.metrics import CaseResult
+from bridge.experiments.metrics import CaseResult
+from bridge.experiments.paper import run_case
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.faults import CLASS_OF_KIND, Fault
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
 from x33ftc_ctrl.steplog import surfaces_of
-from x33ftc_ctrl.vehicle import load_vehicle
 
 ONSET_S = 10.0
 READ_AFTER_S = 2.5
@@ -142,7 +143,7 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
                                                  indent=2) + "\n")
     (out / "results.md").write_text(table(rows) + "\n")
     if figures:
-        from bridge.fault_figures import plot_deflections, plot_estimates
+        from bridge.experiments.fault_figures import plot_deflections, plot_estimates
 
         plot_estimates([kept[(n, "reconfig")] for n in ("rft loss 50 %", "lei loss 100 %")],
                        [("rft", 0.5), ("lei", 0.0)], out / "fdi_estimate.png")

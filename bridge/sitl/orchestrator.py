@@ -22,11 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from bridge.experiment import results_table
-from bridge.faults import Scenario, load_scenario
-from bridge.metrics import CaseResult, summarise
+from bridge.experiments.metrics import CaseResult, summarise
+from bridge.experiments.paper import results_table
+from bridge.scenarios import Scenario, load_scenario
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, load_config
-from x33ftc_ctrl.vehicle import load_vehicle
 
 
 def _toml_value(v: Any) -> str:
@@ -87,7 +87,7 @@ def summarise_run(out: Path, scenario: Scenario, cfg: Config,
             tdata[:, [tcols.index(f"{x}_pos_deg") for x in names]])))
         run.update(s)
         if figures:
-            from bridge.figures import plot_case
+            from bridge.experiments.figures import plot_case
 
             plot_case(CaseResult(scenario.name, cols, data, s, loop["wall_s"]), out, names,
                       onset)
@@ -125,7 +125,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         cfg = cfg.with_overrides(controller={"rate_hz": float(rate_hz)})
     extra_bridge += ["--rate", repr(cfg.controller.rate_hz)]
     if gcs:
-        from x33ftc_ctrl.node import parse_gcs
+        from x33ftc_ctrl.process import parse_gcs
 
         parse_gcs(gcs)
     out.mkdir(parents=True, exist_ok=True)
@@ -150,7 +150,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     ctrl_addr = first.rsplit(" ", 1)[1]
     if ctrl_via is not None:
         ctrl_addr = ctrl_via(ctrl_addr)
-    bridge_cmd = [sys.executable, "-m", "bridge.sitl_bridge", "--ctrl", ctrl_addr,
+    bridge_cmd = [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", ctrl_addr,
                   "--scenario", str(path) if path else scenario_arg, "--mode", mode,
                   "--out", str(out), *extra_bridge]
     bridge = subprocess.Popen(bridge_cmd)

@@ -16,8 +16,9 @@ from typing import NamedTuple
 
 import jsbsim
 
+from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.kinematics import euler_to_quat, reentry_attitude
-from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError, load_vehicle
+from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError
 
 FT_TO_M = 0.3048
 PSF_TO_PA = 4.4482216152605 / FT_TO_M**2

@@ -1,0 +1,133 @@
+"""The closed loop in one process, shared by the experiments and the campaign runs: a case's
+configuration, controller, plant and fault injector (:func:`build_case`), the loop itself
+(:func:`fly`), and what each frame is kept as (:class:`History`)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
+from bridge.plants.faults import Fault, FaultInjector
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.steplog import StepLog, log_columns, log_scales, log_values
+from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.wire import (
+    CommandFrame,
+    Packer,
+    controls_from_deflections,
+    deflections_from_controls,
+    round_trip_command,
+    round_trip_state,
+    time_usec,
+)
+from x33ftc_ctrl.wire import measurement as wire_measurement
+
+
+def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Config:
+    """The configuration a case runs with: FTC on or off; the rigid plant has no aero, and
+    without actuator limits (the paper's model) the controller does not limit either."""
+    over: dict[str, dict[str, Any]] = {"ftc": {"enabled": ftc}}
+    if plant == "rigid":
+        over["controller"] = {"nominal_aero": False}
+        if not spec.actuator_limits:
+            over["controller"]["limit_deflections"] = False
+    return cfg.with_overrides(**over)
+
+
+
+def columns(surfaces: tuple[str, ...]) -> list[str]:
+    """The controller log's columns, then what the plant applied and the flight condition."""
+    return [*log_columns(surfaces), *(f"{s}_pos_deg" for s in surfaces),
+            "fault_effectiveness", "qbar_pa", "mach", "alt_m"]
+
+
+def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
+                  eff: Sequence[float], cond: Sequence[Sequence[float]],
+                  surfaces: tuple[str, ...]) -> np.ndarray:
+    """The per-frame records as one array in the order of :func:`columns` (the controller
+    part converted exactly as the controller process converts its log)."""
+    ctrl = np.array([log_values(lg) for lg in logs], dtype=float) * np.array(
+        log_scales(surfaces))
+    return np.hstack([ctrl, np.array(applied, dtype=float), np.array(eff, dtype=float)[:, None],
+                      np.array(cond, dtype=float)])
+
+
+class FrameObserver(Protocol):
+    def frame(self, k: int, log: StepLog, plant: Plant, injector: FaultInjector) -> bool:
+        """Frame ``k`` was computed and commanded, before the plant steps; False stops the
+        run there."""
+        ...
+
+
+class History:
+    """Keeps every frame (the experiment's CSV and figures)."""
+
+    def __init__(self, watched: str) -> None:
+        self.watched = watched
+        self.logs: list[StepLog] = []
+        self.applied: list[tuple[float, ...]] = []
+        self.effs: list[float] = []
+        self.conds: list[tuple[float, float, float]] = []
+
+    def frame(self, k: int, log: StepLog, plant: Plant, injector: FaultInjector) -> bool:
+        self.logs.append(log)
+        self.applied.append(plant.applied_deg())
+        self.effs.append(injector.effectiveness[self.watched])
+        self.conds.append(plant.condition())
+        return True
+
+    def table(self, surfaces: tuple[str, ...]) -> np.ndarray:
+        return history_table(self.logs, self.applied, self.effs, self.conds, surfaces)
+
+
+def build_case(plant_name: str, cfg: Config, spec: ExperimentSpec, faults: Sequence[Fault],
+               vehicle: Vehicle, ftc: bool | None = None
+               ) -> tuple[Config, Controller, Plant, FaultInjector]:
+    """What one case flies: its configuration (``ftc`` sets FTC on or off; None keeps
+    ``cfg``'s), the controller, the plant and the fault injector."""
+    ccfg = case_config(cfg, plant_name, cfg.ftc.enabled if ftc is None else ftc, spec)
+    injector = FaultInjector(faults, vehicle.surface_names)
+    return ccfg, Controller(ccfg, vehicle), make_plant(plant_name, ccfg, spec, vehicle), injector
+
+
+def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics_ratio: int,
+        observers: Sequence[FrameObserver], wire: bool = False,
+        progress: Callable[[int], None] | None = None) -> int:
+    """The closed loop, ``n`` frames: faults at the frame boundary, measurement, controller
+    step, commands (with any stuck override), the observers, then ``physics_ratio`` plant
+    steps. ``wire`` passes state and commands through the MAVLink codec in memory (float32
+    quantisation and all), exactly as the SITL bridge and controller exchange them over
+    UDP: the in-process twin of a lockstep run (JSBSim only). Returns the frames flown."""
+    scale = [s.max_abs_deg for s in ctrl.vehicle.surfaces]
+    packer = Packer(1, 1)
+    if wire and not isinstance(plant, JSBSimAdapter):
+        raise ValueError("wire quantisation is for the JSBSim plant (the SITL's flight model)")
+    for k in range(n):
+        t = plant.t_s
+        injector.apply(plant, t, plant.applied_deg)
+        if wire:
+            assert isinstance(plant, JSBSimAdapter)
+            meas, tc = wire_measurement(round_trip_state(packer, plant.wire_state()))
+        else:
+            meas, tc = plant.measurement(), t
+        log = ctrl.step(meas, tc)
+        cmd = log.delta_deg
+        if wire:
+            c = round_trip_command(packer, CommandFrame(
+                time_usec(tc), controls_from_deflections(cmd, scale), 0, 1), len(scale))
+            cmd = deflections_from_controls(c.controls[: len(scale)], scale)
+        plant.set_commands(injector.commands(cmd))
+        go = True
+        for ob in observers:
+            go = ob.frame(k, log, plant, injector) and go
+        if not go:
+            return k + 1
+        plant.advance(physics_ratio)
+        if progress is not None and k % 250 == 0:
+            progress(k)
+    return n

@@ -1,0 +1,159 @@
+"""The two plants behind one interface (:class:`Plant`), as the closed loop drives them:
+JSBSim with the paper's disturbance, and the paper's rigid body at the reentry flight
+condition of aircraft/x33. Each gives the controller's :class:`Measurement` and takes its
+commands and the faults."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Protocol
+
+from bridge.experiments.spec import ExperimentSpec
+from bridge.plants.jsbsim import JSBSimPlant, PlantState
+from bridge.plants.rigid import RigidBodyPlant
+from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.controller import Measurement
+from x33ftc_ctrl.kinematics import attitude_from_reentry
+from x33ftc_ctrl.vehicle import Vehicle, qbar_psf_from_pa
+from x33ftc_ctrl.wire import StateFrame, time_usec
+
+DEG = 180.0 / math.pi
+PLANTS = ("rigid", "jsbsim")
+
+
+def state_frame(s: PlantState) -> StateFrame:
+    """What the bridge sends for plant state ``s`` (the wire contract of x33ftc_ctrl.wire)."""
+    return StateFrame(time_usec(s.t_s), s.q_nb, s.v_body_m_s, s.omega_rad_s, s.alt_m,
+                      s.qbar_pa, s.pressure_pa, s.temperature_k)
+
+
+class Plant(Protocol):
+    @property
+    def t_s(self) -> float: ...
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None: ...
+    def set_bias(self, surface: str, bias_deg: float) -> None: ...
+
+    def measurement(self) -> Measurement: ...
+    def set_commands(self, deg: Sequence[float]) -> None: ...
+    def applied_deg(self) -> tuple[float, ...]: ...
+    def set_effectiveness(self, surface: str, value: float) -> None: ...
+    def advance(self, n: int) -> None: ...
+    def condition(self) -> tuple[float, float, float]:
+        """qbar [Pa], Mach, altitude [m] (for the log)."""
+        ...
+
+
+class JSBSimAdapter:
+    """JSBSim plant with the paper's disturbance (evaluated by JSBSim every physics step)."""
+
+    def __init__(self, physics_hz: float, spec: ExperimentSpec) -> None:
+        self.plant = JSBSimPlant(physics_hz=physics_hz, initial_attitude_deg=spec.gamma0_deg)
+        self.plant.set_disturbance(spec.eta_amplitude, spec.eta_phase_rad)
+        self.vehicle = self.plant.vehicle
+        self._last: PlantState | None = None
+        self._positions: tuple[float, ...] | None = None
+        """The surface positions of the last state read, until the next step (surfaces move
+        only when JSBSim steps)."""
+
+    @property
+    def t_s(self) -> float:
+        return self.plant.t_s
+
+    def measurement(self) -> Measurement:
+        s = self.plant.state()
+        self._last, self._positions = s, s.surface_pos_deg
+        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach)
+
+    def set_commands(self, deg: Sequence[float]) -> None:
+        self.plant.set_commands(deg)
+
+    def applied_deg(self) -> tuple[float, ...]:
+        pos = self._positions
+        return pos if pos is not None else self.plant.surface_positions_deg()
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        self.plant.set_effectiveness(surface, value)
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None:
+        self.plant.set_malfunction(surface, kind, on)
+
+    def set_bias(self, surface: str, bias_deg: float) -> None:
+        self.plant.set_bias(surface, bias_deg)
+
+    def wire_state(self) -> StateFrame:
+        """The state as the bridge puts it on the wire (same fields, before float32)."""
+        s = self.plant.state()
+        self._last, self._positions = s, s.surface_pos_deg
+        return state_frame(s)
+
+    def advance(self, n: int) -> None:
+        self._positions = None
+        self.plant.step(n)
+
+    def condition(self) -> tuple[float, float, float]:
+        s = self._last
+        return (math.nan, math.nan, math.nan) if s is None else (s.qbar_pa, s.mach, s.alt_m)
+
+
+def reentry_condition() -> PlantState:
+    """The flight condition of aircraft/x33/reentry.xml, as JSBSim initialises it."""
+    return JSBSimPlant().state()
+
+
+class RigidAdapter:
+    """The paper's rigid plant at the reentry flight condition of aircraft/x33."""
+
+    def __init__(self, vehicle: Vehicle, physics_hz: float, spec: ExperimentSpec,
+                 ic: PlantState) -> None:
+        self.vehicle = vehicle
+        self._qbar_pa, self._mach, self._vt, self._alt = ic.qbar_pa, ic.mach, ic.vt_m_s, ic.alt_m
+        B = vehicle.control_effectiveness(qbar_psf_from_pa(ic.qbar_pa), ic.mach,
+                                          ic.aoa_rad * DEG)
+        rows = B.tolist()
+        self.plant = RigidBodyPlant(
+            vehicle, (tuple(rows[0]), tuple(rows[1]), tuple(rows[2])),
+            gamma0=tuple(math.radians(x) for x in spec.gamma0_deg or (0.0, 0.0, 0.0)),
+            physics_hz=physics_hz,
+            actuator_limits=spec.actuator_limits, eta_amplitude=spec.eta_amplitude,
+            eta_phase_rad=spec.eta_phase_rad,
+        )
+
+    @property
+    def t_s(self) -> float:
+        return self.plant.t_s
+
+    def measurement(self) -> Measurement:
+        q, v = attitude_from_reentry(self.plant.gamma, self._vt)
+        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach)
+
+    def set_commands(self, deg: Sequence[float]) -> None:
+        self.plant.set_commands(deg)
+
+    def applied_deg(self) -> tuple[float, ...]:
+        return tuple(self.plant.delta_deg)
+
+    def set_effectiveness(self, surface: str, value: float) -> None:
+        self.plant.set_effectiveness(surface, value)
+
+    def set_malfunction(self, surface: str, kind: str, on: bool) -> None:
+        raise ValueError(f"the rigid plant has no actuator malfunctions (asked {kind!r})")
+
+    def set_bias(self, surface: str, bias_deg: float) -> None:
+        raise ValueError("the rigid plant has no bias faults")
+
+    def advance(self, n: int) -> None:
+        self.plant.step(n)
+
+    def condition(self) -> tuple[float, float, float]:
+        return (self._qbar_pa, self._mach, self._alt)
+
+
+def make_plant(plant: str, cfg: Config, spec: ExperimentSpec, vehicle: Vehicle) -> Plant:
+    physics_hz = cfg.controller.rate_hz * spec.physics_ratio
+    if plant == "jsbsim":
+        return JSBSimAdapter(physics_hz, spec)
+    if plant == "rigid":
+        return RigidAdapter(vehicle, physics_hz, spec, reentry_condition())
+    raise ValueError(f"unknown plant {plant!r}; plants are {', '.join(PLANTS)}")

@@ -1,0 +1,111 @@
+"""Lockstep: JSBSim steps only when the bridge holds the command echoing the current
+frame's ``time_usec``; there are no wall-clock waits.
+
+A frame whose command does not arrive within ``--resend-timeout`` is resent; after
+``--max-resends`` resends the run stops with :class:`LinkError` naming the frame. Commands
+for older frames (stale) are ignored and counted, never applied. The wait for the command
+is the :class:`x33ftc_ctrl.wait.Waiter`'s (by default it polls for a window learnt from the
+observed waits and blocks when polling stops paying). Frame k's truth row is built and
+written after frame k+1's state has gone out, while the controller computes.
+"""
+
+from __future__ import annotations
+
+import time
+from array import array
+from typing import TYPE_CHECKING, Any
+
+from bridge.plants.adapters import state_frame
+from bridge.sitl.truth import truth_row
+from x33ftc_ctrl.wire import deflections_from_controls
+
+if TYPE_CHECKING:
+    from bridge.sitl.bridge import Bridge
+
+
+class LinkError(RuntimeError):
+    """The controller stopped answering in lockstep."""
+
+
+def run_lockstep(b: Bridge, n: int, writer: Any) -> int:
+    """Fly ``n`` frames; returns the frames flown."""
+    rows: list[Any] = []
+    try:
+        return _loop(b, n, writer, rows)
+    finally:  # the last frame's row, held back while waiting, is never lost
+        for args in rows:
+            writer.append(truth_row(*args))
+
+
+def _loop(b: Bridge, n: int, writer: Any, rows: list[Any]) -> int:
+    """``rows`` holds what frame k's truth row is made of until frame k+1's state is out."""
+    link, waiter, clock = b.link, b.waiter, time.perf_counter
+    sock, counters = link.sock, link.counters
+    tr = b.trace.marks if b.trace is not None else None
+    ns = time.perf_counter_ns
+    sock.setblocking(False)
+    for k in range(n):
+        if b.stop:
+            return k
+        if tr is not None:
+            tr.append(ns())
+        t = b.plant.t_s
+        b.gcs_faults.apply(b.plant, t)
+        state = b.plant.plant.state()
+        sf = state_frame(state)
+        t_usec, sent = link.send_state(sf, tr)
+        waiter.begin(sent)
+        while rows:  # the previous frame's row, while the controller works
+            writer.append(truth_row(*rows.pop()))
+        if tr is not None:
+            tr.append(ns())
+        cmd = None
+        arrived = 0
+        resends = 0
+        while cmd is None:
+            got = waiter.poll(sock)
+            if got is None:
+                waiter.will_block()
+                got = link.recv_wait(b.resend_timeout)
+            if got is None:
+                if b.stop:
+                    return k
+                resends += 1
+                counters["resends"] += 1
+                counters["packets_lost"] += 1
+                if resends > b.max_resends:
+                    raise LinkError(
+                        f"no command for frame {k} (t = {t:.6f} s, time_usec {t_usec}) after"
+                        f" {b.max_resends} resends in"
+                        f" {b.max_resends * b.resend_timeout:.2f} s")
+                t_usec, _ = link.send_state(sf)
+                continue
+            if tr is not None:
+                arrived = ns()
+            for c in link.commands_in(*got):
+                if c.time_usec == t_usec and cmd is None:
+                    cmd = c
+                elif c.time_usec == t_usec:
+                    counters["duplicates"] += 1
+                elif c.time_usec < t_usec:
+                    counters["stale"] += 1
+                else:
+                    counters["packets_rejected"] += 1
+            if b.stop:
+                return k
+        waiter.end()
+        lat = (time.perf_counter() - sent) * 1e3
+        b.latency_ms.add(lat)
+        received = deflections_from_controls(cmd.controls[: len(b.names)], b.scale)
+        applied = b.injector.commands(received)
+        b.plant.set_commands(applied)
+        rows.append((state, b.injector.effectiveness_now(), received, applied, False, 0, 0.0,
+                     lat))
+        if tr is not None:
+            tr += array("q", (arrived, ns()))
+        t_step = clock()
+        b.plant.advance(b.ratio)
+        b.jsbsim_s += clock() - t_step
+        if tr is not None:
+            tr.append(ns())
+    return n
