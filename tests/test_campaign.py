@@ -40,6 +40,7 @@ duration_s = 6.0
 seed = 7
 [variants.normal]
 ftc = { enabled = false }
+fdi = { enabled = true }
 [variants.paper-ftc]
 ftc = { enabled = true }
 [faults]

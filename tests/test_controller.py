@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from x33ftc_ctrl.actuator import actuator_init, actuator_params, actuator_step
 from x33ftc_ctrl.allocation import torque
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, ControllerError, Measurement
@@ -58,8 +59,10 @@ def test_limits_are_respected_and_saturation_reported(vehicle: Vehicle) -> None:
 
 
 def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
-    """Regression guard: the FDO model must use the deflection after limiting."""
-    c = Controller()
+    """Regression guard: with the paper's observer (fdo.actuators = 'command') the FDO model
+    uses the deflection after limiting; with the actuator model, what the actuators reach
+    from it over the frame (x33ftc_ctrl.actuator), never the unlimited one."""
+    c = Controller(Config().with_overrides(fdo={"actuators": "command"}))
     m = _meas(omega=(0.05, -0.05, 0.02))
     log = c.step(m, 0.0)
     assert log.saturated
@@ -69,6 +72,15 @@ def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
     f_lim = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, log.delta_deg), cross(w, matvec(J, w))), log.M_aero)))
     np.testing.assert_allclose(c._f_prev, f_lim, rtol=1e-12)
+    cm = Controller()
+    log_m = cm.step(m, 0.0)
+    assert log_m.delta_deg == log.delta_deg
+    _, reached = actuator_step(actuator_init(8), (0.0,) * 8, log.delta_deg, actuator_params(
+        vehicle.surfaces, 1.0 / 250.0, 4))
+    f_model = np.linalg.solve(np.array(J), np.array(
+        add(sub(torque(B, reached), cross(w, matvec(J, w))), log.M_aero)))
+    np.testing.assert_allclose(cm._f_prev, f_model, rtol=1e-12)
+    assert not np.allclose(f_model, f_lim)
     f_raw = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, log.delta_unlimited_deg), cross(w, matvec(J, w))), log.M_aero)))
     assert not np.allclose(c._f_prev, f_raw)

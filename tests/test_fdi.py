@@ -18,12 +18,13 @@ from x33ftc_ctrl.fdi import (
     FdiParams,
     classify,
     command_correlation,
+    fdi_baseline,
     fdi_idle,
     fdi_init,
     fdi_step,
 )
 
-P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99, 0.1, 0.5, 0.2)
+P = FdiParams(1.0, 1.0, 0.2, 0.5, 2.0, 0.5, 1e-3, 0.99, 0.1, 0.5, 0.2, 0.0, 1.0)
 W = (1e-5, 1e-5, 1e-5)
 DT = 0.004
 # four surfaces: 0 and 1 a left/right pair (roll opposite), 2 almost parallel to 0, 3 yaw
@@ -57,6 +58,7 @@ def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: flo
     B_ = b or B
     rng = np.random.default_rng(3)
     st = fdi_init(4)
+    tau0 = (0.0, 0.0, 0.0)
     out = None
     for k in range(int(seconds / DT)):
         t = k * DT
@@ -71,8 +73,11 @@ def _fly(surface: int, kind: str, value: float, seconds: float = 2.0, noise: flo
         err = [actual[j] - delta[j] for j in range(4)]
         tau = tuple(sum(B_[a][j] * err[j] for j in range(4)) + noise * rng.standard_normal()
                     for a in range(3))
-        st, out = fdi_step(st, tau, W, B_, delta, kind != "none", t, 0.0, DT, LO, HI, P,
-                           fdi_idle(4))
+        if kind == "none":  # never detected: only the baseline of I2
+            tau0 = fdi_baseline(tau0, tau, DT, P)
+            out = fdi_idle(4)
+        else:
+            st, out = fdi_step(st, tau0, tau, W, B_, delta, t, 0.0, DT, LO, HI, P)
     return out, st
 
 

@@ -21,10 +21,12 @@ from x33ftc_ctrl.controller import Controller
 
 NAMES = load_vehicle().surface_names
 RECONF = {"controller": {"allocation": "wls", "reconfigure": True}, "ftc": {"enabled": False}}
+ISOLATE = {"fdi": {"enabled": True}}
+"""The paper's controller with isolation on (it runs without it by default)."""
 
 
 def _fly(fault: Fault | None, cfg: Config | None = None, seconds: float = 14.0):
-    cfg = cfg or Config()
+    cfg = cfg or Config().with_overrides(**ISOLATE)
     return run_case("jsbsim", cfg, ExperimentSpec(duration_s=seconds), "x", fault is not None,
                     cfg.ftc.enabled, faults=[fault] if fault else [])
 
@@ -177,7 +179,8 @@ def test_the_reconfiguring_controller_tells_the_rudders_apart_with_its_probe() -
     from x33ftc_ctrl.fdi import CLASS_NAMES
 
     fault = Fault("lvr", "stuck", 10.0, magnitude=5.0)
-    plain = _fly(fault, Config().with_overrides(ftc={"enabled": False}), seconds=14.0)
+    plain = _fly(fault, Config().with_overrides(ftc={"enabled": False}, **ISOLATE),
+                 seconds=14.0)
     iso = plain.col("fdi_isolated")
     assert (iso == -2).any() and not (iso >= 0).any()
     res = _fly(fault, Config().with_overrides(**RECONF), seconds=14.0)

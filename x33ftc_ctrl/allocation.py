@@ -105,11 +105,15 @@ def allocate(
     return Allocation(tuple(out), raw, sat, (L, M, N))
 
 
-def torque(B: BMatrix, delta: Sequence[float]) -> Vec3:
-    """u = B delta."""
+def torque(B: BMatrix, delta: tuple[float, ...]) -> Vec3:
+    """u = B delta (an index loop: compiled, zip over four sequences is a generic call)."""
+    BL, BM, BN = B
+    if not len(BL) == len(BM) == len(BN) == len(delta):
+        raise ValueError(f"B has {len(BL)} columns, delta {len(delta)} entries")
     L = M = N = 0.0
-    for x, y, z, d in zip(B[0], B[1], B[2], delta, strict=True):
-        L += x * d
-        M += y * d
-        N += z * d
+    for j in range(len(delta)):
+        d = delta[j]
+        L += BL[j] * d
+        M += BM[j] * d
+        N += BN[j] * d
     return (L, M, N)

@@ -9,9 +9,10 @@ TOML layout (every key optional; unknown keys are an error)::
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
                       rho1, rho2, eta_bar, limit_deflections, allocation, wls_gamma,
                       reconfigure, nominal_aero
-    [fdo]             lambda_obs, threshold, arm_time_s
-    [fdi]             baseline_s, memory_s, min_time_s, fit_min, ambiguity, c_min_deg, ridge,
-                      collinear, tie, apart, theta_min, probe_deg, probe_s, probe_hz
+    [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps
+    [fdi]             enabled, baseline_s, memory_s, min_time_s, fit_min, ambiguity,
+                      c_min_deg, ridge, collinear, tie, apart, theta_min, floor, near,
+                      probe_deg, probe_s, probe_hz
     [ftc]             enabled, lambda_ftc, loe_bound
 """
 
@@ -132,6 +133,15 @@ class FdoParams:
     arm_time_s: float = 3.0
     """T0 of Eq. 8 [s] (not given): the initial step to the commanded attitude saturates
     actuators whose lag the observer does not model; 3 s covers that transient."""
+    actuators: str = "model"
+    """The deflection in the observer's model f (Eq. 6) and the isolation fits: 'model', the
+    deflection the surfaces reach by a model of each actuator (lag, rate limit, position
+    limits of aircraft/x33; x33ftc_ctrl.actuator); 'command', the paper's "deflection
+    commanded after limiting", which puts B (delta_commanded - delta_actual) into the
+    residual whenever a command moves faster than the actuator follows."""
+    actuator_substeps: int = 4
+    """Substeps of the actuator model per control frame: the flight model's physics steps
+    per frame (4 at 250 Hz control and 1 kHz physics), so the model repeats its arithmetic."""
 
 
 @dataclass(frozen=True)
@@ -155,6 +165,13 @@ class FtcParams:
 @dataclass(frozen=True)
 class FdiParams:
     """Fault isolation and estimation after detection (x33ftc_ctrl.fdi, I1-I10)."""
+
+    enabled: bool = False
+    """Run fault isolation from Td on (beyond the paper). The reconfiguring controller
+    (``controller.reconfigure``) needs it and always runs it; the paper's controller runs
+    without it (it acts on nothing there, and costs about a quarter of its step), so a
+    campaign or an experiment that reports what delta_N or delta_F would have isolated
+    switches it on."""
 
     baseline_s: float = 1.0
     """Time constant of the healthy torque residual's average before Td [s]."""
@@ -185,6 +202,14 @@ class FdiParams:
     theta_min: float = 0.2
     """I10: the surface told from an ambiguous set must have its moment off by at least
     this fraction of its own command's (a loss of 20 %)."""
+    floor: float = 0.2
+    """I7: a hypothesis whose fit error is within floor * n * |W eta_bar|^2 of the best's
+    (n the discounted count of samples, eta_bar the controller's uncertainty bound) is a
+    candidate too: what the bounded uncertainty alone can put into the residual cannot
+    tell two surfaces apart. 0 switches it off."""
+    near: float = 0.95
+    """I7: the floor applies to the columns with |cos| to the best's at least this (the
+    inboard and outboard elevon of one side have 0.989; 0 applies it to all)."""
     probe_deg: float = 1.0
     """Reconfiguration: amplitude of the square wave put on the held surface after its
     isolation [deg] (0: none). While the command holds still a loss, a stuck surface and a
@@ -278,6 +303,12 @@ def validate(cfg: Config) -> None:
     if f.threshold not in ("abs_bound", "paper"):
         raise ConfigError(f"`fdo.threshold` must be 'abs_bound' or 'paper', got {f.threshold!r}")
     _range("fdo.arm_time_s", f.arm_time_s, 0.0, 1e6, lo_open=False)
+    if f.actuators not in ("model", "command"):
+        raise ConfigError(f"`fdo.actuators` must be 'model' or 'command', got {f.actuators!r}")
+    if (isinstance(f.actuator_substeps, bool) or not isinstance(f.actuator_substeps, int)
+            or not 1 <= f.actuator_substeps <= 1000):
+        raise ConfigError("`fdo.actuator_substeps` must be an integer in [1, 1000], got"
+                          f" {f.actuator_substeps!r}")
     i_ = cfg.fdi
     _range("fdi.baseline_s", i_.baseline_s, 0.0, 1e3)
     _range("fdi.memory_s", i_.memory_s, 0.0, 1e3)
@@ -290,6 +321,8 @@ def validate(cfg: Config) -> None:
     _range("fdi.tie", i_.tie, 0.0, 10.0, lo_open=False)
     _range("fdi.apart", i_.apart, 0.0, 1.0)
     _range("fdi.theta_min", i_.theta_min, 0.0, 1.0)
+    _range("fdi.floor", i_.floor, 0.0, 1e3, lo_open=False)
+    _range("fdi.near", i_.near, 0.0, 1.0, lo_open=False)
     _range("fdi.probe_deg", i_.probe_deg, 0.0, 10.0, lo_open=False)
     _range("fdi.probe_s", i_.probe_s, 0.0, 60.0, lo_open=False)
     _range("fdi.probe_hz", i_.probe_hz, 0.0, 50.0)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from x33ftc_ctrl.actuator import ActuatorState, actuator_init, actuator_params, actuator_step
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.allocation import (
     Allocation,
@@ -32,6 +33,7 @@ from x33ftc_ctrl.fdi import (
     ISOLATED_AMBIGUOUS,
     FdiParams,
     FdiState,
+    fdi_baseline,
     fdi_idle,
     fdi_init,
     fdi_step,
@@ -93,6 +95,7 @@ class Controller:
     _lambda_ftc: float
     _sigma_bar: float
     _rho2: float
+    _isolate: bool
 
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
@@ -132,11 +135,14 @@ class Controller:
         )
         self._lam = f.lambda_obs
         fi = self.config.fdi
+        wu, eb = self._wls_wu, c.eta_bar
+        floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
         self._fdi = FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min,
                               fi.ambiguity, fi.c_min_deg, fi.ridge, fi.collinear,
-                              fi.tie, fi.apart, fi.theta_min)
+                              fi.tie, fi.apart, fi.theta_min, floor, fi.near)
         self._fdi_idle = fdi_idle(m)
         self._probe_deg, self._probe_s, self._probe_hz = fi.probe_deg, fi.probe_s, fi.probe_hz
+        self._isolate = fi.enabled or c.reconfigure
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
         # read once here: the configuration's attributes are interpreter lookups compiled
@@ -146,6 +152,8 @@ class Controller:
         self._arm_s = f.arm_time_s
         self._ftc_on, self._lambda_ftc, self._sigma_bar = ft.enabled, ft.lambda_ftc, ft.sigma_bar
         self._rho2 = c.rho2
+        self._model_actuators = f.actuators == "model"
+        self._act = actuator_params(self.vehicle.surfaces, self._period, f.actuator_substeps)
 
     def _wls_bounds(self) -> tuple[list[float], list[float]]:
         """The WLS bounds of this frame: the position limits, and what the rate limits reach
@@ -272,8 +280,13 @@ class Controller:
         self._omega_prev: Vec3 = (0.0, 0.0, 0.0)
         self._f_prev: Vec3 = (0.0, 0.0, 0.0)
         self._delta_prev: tuple[float, ...] = (0.0,) * len(self.vehicle.surfaces)
+        self._act_state: ActuatorState = actuator_init(len(self.vehicle.surfaces))
+        self._reached_prev: tuple[float, ...] = self._delta_prev
+        """The deflection the model of the observer and the fits had in the previous frame:
+        the actuator model's (fdo.actuators = 'model') or the command."""
         self._wls_active = (0,) * len(self.vehicle.surfaces)
         self._fdi_state: FdiState = fdi_init(len(self.vehicle.surfaces))
+        self._tau0: Vec3 = (0.0, 0.0, 0.0)
         self._B_prev: BMatrix | None = None
         self._tau_prev: Vec3 = (0.0, 0.0, 0.0)
         self._M_prev: Vec3 = (0.0, 0.0, 0.0)
@@ -336,17 +349,18 @@ class Controller:
 
         fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, self._arm_s)
         B_prev = self._B_prev
-        if B_prev is not None and self._t_prev is not None:
+        fdi = self._fdi_idle
+        if self._isolate and B_prev is not None and self._t_prev is not None:
             dt_prev = t_s - self._t_prev
             tau = torque_residual(self._J, omega, self._omega_prev, dt_prev, self._M_prev,
                                   self._tau_prev)
             td = fdo_state.td_s
-            self._fdi_state, fdi = fdi_step(
-                self._fdi_state, tau, self._wls_wu, B_prev, self._delta_prev, td is not None,
-                t_s, t_s if td is None else td, dt_prev, self._lo, self._hi, self._fdi,
-                self._fdi_idle)
-        else:
-            fdi = self._fdi_idle
+            if td is None:  # before Td the isolation keeps only the healthy residual (I2)
+                self._tau0 = fdi_baseline(self._tau0, tau, dt_prev, self._fdi)
+            else:
+                self._fdi_state, fdi = fdi_step(
+                    self._fdi_state, self._tau0, tau, self._wls_wu, B_prev, self._reached_prev,
+                    t_s, td, dt_prev, self._lo, self._hi, self._fdi)
         dsc_next, d = dsc_step(
             dsc_state, x1, omega, self._gamma_d, (0.0, 0.0, 0.0), self._J, M_aero, self._dsc,
             self._period,
@@ -377,11 +391,19 @@ class Controller:
             alloc = allocate(B, u, self._lo, self._hi, self._delta_prev, self._max_step)
         else:
             alloc = allocate(B, u, self._lo, self._hi)
+        # the observer's model with the deflection the surfaces reach over the next frame
+        # (the actuator model), or with the command as the paper has it
+        if self._model_actuators:
+            self._act_state, reached = actuator_step(self._act_state, self._delta_prev,
+                                                     alloc.delta_deg, self._act)
+            tau_model = torque(B, reached)
+        else:
+            reached, tau_model = alloc.delta_deg, alloc.torque
+        self._reached_prev = reached
         self._delta_prev = alloc.delta_deg
-        # observer model with the deflection actually commanded (after limiting)
         Jw = matvec(self._J, omega)
-        self._f_prev = matvec(self._Jinv, add(sub(alloc.torque, cross(omega, Jw)), M_aero))
-        self._B_prev, self._tau_prev, self._M_prev = B, alloc.torque, M_aero
+        self._f_prev = matvec(self._Jinv, add(sub(tau_model, cross(omega, Jw)), M_aero))
+        self._B_prev, self._tau_prev, self._M_prev = B, tau_model, M_aero
         self._omega_prev = omega
         self._t_prev = t_s
         self._dsc_state = dsc_next

@@ -21,8 +21,14 @@ I5  per hypothesis, with mu = exp(-dt / memory_s): R_i <- mu R_i + phi_i^T phi_i
     (theta_i, c_i) = (R_i + ridge)^-1 r_i
 I6  e_i = S - 2 x_i.r_i + x_i^T R_i x_i (x_i = (theta_i, c_i)); e_0 = S
 I7  isolation, from ``min_time_s`` after Td: best = argmin e_i. Explained fraction
-    fit = 1 - e_best / e_0. The candidate set A = {j : e_j <= ambiguity * e_best, or
-    |cos(g_j, g_best)| >= collinear and |rho_j,best| >= apart}: a column that points the
+    fit = 1 - e_best / e_0. The candidate set A = {j : e_j <= ambiguity * e_best + F_j, or
+    |cos(g_j, g_best)| >= collinear and |rho_j,best| >= apart}, with the uncertainty floor
+    F_j = floor * n * |W eta_bar|^2 (n of I9) for the near-parallel columns, |cos(g_j,
+    g_best)| >= near, and 0 for the others: two columns that point nearly the same way
+    differ in their fits only by the small part of the residual across them, and the
+    energy that the uncertainty the observer's threshold allows (|eta| <= eta_bar, Eq. 7)
+    can put there over the memory is no evidence for one against the other. A column
+    that points the
     way of the best one, commanded in step with it, cannot be told from it whatever the
     fit says (with exact data the fit would still pick one). None if fit < fit_min; the
     surface if A = {best}; else ambiguous (A), with the estimate of the surface isolated
@@ -91,10 +97,15 @@ class FdiParams(NamedTuple):
     tie: float
     apart: float
     theta_min: float
+    floor: float
+    """floor * |W eta_bar|^2: F of I7 per sample (rad^2/s^4)."""
+    near: float
+    """I7: F applies to the columns with |cos(g_j, g_best)| at least this."""
 
 
 class FdiState(NamedTuple):
-    tau0: Vec3
+    """From Td on (before it only tau0 of I2 is kept, by :func:`fdi_baseline`)."""
+
     R: tuple[tuple[float, float, float], ...]
     """Per surface (R11, R12, R22) of I5."""
     r: tuple[tuple[float, float], ...]
@@ -139,7 +150,7 @@ class FdiTerms(NamedTuple):
 
 
 def fdi_init(m: int) -> FdiState:
-    return FdiState((0.0, 0.0, 0.0), ((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
+    return FdiState(((0.0, 0.0, 0.0),) * m, ((0.0, 0.0),) * m, 0.0, 0,
                     None, -1, (CLASS_NONE, 1.0, 0.0, 0.0), 0.0, (), ())
 
 
@@ -189,21 +200,20 @@ def torque_residual(J: Mat3, omega: Vec3, omega_prev: Vec3, dt: float, M_aero_pr
             Jdw[2] + gyro[2] - M_aero_prev[2] - tau_model_prev[2])
 
 
-def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
-             delta_prev: tuple[float, ...], detected: bool, t_s: float, td_s: float,
-             dt: float, lo: tuple[float, ...], hi: tuple[float, ...], p: FdiParams,
-             idle: FdiTerms) -> tuple[FdiState, FdiTerms]:
-    """One frame of I2-I8. ``B_prev``: the previous frame's B (rows L, M, N); ``td_s`` is
-    Td (any value before detection); ``idle``: :func:`fdi_idle` (what a frame before
-    detection returns, built once)."""
+def fdi_baseline(tau0: Vec3, tau: Vec3, dt: float, p: FdiParams) -> Vec3:
+    """I2 before Td: the healthy residual's average, the only isolation work before Td."""
+    a = min(1.0, dt / p.baseline_s)
+    return (tau0[0] + a * (tau[0] - tau0[0]), tau0[1] + a * (tau[1] - tau0[1]),
+            tau0[2] + a * (tau[2] - tau0[2]))
+
+
+def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
+             delta_prev: tuple[float, ...], t_s: float, td_s: float, dt: float,
+             lo: tuple[float, ...], hi: tuple[float, ...], p: FdiParams
+             ) -> tuple[FdiState, FdiTerms]:
+    """One frame of I3-I10 from Td on; ``t0``: tau0 of I2, frozen at Td. ``B_prev``: the
+    previous frame's B (rows L, M, N); ``delta_prev`` the deflections it acted on."""
     m = len(delta_prev)
-    t0 = state.tau0
-    if not detected:
-        a = min(1.0, dt / p.baseline_s)
-        t0 = (t0[0] + a * (tau[0] - t0[0]), t0[1] + a * (tau[1] - t0[1]),
-              t0[2] + a * (tau[2] - t0[2]))
-        return FdiState(t0, state.R, state.r, state.S, state.samples, state.t_iso_s,
-                        state.last, state.last_terms, state.n, state.pairs, state.psums), idle
     d0 = w[0] * (tau[0] - t0[0])
     d1 = w[1] * (tau[1] - t0[1])
     d2 = w[2] * (tau[2] - t0[2])
@@ -254,7 +264,7 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
         ps.append((mu * sa + da, mu * sb + db, mu * qa + da * da, mu * qb + db * db,
                    mu * pab + da * db))
     # (built whole: a NamedTuple's _replace is an interpreted call, compiled or not)
-    new = FdiState(t0, tuple(R), tuple(r), S, state.samples + 1, state.t_iso_s, state.last,
+    new = FdiState(tuple(R), tuple(r), S, state.samples + 1, state.t_iso_s, state.last,
                    state.last_terms, mu * state.n + 1.0, pairs, tuple(ps))
     if t_s - td_s < p.min_time_s or S <= 0.0:
         return new, _nothing(m, state.t_iso_s)
@@ -270,11 +280,12 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     fit = 1.0 - eb / S
     if fit < p.fit_min:
         return new, _nothing(m, state.t_iso_s)
+    floor = p.floor * new.n
     cl: list[int] = []
     alike = True
     for i in range(m):
         cos = _abs_cos(gs[i], gs[best])
-        if i == best or errs[i] <= p.ambiguity * eb or (
+        if i == best or errs[i] <= p.ambiguity * eb + (floor if cos >= p.near else 0.0) or (
                 cos >= p.collinear and command_correlation(new, i, best) >= p.apart):
             cl.append(i)
             alike = alike and cos >= p.collinear
@@ -311,7 +322,7 @@ def fdi_step(state: FdiState, tau: Vec3, w: Vec3, B_prev: BMatrix,
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
     th2, c2 = xs[best]
     shift = th2 * delta_prev[best] + c2
-    return (FdiState(t0, new.R, new.r, S, new.samples, t_iso, best, (cls, k, off, shift),
+    return (FdiState(new.R, new.r, S, new.samples, t_iso, best, (cls, k, off, shift),
                      new.n, pairs, new.psums),
             FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso, False))
 

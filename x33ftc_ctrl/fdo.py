@@ -10,8 +10,14 @@
 | T0, Td      | 8   | arming time, detection time                               | s       | -     |
 
 Observer (Eq. 6): omega_hat_dot = -lam (omega_hat - omega) + f, with the model
-f = J^-1 (-omega x J omega + B delta + M_aero), delta the deflection commanded after
-limiting. Threshold (Eq. 7): eps_bar_i = exp(-lam_i t) |omega_tilde_i(0)| + the output of
+f = J^-1 (-omega x J omega + B delta + M_aero). delta (``fdo.actuators``): 'model', the
+deflection the surfaces reach over the frame by the actuator model of
+x33ftc_ctrl.actuator (A1-A4: aircraft/x33's lag, rate limit and position limits), the
+default; 'command', the paper's "deflection commanded after limiting", which leaves
+B (delta_commanded - delta_reached) in the residual whenever a command moves faster than
+its actuator (a 0.5 deg bank step raised an alarm). What the model leaves out (a command
+rounded to float32 on the link, below 1e-5 deg) is far inside the bound.
+Threshold (Eq. 7): eps_bar_i = exp(-lam_i t) |omega_tilde_i(0)| + the output of
 1/(s + lam_i) driven by bound_i, zero initial condition.
 
 bound: 'abs_bound' uses (|J^-1| eta_bar)_i, the largest |(J^-1 eta)_i| any |eta_j| <=

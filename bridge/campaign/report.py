@@ -135,7 +135,10 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
-    out += isolation_blocks(fault_ok, healthy_ok, variants, isolation_variant(meta, det_v))
+    iso = isolating_variants(meta, variants)
+    shown = isolation_variant(meta, det_v)
+    out += isolation_blocks(fault_ok, healthy_ok, iso,
+                            shown if shown in iso or not iso else iso[0])
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),
             ("p", f"Recovered: {_criterion(meta)}."),
@@ -207,9 +210,14 @@ def _save(fig: Any, figs: Path, name: str) -> str:
 def _detection_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
     """Per kind, the detection rate of each surface against magnitude (surfaces dodged
     sideways so that equal rates stay visible), with 95 % intervals."""
-    fig, axes = plt.subplots(1, max(1, len(kinds)), figsize=(3.4 * max(1, len(kinds)), 3.4),
+    cols = min(3, max(1, len(kinds)))  # at most three panels a row: 1,000 px at 90 dpi
+    rows = -(-max(1, len(kinds)) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.0 * rows + 0.5),
                              squeeze=False)
-    for ax, kind in zip(axes[0], kinds, strict=False):
+    flat = [ax for row in axes for ax in row]
+    for ax in flat[len(kinds):]:
+        ax.set_visible(False)
+    for ax, kind in zip(flat, kinds, strict=False):
         rk = [r for r in det if r["kind"] == kind]
         surfaces = list(dict.fromkeys(r["surface"] for r in rk))
         mags = sorted({r["magnitude"] for r in rk if r["magnitude"] is not None})
@@ -234,11 +242,12 @@ def _detection_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -
         ax.set_xticks(list(pos.values()), [f"{m:g}" for m in mags] if mags else ["-"])
         ax.set_xlabel("magnitude" if mags else "(no magnitude)")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("detection rate (95 % CI)")
+    for row in axes:
+        row[0].set_ylabel("detection rate (95 % CI)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=max(1, len(labels)), fontsize=7,
                frameon=False)
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+    fig.tight_layout(rect=(0, 0.5 / (3.0 * rows + 0.5), 1, 1))
     fig.savefig(figs / "detection_rate.png", dpi=90)
     plt.close(fig)
     return "figures/detection_rate.png"
@@ -327,12 +336,22 @@ def isolation_variant(meta: dict[str, Any], det_v: str) -> str:
     return out
 
 
+def isolating_variants(meta: dict[str, Any], variants: list[str]) -> list[str]:
+    """The variants that run fault isolation (``fdi.enabled``, or the reconfiguring
+    controller, which always does): the others name no surface by construction."""
+    spec: dict[str, Any] = meta["spec"].get("variants") or {}
+    return [v for v in variants
+            if (spec.get(v) or {}).get("fdi", {}).get("enabled") is True
+            or (spec.get(v) or {}).get("controller", {}).get("reconfigure") is True]
+
+
 def isolation_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
                      variants: list[str], shown: str) -> list[Block]:
     """Fault isolation per variant: right and wrong among the detected, a frame naming
     another surface, isolations on healthy runs; for variant ``shown`` the time to isolate
     and the confusion matrix (failed surface against the first surface named alone)."""
-    if not any(r["detected"] for r in fault_ok) or "isolated_surface" not in fault_ok[0]:
+    if (not variants or not any(r["detected"] for r in fault_ok)
+            or "isolated_surface" not in fault_ok[0]):
         return []
     per = []
     for v in variants:
@@ -406,9 +425,11 @@ def _inline(text: str) -> str:
 
 def to_html(blocks: list[Block], title: str) -> str:
     out = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
-           "</title><style>body{font-family:sans-serif;max-width:72em;margin:2em auto}"
-           "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:2px 6px;"
-           "font-size:90%}</style></head><body>"]
+           "</title><meta name='viewport' content='width=device-width'><style>"
+           "body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em}"
+           "img{max-width:100%;height:auto}"  # a figure never wider than the page
+           "table{border-collapse:collapse;display:block;max-width:100%;overflow-x:auto}"
+           "td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%}</style></head><body>"]
     for b in blocks:
         kind = b[0]
         if kind in ("h1", "h2"):

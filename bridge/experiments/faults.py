@@ -64,8 +64,8 @@ CASES = (
     FaultCase("lvr stuck at 5 deg", Fault("lvr", "stuck", ONSET_S, magnitude=5.0)),
 )
 CONTROLLERS: dict[str, dict[str, dict[str, Any]]] = {
-    "delta_N": {"ftc": {"enabled": False}},
-    "delta_F": {"ftc": {"enabled": True}},
+    "delta_N": {"ftc": {"enabled": False}, "fdi": {"enabled": True}},
+    "delta_F": {"ftc": {"enabled": True}, "fdi": {"enabled": True}},
     "reconfig": {"ftc": {"enabled": False},
                  "controller": {"allocation": "wls", "reconfigure": True}},
 }

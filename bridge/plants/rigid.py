@@ -98,7 +98,7 @@ class RigidBodyPlant:
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self._actuate()
-            eff = [d * e for d, e in zip(self.delta_deg, self.effectiveness, strict=True)]
+            eff = tuple([d * e for d, e in zip(self.delta_deg, self.effectiveness, strict=True)])
             u = torque(self._B, eff)  # B (I - F) delta, held over the step
             h, t, g, w = self.dt_s, self.t_s, self.gamma, self.omega
             k1g, k1w = self._f(t, g, w, u)
