@@ -29,11 +29,13 @@ from x33ftc_ctrl.wire import measurement as wire_measurement
 
 
 def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Config:
-    """The configuration a case runs with: FTC on or off; the rigid plant has no aero, and
+    """The configuration a case runs with: FTC on or off; the rigid plant has no aero and
+    no actuator lag (the observer takes the command, as the paper's model does), and
     without actuator limits (the paper's model) the controller does not limit either."""
     over: dict[str, dict[str, Any]] = {"ftc": {"enabled": ftc}}
     if plant == "rigid":
         over["controller"] = {"nominal_aero": False}
+        over["fdo"] = {"actuators": "command"}
         if not spec.actuator_limits:
             over["controller"]["limit_deflections"] = False
     return cfg.with_overrides(**over)
