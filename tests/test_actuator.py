@@ -81,12 +81,13 @@ def test_bad_actuator_settings_are_refused() -> None:
         Config().with_overrides(fdo={"actuator_substeps": 0})
 
 
-def _fly_bank_steps(actuators: str) -> tuple[float | None, float]:
+def _fly_bank_steps(actuators: str, arm_time_s: float) -> tuple[float | None, float]:
     """A healthy JSBSim run, its bank command stepped 2 -> 2.5 -> 10 -> -10 deg at 11, 14 and
     18 s as a ground station's REF_BANK_DEG would (Controller.reconfigure); the first alarm
     and the final bank error [deg]."""
     plant = JSBSimAdapter(1000.0, ExperimentSpec())
-    ctrl = Controller(Config().with_overrides(fdo={"actuators": actuators}))
+    ctrl = Controller(Config().with_overrides(fdo={"actuators": actuators,
+                                                   "arm_time_s": arm_time_s}))
     steps = {round(11.0 * 250): 2.5, round(14.0 * 250): 10.0, round(18.0 * 250): -10.0}
     alarm = None
     for k in range(round(24.0 * 250)):
@@ -101,10 +102,12 @@ def _fly_bank_steps(actuators: str) -> tuple[float | None, float]:
 
 
 def test_a_bank_command_is_no_fault_with_the_actuators_modelled() -> None:
-    """The paper's observer (the command in its model) took the 0.5 deg bank step for a
-    fault at once; modelling the actuators, no step raises an alarm and the bank is held."""
-    alarm_cmd, _ = _fly_bank_steps("command")
+    """The paper's observer (the command in its model, armed after the initial transient at
+    3 s, which it would take for a fault too) took the 0.5 deg bank step for a fault at
+    once; modelling the actuators, armed from the first frame, neither the initial step
+    nor any bank step raises an alarm, and the bank is held."""
+    alarm_cmd, _ = _fly_bank_steps("command", 3.0)
     assert alarm_cmd is not None and 11.0 <= alarm_cmd < 11.2
-    alarm_model, err = _fly_bank_steps("model")
+    alarm_model, err = _fly_bank_steps("model", 0.0)
     assert alarm_model is None
     assert abs(err) < 0.1

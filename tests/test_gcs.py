@@ -201,7 +201,7 @@ def test_a_ground_station_session(vehicle: Vehicle) -> None:
     assert inject(102, 4, 9, 0.5).result == mavlink.MAV_RESULT_DENIED  # no surface 9
     assert inject(102, 4, 3, float("nan")).result == mavlink.MAV_RESULT_DENIED
     assert inject(102, 4, 3, 1.5).result == mavlink.MAV_RESULT_DENIED
-    # after the FDO's arm time T0 = 3 s (ATTITUDE carries the simulation time)
+    # after the initial step to the commanded attitude (ATTITUDE carries the simulation time)
     assert v.recv("ATTITUDE", timeout=10, cond=lambda m: m.time_boot_ms > 4000) is not None
     sent_wall = time.monotonic()
     ack = inject(102, 4, 3, 0.5)  # rft (surface 3) loses half its effectiveness

@@ -99,7 +99,7 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
         stats = mp.wait_for("% loss", after=n)
         assert stats is not None and " 0 lost, 0.0% loss" in stats, stats  # 99.6 % when
         # every telemetry frame carried sequence number 0
-        time.sleep(3.5)  # past the FDO's arm time (3 s of simulation)
+        time.sleep(3.5)  # past the initial step to the commanded attitude
         n = len(mp.lines)
         mp.send("long INJECT_FAILURE 102 4 3 0.5 0 0 0")
         assert mp.wait_for("INJECT_FAILURE: ACCEPTED", after=n) is not None, mp.lines[n:]

@@ -130,9 +130,12 @@ class FdoParams:
     """'abs_bound': Eq. 7 with |J^-1| eta_bar (element-wise absolute value), a true bound on
     the healthy residual. 'paper': Eq. 7 as printed, (J^-1 eta_bar)_i, which the negative
     product of inertia makes smaller than the residual a healthy vehicle can produce."""
-    arm_time_s: float = 3.0
-    """T0 of Eq. 8 [s] (not given): the initial step to the commanded attitude saturates
-    actuators whose lag the observer does not model; 3 s covers that transient."""
+    arm_time_s: float = 0.0
+    """T0 of Eq. 8 [s] (not given): the observer is armed from its first frame. With the
+    actuators modelled (``actuators``) the initial step to the commanded attitude, which
+    saturates them, leaves the healthy residual at 0.65 of the threshold at most (61
+    healthy JSBSim runs armed at 0 s, no alarm); with the command in the model every one
+    of those runs alarmed at 0.004 s, which is why the paper's form needs T0 = 3 s."""
     actuators: str = "model"
     """The deflection in the observer's model f (Eq. 6) and the isolation fits: 'model', the
     deflection the surfaces reach by a model of each actuator (lag, rate limit, position
