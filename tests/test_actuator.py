@@ -79,6 +79,12 @@ def test_bad_actuator_settings_are_refused() -> None:
         Config().with_overrides(fdo={"actuators": "perfect"})
     with pytest.raises(ConfigError, match=r"fdo\.actuator_substeps"):
         Config().with_overrides(fdo={"actuator_substeps": 0})
+    # the model's state starts with the run: switching it mid-run is refused, gains are not
+    c = Controller()
+    with pytest.raises(ConfigError, match="cannot change during a run"):
+        c.reconfigure(c.config.with_overrides(fdo={"actuators": "command"}))
+    c.reconfigure(c.config.with_overrides(controller={"k1": 2.0}, fdi={"enabled": True}))
+    assert c.config.controller.k1 == 2.0 and c.config.fdi.enabled
 
 
 def _fly_bank_steps(actuators: str, arm_time_s: float) -> tuple[float | None, float]:

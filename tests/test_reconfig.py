@@ -200,3 +200,34 @@ def test_the_reconfiguring_controller_tells_the_rudders_apart_with_its_probe() -
     before, probe = t < t_amb, (t >= t_amb) & (t < t_iso)
     assert np.array_equal(lvr[before], rvr[before])
     assert np.max(np.abs(lvr[probe] - rvr[probe])) == pytest.approx(2.0)
+
+
+def test_reconfiguration_switched_on_after_detection_isolates_then() -> None:
+    """As a ground station's ALLOC_RECONF does: the paper's controller, which runs no
+    isolation, is switched to the reconfiguring one 0.5 s after Td. The baseline of the
+    healthy residual was kept before Td all the same, so the fits start then and name the
+    floating flap, and the controller holds it."""
+    from bridge.experiments.loop import build_case, fly
+
+    vehicle = load_vehicle()
+    fault = Fault("rft", "floating", 10.0)
+    _, ctrl, plant, injector = build_case("jsbsim", Config(), ExperimentSpec(duration_s=14.0),
+                                          [fault], vehicle, ftc=False)
+    logs: list = []
+
+    class Switch:
+        def frame(self, k, log, plant, injector) -> bool:
+            logs.append(log)
+            td = ctrl.detection_time_s
+            if td is not None and log.t_s >= td + 0.5 and not ctrl.config.controller.reconfigure:
+                ctrl.reconfigure(ctrl.config.with_overrides(**RECONF))
+            return True
+
+    fly(ctrl, plant, injector, round(14.0 * 250), 4, [Switch()])
+    td = ctrl.detection_time_s
+    assert td is not None
+    before = [lg for lg in logs if lg.t_s < td + 0.5]
+    assert all(lg.fdi_isolated == -1 and not lg.reconfigured for lg in before)
+    named = {NAMES[lg.fdi_isolated] for lg in logs if lg.fdi_isolated >= 0}
+    assert named == {"rft"}
+    assert logs[-1].reconfigured

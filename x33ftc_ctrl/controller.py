@@ -262,10 +262,17 @@ class Controller:
 
     def reconfigure(self, config: Config) -> None:
         """New gains or settings from the next step on, keeping the state (filter, adaptation,
-        observer, detection). The frame rate and the kinematics are fixed for a run."""
+        observer, detection). The frame rate, the kinematics and the observer's actuator
+        model are fixed for a run (the model's state starts with it). Isolation switched on
+        (``fdi.enabled``, ``controller.reconfigure``) starts its fits then: the healthy
+        residual's baseline (I2) is kept before Td whatever the setting."""
         old, new = self.config.controller, config.controller
         if new.rate_hz != old.rate_hz or new.kinematics is not old.kinematics:
             raise ConfigError("the control rate and the kinematics cannot change during a run")
+        of, nf = self.config.fdo, config.fdo
+        if nf.actuators != of.actuators or nf.actuator_substeps != of.actuator_substeps:
+            raise ConfigError("`fdo.actuators` and `fdo.actuator_substeps` cannot change"
+                              " during a run")
         self.config = config
         self._derive()
 
@@ -350,14 +357,15 @@ class Controller:
         fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, self._arm_s)
         B_prev = self._B_prev
         fdi = self._fdi_idle
-        if self._isolate and B_prev is not None and self._t_prev is not None:
+        td = fdo_state.td_s
+        if (B_prev is not None and self._t_prev is not None
+                and (td is None or self._isolate)):
             dt_prev = t_s - self._t_prev
             tau = torque_residual(self._J, omega, self._omega_prev, dt_prev, self._M_prev,
                                   self._tau_prev)
-            td = fdo_state.td_s
-            if td is None:  # before Td the isolation keeps only the healthy residual (I2)
+            if td is None:  # before Td, isolation keeps only the healthy residual (I2)
                 self._tau0 = fdi_baseline(self._tau0, tau, dt_prev, self._fdi)
-            else:
+            else:  # from Td, only where it runs
                 self._fdi_state, fdi = fdi_step(
                     self._fdi_state, self._tau0, tau, self._wls_wu, B_prev, self._reached_prev,
                     t_s, td, dt_prev, self._lo, self._hi, self._fdi)
