@@ -67,6 +67,15 @@ class GatedPool(ProcessPoolExecutor):
         return super().submit(_gated, fn, *args)
 
 
+def _release(pool: GatedPool) -> None:
+    """Let the held worker go and wait until the pool, its worker and its threads are gone:
+    a later pool forks its workers from this process, and a fork while another pool's
+    threads hold their locks can leave the new worker blocked on one for ever (seen under
+    load: the rerun's worker waiting on a lock no thread would release)."""
+    pool.hold.set()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
 @pytest.fixture
 def gated() -> Iterator[Callable[[int], tuple[Engine, GatedPool]]]:
     pools: list[GatedPool] = []
@@ -78,8 +87,7 @@ def gated() -> Iterator[Callable[[int], tuple[Engine, GatedPool]]]:
 
     yield make
     for pool in pools:
-        pool.hold.set()
-        pool.shutdown(wait=True, cancel_futures=True)
+        _release(pool)
 
 
 def _sigint_when_reached(pool: GatedPool) -> threading.Thread:
@@ -105,6 +113,7 @@ def test_ctrl_c_during_the_runs_keeps_what_is_recorded_and_the_rerun_goes_on(
     out = tmp_path / "out"
     assert run_campaign(camp, out, engine, None, 2, quiet=True) == 130
     th.join(timeout=60)
+    _release(pool)
     meta = _meta(out)
     assert meta["status"] == "interrupted" and meta["counts"]["runs"] == 2
     assert not (out / "journal.jsonl").exists()  # compacted into a part file
@@ -122,6 +131,7 @@ def test_ctrl_c_after_the_last_run_keeps_every_run_and_the_rerun_writes_the_seri
     out = tmp_path / "out"
     assert run_campaign(camp, out, engine, None, 2, quiet=True) == 130
     th.join(timeout=60)
+    _release(pool)
     meta = _meta(out)
     assert meta["status"] == "interrupted" and meta["counts"]["runs"] == len(camp.runs)
     assert meta["counts"]["ok"] == len(camp.runs)
