@@ -54,6 +54,9 @@ class GatedPool(ProcessPoolExecutor):
 
 
 def main() -> int:
+    # a process started in the background by a shell inherits SIGINT ignored, and Python
+    # then keeps ignoring it: take Ctrl-C as a terminal gives it, whatever started us
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     spec, out, after, reached = sys.argv[1], Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     pool = GatedPool(after, Path(reached))
     engine = Engine("gated pool", 1, lambda: pool, (BrokenProcessPool,))

@@ -34,6 +34,15 @@ from tests.test_campaign import reference as _reference
 reference = _reference  # the uninterrupted tiny campaign (a fixture of tests.test_campaign)
 
 
+SIGINT_AS_A_TERMINAL = ("import signal, sys; signal.signal(signal.SIGINT,"
+                        " signal.default_int_handler); from bridge.cli import main;"
+                        " sys.exit(main(sys.argv[1:]))")
+"""The command line with Ctrl-C as a terminal gives it. A suite started in the background
+by a shell has SIGINT ignored, every child inherits that, and a Python started so keeps
+ignoring it: a run of this suite in the background once saw the interrupted campaign
+finish all its runs. (tests/campaign_gate.py does the same for itself.)"""
+
+
 def _meta(out: Path) -> dict[str, Any]:
     meta: dict[str, Any] = json.loads((out / "campaign.json").read_text())
     return meta
@@ -100,9 +109,14 @@ def test_ctrl_c_while_the_record_is_closed_is_ignored(reference: Path, tmp_path:
 
     monkeypatch.setattr(Store, "compact", interrupted_compact)
     out = tmp_path / "out"
-    assert run_campaign(camp, out, driver.pool_engine(1), None, 2, quiet=True) == 0
+    # Ctrl-C as a terminal gives it, also where the suite runs with SIGINT ignored
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        assert run_campaign(camp, out, driver.pool_engine(1), None, 2, quiet=True) == 0
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert sent
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
     meta = _meta(out)
     assert meta["status"] == "complete" and meta["counts"]["runs"] == len(camp.runs)
     assert not (out / "journal.jsonl").exists()
@@ -113,8 +127,8 @@ def test_the_command_line_exits_130_on_ctrl_c(tmp_path: Path) -> None:
     """Its one pool worker is stopped (SIGSTOP) once two runs are recorded, so no run can
     end between that and the signal; it goes on once the driver has said it stops."""
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "bridge.cli", "campaign", "run", str(_spec(tmp_path)),
-           "--out", str(out), "--workers", "1"]
+    cmd = [sys.executable, "-c", SIGINT_AS_A_TERMINAL, "campaign", "run",
+           str(_spec(tmp_path)), "--out", str(out), "--workers", "1"]
     p = subprocess.Popen(cmd, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     assert p.stderr is not None
     workers: list[int] = []
