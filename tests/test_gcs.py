@@ -162,7 +162,7 @@ def test_a_ground_station_session(vehicle: Vehicle) -> None:
     assert got["DSC_K2"].param_value == 4.0e6
     g.param_request_read_send(1, 1, b"FDO_ARM_TIME", -1)
     m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "FDO_ARM_TIME")
-    assert m is not None and m.param_value == 3.0
+    assert m is not None and m.param_value == Config().fdo.arm_time_s == 0.0
     # out of range: refused, the current value echoed, the reason as STATUSTEXT
     g.param_set_send(1, 1, b"DSC_K1", -3.0, mavlink.MAV_PARAM_TYPE_REAL32)
     m = v.recv("PARAM_VALUE", cond=lambda m: m.param_id == "DSC_K1")
