@@ -136,9 +136,7 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
     iso = isolating_variants(meta, variants)
-    shown = isolation_variant(meta, det_v)
-    out += isolation_blocks(fault_ok, healthy_ok, iso,
-                            shown if shown in iso or not iso else iso[0])
+    out += isolation_blocks(fault_ok, healthy_ok, iso, isolation_variant(meta, det_v, iso))
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),
             ("p", f"Recovered: {_criterion(meta)}."),
@@ -325,11 +323,12 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
 
 # -- rendering -----------------------------------------------------------------------------
 
-def isolation_variant(meta: dict[str, Any], det_v: str) -> str:
-    """The variant whose isolation the confusion matrix shows: the last that reconfigures
-    (its controller probes what isolation cannot tell apart), else the detection one."""
+def isolation_variant(meta: dict[str, Any], det_v: str, isolating: list[str]) -> str:
+    """The variant whose isolation the confusion matrix shows, of those ``isolating``: the
+    last that reconfigures (its controller probes what isolation cannot tell apart), else
+    the detection one if it isolates, else the first that does."""
     variants: dict[str, Any] = meta["spec"].get("variants") or {}
-    out = det_v
+    out = det_v if det_v in isolating or not isolating else isolating[0]
     for name, overlay in variants.items():
         if overlay.get("controller", {}).get("reconfigure") is True:
             out = str(name)
