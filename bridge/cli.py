@@ -49,6 +49,10 @@ def _experiment(args: argparse.Namespace) -> int:
         cfg = load_config(args.config)
         if args.rate is not None:
             cfg = cfg.with_overrides(controller={"rate_hz": args.rate})
+        from x33ftc_ctrl.aircraft import load_vehicle
+        from x33ftc_ctrl.controller import check_profile
+
+        check_profile(cfg, load_vehicle())
         spec = ExperimentSpec(duration_s=args.duration, physics_ratio=args.physics_ratio,
                               actuator_limits=not args.no_actuator_limits)
     except (ConfigError, ValueError) as exc:

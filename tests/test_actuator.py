@@ -87,16 +87,18 @@ def test_bad_actuator_settings_are_refused() -> None:
     assert c.config.controller.k1 == 2.0 and c.config.fdi.enabled
 
 
-def _fly_bank_steps(actuators: str, arm_time_s: float) -> tuple[float | None, float]:
+def _fly_bank_steps(actuators: str, arm_time_s: float, command_filter: str = "none",
+                    seconds: float = 24.0) -> tuple[float | None, float]:
     """A healthy JSBSim run, its bank command stepped 2 -> 2.5 -> 10 -> -10 deg at 11, 14 and
     18 s as a ground station's REF_BANK_DEG would (Controller.reconfigure); the first alarm
-    and the final bank error [deg]."""
+    and the final bank error [deg]. The command filter 'none' is the paper's step."""
     plant = JSBSimAdapter(1000.0, ExperimentSpec())
     ctrl = Controller(Config().with_overrides(fdo={"actuators": actuators,
-                                                   "arm_time_s": arm_time_s}))
+                                                   "arm_time_s": arm_time_s},
+                                              command={"filter": command_filter}))
     steps = {round(11.0 * 250): 2.5, round(14.0 * 250): 10.0, round(18.0 * 250): -10.0}
     alarm = None
-    for k in range(round(24.0 * 250)):
+    for k in range(round(seconds * 250)):
         if k in steps:
             ctrl.reconfigure(ctrl.config.with_overrides(reference={"bank_deg": steps[k]}))
         log = ctrl.step(plant.measurement(), plant.t_s)
@@ -115,5 +117,12 @@ def test_a_bank_command_is_no_fault_with_the_actuators_modelled() -> None:
     alarm_cmd, _ = _fly_bank_steps("command", 3.0)
     assert alarm_cmd is not None and 11.0 <= alarm_cmd < 11.2
     alarm_model, err = _fly_bank_steps("model", 0.0)
+    assert alarm_model is None
+    assert abs(err) < 0.1
+    # the command filter (the default) alone does not spare the paper's observer the small
+    # step; with the actuators modelled too, nothing alarms
+    alarm_cmd, _ = _fly_bank_steps("command", 3.0, "prefilter")
+    assert alarm_cmd is not None and 11.0 <= alarm_cmd < 11.2
+    alarm_model, err = _fly_bank_steps("model", 0.0, "prefilter", 26.0)
     assert alarm_model is None
     assert abs(err) < 0.1

@@ -24,7 +24,9 @@ CASE = {name: (fault, ftc) for name, fault, ftc in CASES}
 
 def _rigid_loop(cfg: Config, vehicle: Vehicle, gamma0_deg: tuple[float, float, float],
                 seconds: float, consistent_rates: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """Rigid plant without disturbance or limits; returns t and z1 histories."""
+    """Rigid plant without disturbance or limits; returns t and z1 histories. The paper's
+    kinematics (the rigid body's exactly) and its step command (z1(0) = gamma0 - gamma_d)."""
+    cfg = cfg.with_overrides(controller={"kinematics": "R2"}, command={"filter": "none"})
     ic = reentry_condition()
     B = vehicle.control_effectiveness(qbar_psf_from_pa(ic.qbar_pa), ic.mach, 0.0).tolist()
     g0 = tuple(math.radians(x) for x in gamma0_deg)
@@ -40,7 +42,7 @@ def _rigid_loop(cfg: Config, vehicle: Vehicle, gamma0_deg: tuple[float, float, f
     ts, z1 = [], []
     for _ in range(round(seconds * rate)):
         q, v = attitude_from_reentry(plant.gamma, ic.vt_m_s)
-        log = ctrl.step(Measurement(q, v, plant.omega, ic.qbar_pa, ic.mach), plant.t_s)
+        log = ctrl.step(Measurement(q, v, plant.omega, ic.qbar_pa, ic.mach, ic.alt_m), plant.t_s)
         if not all(map(math.isfinite, plant.gamma)) or max(map(abs, plant.gamma)) > 1.0:
             break
         ts.append(plant.t_s)

@@ -17,7 +17,7 @@ def test_paper_values_are_the_defaults() -> None:
     assert (c.controller.c1, c.controller.rho1, c.controller.rho2) == (1.2, 2.5, 2.5)
     assert c.controller.eta_bar == (2000.0, 2000.0, 2000.0)
     assert (c.reference.bank_deg, c.reference.aoa_deg, c.reference.beta_deg) == (2.0, 4.0, 0.0)
-    assert c.controller.kinematics is Kinematics.R2
+    assert c.controller.kinematics is Kinematics.R2_PATH
     assert c.controller.virtual_control == "convergent"
     assert c.controller.switching == "boundary_layer"
     assert c.ftc.sigma_bar == 0.5
@@ -44,7 +44,8 @@ def test_toml_overrides(tmp_path: Path) -> None:
         ("[controller]\neps2 = 0.0\n", r"`controller.eps2` must be in \(0.0"),
         ("[controller]\neps2 = 0.001\n", r"`controller.eps2` must be >= one control period"),
         ("[controller]\nswitching = \"tanh\"\n", r"`controller.switching` must be"),
-        ("[controller]\nkinematics = \"R3\"\n", r"`controller.kinematics` must be 'R1' or 'R2'"),
+        ("[controller]\nkinematics = \"R3\"\n",
+         r"`controller.kinematics` must be 'R1', 'R2' or 'R2-path'"),
         ("[controller]\nk2 = \"big\"\n", r"`controller.k2` must be a number, got 'big'"),
         ("[controller]\neta_bar = [1, 2]\n", r"`controller.eta_bar` must be a number or a list"),
         ("[controller]\nkk = 1\n", r"unknown key\(s\) in \[controller\]: kk"),

@@ -23,7 +23,7 @@ from x33ftc_ctrl.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
 def _meas(gamma: tuple[float, float, float] = (0.0, 0.0, 0.0),
           omega: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Measurement:
     q, v = attitude_from_reentry(gamma, 2500.0)
-    return Measurement(q, v, omega, 12486.0, 7.88)
+    return Measurement(q, v, omega, 12486.0, 7.88, 40000.0)
 
 
 def test_non_finite_measurement_is_refused() -> None:

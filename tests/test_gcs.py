@@ -236,8 +236,11 @@ def test_a_ground_station_session(vehicle: Vehicle) -> None:
     assert t_inj < t_alarm < t_inj + 1.5
     log = read_columns(v.out / "controller.csv")
     bank_cmd = log["bank_cmd_deg"]
-    assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(5.0)
-    assert np.all(log["aoa_cmd_deg"] == pytest.approx(4.0))  # the wrong-target set ignored
+    # the commands DSC tracks come through the command filter: from the first attitude to
+    # the targets, the new bank target (5 deg) reached without overshoot
+    assert bank_cmd[-1] == pytest.approx(5.0, abs=1e-3) and np.all(bank_cmd <= 5.0 + 1e-6)
+    aoa_cmd = log["aoa_cmd_deg"]  # the wrong-target set (6 deg) ignored
+    assert aoa_cmd[-1] == pytest.approx(4.0, abs=1e-3) and np.all(aoa_cmd <= 4.0 + 1e-6)
     assert counters["rx_target"] >= 1
     events = json.loads((v.out / "events.json").read_text())
     assert any("ground station: rft LOE 50%" in e["event"] for e in events)
@@ -678,7 +681,7 @@ def test_isolation_statustext() -> None:
     from x33ftc_ctrl.gcs.messages import fdi_text
 
     log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
-                                        (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
+                                        (0.0, 0.0, 0.0), 5000.0, 2.0, 40000.0), 0.0)
     k = (1.0,) * len(SURFACES)
     cases = [
         (dict(fdi_isolated=2, fdi_class=2, fdi_offset_deg=6.64, fdi_confidence=0.971),
@@ -711,7 +714,7 @@ def test_each_isolation_is_announced_once_over_the_link() -> None:
         tel = Telemetry(out, (30.0,) * len(SURFACES), 10.0, False, {}, {}, lambda: None,
                         time.monotonic, SURFACES)
         log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
-                                            (0.0, 0.0, 0.0), 5000.0, 2.0), 0.0)
+                                            (0.0, 0.0, 0.0), 5000.0, 2.0, 40000.0), 0.0)
         state = StateFrame(*([0] * len(StateFrame._fields)))
         seq = [dict(fdi_isolated=-1), dict(fdi_isolated=-2, fdi_set=0b1010),
                dict(fdi_isolated=2, fdi_class=1),

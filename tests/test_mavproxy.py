@@ -116,7 +116,8 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["final_params"]["DSC_K1"] == 1.5  # the controller runs with the new gain
     bank_cmd = read_columns(out / "controller.csv")["bank_cmd_deg"]
-    assert bank_cmd[0] == pytest.approx(2.0) and bank_cmd[-1] == pytest.approx(3.0)
+    # through the command filter: the new target (3 deg) reached without overshoot
+    assert bank_cmd[-1] == pytest.approx(3.0, abs=1e-3) and np.all(bank_cmd <= 3.0 + 1e-6)
     truth = read_columns(out / "truth.csv")
     eff, t = truth["rft_effectiveness"], truth["t_s"]
     t_inj = float(injected.split("t=")[1].split(":")[0])

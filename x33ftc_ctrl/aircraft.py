@@ -1,6 +1,7 @@
 """Reading the JSBSim aircraft definition in ``aircraft/<name>/<name>.xml`` (no ``jsbsim``
 import) into :class:`x33ftc_ctrl.vehicle.Vehicle`: the inertia, the surfaces with their
-limits and actuators, the per-degree derivative tables and the basic moment terms.
+limits and actuators, the per-degree derivative tables, the basic moment terms and the
+force terms (drag, side force, lift).
 
 The data is found in the installed package (``x33ftc_ctrl/data/aircraft``, put there when a
 wheel is built) or, in a checkout, in ``aircraft/`` at the top of the repository. Setting
@@ -130,11 +131,13 @@ def _inertia(mb: ET.Element) -> FloatArray:
 
 
 def _basic_terms(
-    aero: ET.Element, surfaces: tuple[Surface, ...], metrics: dict[str, float]
+    aero: ET.Element, surfaces: tuple[Surface, ...], metrics: dict[str, float],
+    axes: tuple[str, str, str] = ("ROLL", "PITCH", "YAW"),
 ) -> tuple[tuple[MomentTerm, ...], tuple[MomentTerm, ...], tuple[MomentTerm, ...]]:
+    """The terms of three ``<axis>`` elements that involve no control surface."""
     surface_props = {s.pos_property for s in surfaces} | {s.cmd_property for s in surfaces}
     out: list[tuple[MomentTerm, ...]] = []
-    for axis in ("ROLL", "PITCH", "YAW"):
+    for axis in axes:
         ax = next((a for a in aero.findall("axis") if a.get("name") == axis), None)
         if ax is None:
             raise VehicleDataError(f"aerodynamics: missing <axis name=\"{axis}\">")
@@ -227,6 +230,40 @@ def _derivative_tables(
     return tuple(result)
 
 
+def _lift_tables(
+    aero: ET.Element, surfaces: tuple[Surface, ...]
+) -> tuple[Table | None, ...]:
+    """Per surface (effector order), its lift coefficient per degree
+    ``aero/coefficient/CL_per_deg_<surface>``, or None where the file has none (the rudders).
+    Each must be used by one LIFT term, the product of q-bar, the wing area, the surface's
+    effectiveness and position, and that coefficient: the force model assumes that form."""
+    funcs = {f.get("name", ""): f for f in aero.findall("function")}
+    lift = next((a for a in aero.findall("axis") if a.get("name") == "LIFT"), None)
+    uses: dict[str, set[str]] = {}
+    if lift is not None:
+        for fn in lift.findall("function"):
+            prod = fn.find("product")
+            props = set() if prod is None else {(p.text or "").strip()
+                                                 for p in prod.findall("property")}
+            for s in surfaces:
+                if s.pos_property in props:
+                    uses[s.name] = props
+    out: list[Table | None] = []
+    for s in surfaces:
+        key = f"aero/coefficient/CL_per_deg_{s.name}"
+        if key not in funcs:
+            if s.name in uses:
+                raise VehicleDataError(f"LIFT: a term uses {s.pos_property} but {key} is missing")
+            out.append(None)
+            continue
+        want = {"aero/qbar-psf", "metrics/Sw-sqft", s.effectiveness_property, s.pos_property, key}
+        if uses.get(s.name) != want:
+            raise VehicleDataError(
+                f"LIFT: the term of {s.name} must be the product of {', '.join(sorted(want))}")
+        out.append(_parse_table(_req(funcs[key], "table", key), key))
+    return tuple(out)
+
+
 def load_vehicle(root: Path | None = None, name: str = "x33") -> Vehicle:
     """Parse ``<root>/aircraft/<name>/<name>.xml`` into :class:`Vehicle`."""
     path = aircraft_file(root, name)
@@ -255,4 +292,6 @@ def load_vehicle(root: Path | None = None, name: str = "x33") -> Vehicle:
         surfaces=surfaces,
         derivative_tables=_derivative_tables(aero, surfaces),
         basic_terms=_basic_terms(aero, surfaces, metric_props),
+        force_terms=_basic_terms(aero, surfaces, metric_props, ("DRAG", "SIDE", "LIFT")),
+        lift_tables=_lift_tables(aero, surfaces),
     )

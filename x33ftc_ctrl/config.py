@@ -14,6 +14,8 @@ TOML layout (every key optional; unknown keys are an error)::
                       c_min_deg, ridge, collinear, tie, apart, theta_min, floor, near,
                       probe_deg, probe_s, probe_hz
     [ftc]             enabled, lambda_ftc, loe_bound
+    [command]         filter, omega_rad_s, zeta, rate_deg_s, accel_deg_s2, schedule,
+                      schedule_x, schedule_aoa_deg, [[command.segment]] (x33ftc_ctrl.profile)
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from x33ftc_ctrl.kinematics import Kinematics
+from x33ftc_ctrl.profile import CommandParams, ProfileError, command_from_raw
 
 
 class ConfigError(ValueError):
@@ -64,8 +67,13 @@ class ControllerParams:
     rate_hz: float = 250.0
     """Control rate. Not given by the paper; 250 Hz is a common flight-control frame rate and
     leaves > 8 samples per actuator time constant (1/30 s)."""
-    kinematics: Kinematics = Kinematics.R2
-    """R2 (reentry) for the paper's Section 4 case; R1 for ascent."""
+    kinematics: Kinematics = Kinematics.R2_PATH
+    """'R2-path': the reentry kinematics R2 with the flight-path terms (x33ftc_ctrl.path: the
+    turning of the velocity vector under the aerodynamic force and gravity, and of the local
+    vertical over a round Earth) as known feed-forward; without them the healthy vehicle
+    holds a steady angle-of-attack error of about 0.18 deg at the paper's condition, the
+    path rate over k1. 'R2': the paper's Eq. 3 as printed (the rigid-body plant's exact
+    kinematics, which it forces). 'R1': ascent."""
     virtual_control: str = "convergent"
     """'convergent': x2d = R^-1(x1) (-k1 z1 + gamma_d_dot), which converges with R2.
     'literal': the paper's Eq. 16, x2d = -k1 z1 + R^-1(x1) gamma_d_dot, which diverges with
@@ -233,6 +241,7 @@ class Config:
     fdo: FdoParams = field(default_factory=FdoParams)
     fdi: FdiParams = field(default_factory=FdiParams)
     ftc: FtcParams = field(default_factory=FtcParams)
+    command: CommandParams = field(default_factory=CommandParams)
 
     def __post_init__(self) -> None:
         validate(self)
@@ -270,7 +279,8 @@ def validate(cfg: Config) -> None:
         _range(nm, deg, -90.0, 90.0)
     _range("controller.rate_hz", c.rate_hz, 0.0, 10000.0)
     if not isinstance(c.kinematics, Kinematics):
-        raise ConfigError(f"`controller.kinematics` must be 'R1' or 'R2', got {c.kinematics!r}")
+        raise ConfigError("`controller.kinematics` must be 'R1', 'R2' or 'R2-path', got"
+                          f" {c.kinematics!r}")
     if c.virtual_control not in ("convergent", "literal"):
         raise ConfigError(
             "`controller.virtual_control` must be 'convergent' or 'literal',"
@@ -339,10 +349,16 @@ _SECTIONS: dict[str, type[Any]] = {
     "fdo": FdoParams,
     "fdi": FdiParams,
     "ftc": FtcParams,
+    "command": CommandParams,
 }
 
 
 def _build_section(name: str, cls: type[Any], raw: Any) -> Any:
+    if cls is CommandParams:
+        try:
+            return command_from_raw(raw)
+        except ProfileError as exc:
+            raise ConfigError(str(exc)) from None
     if not isinstance(raw, dict):
         raise ConfigError(f"[{name}] must be a table, got {raw!r}")
     known = {f.name: f for f in fields(cls)}
@@ -363,7 +379,8 @@ def _build_section(name: str, cls: type[Any], raw: Any) -> Any:
             try:
                 val = Kinematics(val)
             except ValueError:
-                raise ConfigError(f"`{full}` must be 'R1' or 'R2', got {val!r}") from None
+                raise ConfigError(f"`{full}` must be 'R1', 'R2' or 'R2-path', got {val!r}"
+                                  ) from None
         elif isinstance(default, tuple):
             val = _vec3(val, full)
         elif isinstance(default, float):

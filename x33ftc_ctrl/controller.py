@@ -27,6 +27,13 @@ from x33ftc_ctrl.allocation import (
     pseudo_inverse_apply,
     torque,
 )
+from x33ftc_ctrl.command import (
+    CommandState,
+    ProfileParams,
+    command_init,
+    command_override,
+    command_step,
+)
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
 from x33ftc_ctrl.fdi import (
@@ -42,13 +49,17 @@ from x33ftc_ctrl.fdi import (
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.path import PathParams, path_params, path_rates
+from x33ftc_ctrl.profile import ProfileError, check_tables
 from x33ftc_ctrl.steplog import StepLog, surface_bits
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
-from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
+from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, ForceModel, Vehicle
 from x33ftc_ctrl.wls import wls_allocate
 
 _PA_TO_PSF = 0.3048**2 / 4.4482216152605
 _M_TO_FT = 1.0 / 0.3048
+_LBF_TO_N = 4.4482216152605
+_LB_TO_KG = 0.45359237
 _DEG = 180.0 / math.pi
 
 
@@ -67,6 +78,8 @@ class Measurement(NamedTuple):
     omega_rad_s: Vec3
     qbar_pa: float
     mach: float
+    alt_m: float
+    """Altitude above sea level (the flight-path terms' gravity and Earth radius)."""
 
 
 class ControllerError(ValueError):
@@ -75,6 +88,17 @@ class ControllerError(ValueError):
 
 class NonFiniteMeasurementError(ControllerError):
     """A measurement with a NaN or infinite value (a diverged or broken plant)."""
+
+
+def check_profile(config: Config, vehicle: Vehicle) -> None:
+    """The command profile against the vehicle's aerodynamic tables (x33ftc_ctrl.profile);
+    a ConfigError naming the key, the value and the range."""
+    tab = vehicle.derivative_tables[0][0]
+    try:
+        check_tables(config.command, (tab.rows[0], tab.rows[-1]), (tab.cols[0], tab.cols[-1]),
+                     config.reference.aoa_deg)
+    except ProfileError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 class Controller:
@@ -90,6 +114,10 @@ class Controller:
     _period: float
     _nominal_aero: bool
     _r2: bool
+    _path: bool
+    _pp: PathParams
+    _prof: ProfileParams
+    _cmd_state: CommandState | None
     _arm_s: float
     _ftc_on: bool
     _lambda_ftc: float
@@ -104,6 +132,9 @@ class Controller:
         self._Jinv = inv3(self._J)
         self._B = EffectivenessLookup(self.vehicle)
         self._M_aero = BasicMomentModel(self.vehicle)
+        self._F_aero = ForceModel(self.vehicle)
+        self._pp = path_params(self.vehicle.mass_lb * _LB_TO_KG)
+        check_profile(self.config, self.vehicle)
         self._derive()
         self.reset()
 
@@ -145,10 +176,13 @@ class Controller:
         self._isolate = fi.enabled or c.reconfigure
         self._bound = threshold_bound(self._Jinv, c.eta_bar, f.threshold == "abs_bound")
         self._gamma_d = self.config.reference.gamma_d_rad()
+        self._prof = self.config.command.params()
         # read once here: the configuration's attributes are interpreter lookups compiled
         ft = self.config.ftc
         self._period = 1.0 / c.rate_hz
-        self._nominal_aero, self._r2 = c.nominal_aero, c.kinematics is Kinematics.R2
+        self._nominal_aero = c.nominal_aero
+        self._r2 = c.kinematics is Kinematics.R2 or c.kinematics is Kinematics.R2_PATH
+        self._path = c.kinematics is Kinematics.R2_PATH
         self._arm_s = f.arm_time_s
         self._ftc_on, self._lambda_ftc, self._sigma_bar = ft.enabled, ft.lambda_ftc, ft.sigma_bar
         self._rho2 = c.rho2
@@ -269,12 +303,20 @@ class Controller:
         old, new = self.config.controller, config.controller
         if new.rate_hz != old.rate_hz or new.kinematics is not old.kinematics:
             raise ConfigError("the control rate and the kinematics cannot change during a run")
+        if config.command != self.config.command:
+            raise ConfigError("the command profile ([command]) cannot change during a run;"
+                              " a ground station sets the targets (REF_*)")
         of, nf = self.config.fdo, config.fdo
         if nf.actuators != of.actuators or nf.actuator_substeps != of.actuator_substeps:
             raise ConfigError("`fdo.actuators` and `fdo.actuator_substeps` cannot change"
                               " during a run")
+        ro, rn = self.config.reference.gamma_d_rad(), config.reference.gamma_d_rad()
         self.config = config
         self._derive()
+        if self._cmd_state is not None:  # a changed target is a step through the filter
+            for a in range(3):
+                if rn[a] != ro[a]:
+                    self._cmd_state = command_override(self._cmd_state, a, rn[a])
 
     @property
     def period_s(self) -> float:
@@ -282,6 +324,7 @@ class Controller:
 
     def reset(self) -> None:
         self._t_prev: float | None = None
+        self._cmd_state = None
         self._dsc_state: DscState | None = None
         self._fdo_state: FdoState | None = None
         self._omega_prev: Vec3 = (0.0, 0.0, 0.0)
@@ -347,12 +390,22 @@ class Controller:
         aoa = math.atan2(w_, u_)
         qbar_psf = m.qbar_pa * _PA_TO_PSF
         B = self._B(qbar_psf, m.mach, aoa * _DEG)
+        vt = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_)
+        vt_fps = vt * _M_TO_FT
+        beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
         if self._nominal_aero:
-            vt_fps = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_) * _M_TO_FT
-            beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
             M_aero = self._M_aero(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
         else:
             M_aero = (0.0, 0.0, 0.0)
+        cs = self._cmd_state if self._cmd_state is not None else command_init(x1)
+        self._cmd_state, cmd = command_step(cs, t_s, self._gamma_d, m.mach, vt, self._prof,
+                                            self._period)
+        gamma_d, gd_dot = cmd.gamma_d, cmd.gamma_d_dot
+        if self._path:  # the flight-path terms as known feed-forward: x2d uses gd_dot - f
+            F = self._F_aero(qbar_psf, m.mach, aoa, beta, vt_fps, self._reached_prev)
+            f = path_rates(x1, q, v, omega, m.alt_m,
+                           (F[0] * _LBF_TO_N, F[1] * _LBF_TO_N, F[2] * _LBF_TO_N), self._pp)
+            gd_dot = (gd_dot[0] - f[0], gd_dot[1] - f[1], gd_dot[2] - f[2])
 
         fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, self._arm_s)
         B_prev = self._B_prev
@@ -370,7 +423,7 @@ class Controller:
                     self._fdi_state, self._tau0, tau, self._wls_wu, B_prev, self._reached_prev,
                     t_s, td, dt_prev, self._lo, self._hi, self._fdi)
         dsc_next, d = dsc_step(
-            dsc_state, x1, omega, self._gamma_d, (0.0, 0.0, 0.0), self._J, M_aero, self._dsc,
+            dsc_state, x1, omega, gamma_d, gd_dot, self._J, M_aero, self._dsc,
             self._period,
         )
         engaged = self._ftc_on and fdo_terms.alarm
@@ -417,7 +470,7 @@ class Controller:
         self._dsc_state = dsc_next
         self._fdo_state = fdo_state
         return StepLog(
-            t_s, x1, self._gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
+            t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
             u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
             engaged, fdi.isolated, surface_bits(fdi.candidates), fdi.fault_class, fdi.k_hat,

@@ -32,10 +32,12 @@ class KinematicsSingularError(ValueError):
 
 
 class Kinematics(StrEnum):
-    """Which attitude kinematics the controller uses (the paper's R1 or R2)."""
+    """Which attitude kinematics the controller uses: the paper's R1 or R2, or R2 with the
+    flight-path terms (x33ftc_ctrl.path) as known feed-forward, gamma_dot = R2 omega + f."""
 
     R1 = "R1"
     R2 = "R2"
+    R2_PATH = "R2-path"
 
 
 def skew(w: Sequence[float]) -> Mat3:

@@ -145,6 +145,10 @@ class Vehicle:
     """Per surface (effector order), the (Cl, Cm, Cn) per-degree tables."""
     basic_terms: tuple[tuple[MomentTerm, ...], tuple[MomentTerm, ...], tuple[MomentTerm, ...]]
     """Per axis (L, M, N), the clean-configuration moment terms (no surface)."""
+    force_terms: tuple[tuple[MomentTerm, ...], tuple[MomentTerm, ...], tuple[MomentTerm, ...]]
+    """Drag, side force and lift of the clean configuration [lbf], JSBSim's wind axes."""
+    lift_tables: tuple[Table | None, ...]
+    """Per surface (effector order), its lift coefficient per degree (None: no lift term)."""
 
     @property
     def surface_names(self) -> tuple[str, ...]:
@@ -254,13 +258,14 @@ class EffectivenessLookup:
 
 
 class BasicMomentModel:
-    """Fast :meth:`Vehicle.basic_moment` for the control loop (same terms, same numbers)."""
+    """Fast :meth:`Vehicle.basic_moment` for the control loop (same terms, same numbers);
+    with ``forces``, the clean configuration's (drag, side force, lift) [lbf] instead."""
 
-    def __init__(self, vehicle: Vehicle) -> None:
+    def __init__(self, vehicle: Vehicle, forces: bool = False) -> None:
         index = {name: n for n, name in enumerate(BASIC_MOMENT_VARIABLES)}
         self._span, self._chord = vehicle.span_ft, vehicle.chord_ft
         self._terms: list[tuple[int, float, tuple[int, ...], Table | None, int, int]] = []
-        for axis, terms in enumerate(vehicle.basic_terms):
+        for axis, terms in enumerate(vehicle.force_terms if forces else vehicle.basic_terms):
             for t in terms:
                 tab = t.table
                 r = index[tab.row_var] if tab is not None else -1
@@ -292,6 +297,33 @@ class BasicMomentModel:
                 v *= tab(env[r], env[c] if c >= 0 else 0.0)
             out[axis] += v
         return (out[0], out[1], out[2])
+
+
+class ForceModel:
+    """The aerodynamic force of aircraft/x33 in JSBSim's wind axes, (drag, side, lift) [lbf]:
+    the clean configuration's terms plus each surface's lift q S CL_per_deg(Mach, alpha)
+    delta (effectiveness 1), the surfaces at ``delta_deg``."""
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        self._basic = BasicMomentModel(vehicle, forces=True)
+        self._area = vehicle.wing_area_ft2
+        self._lift = [(k, t) for k, t in enumerate(vehicle.lift_tables) if t is not None]
+
+    def __call__(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        vt_fps: float,
+        delta_deg: tuple[float, ...],
+    ) -> tuple[float, float, float]:
+        d, y, lift = self._basic(qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0), vt_fps)
+        aoa_deg = aoa_rad * _DEG_PER_RAD
+        qs = qbar_psf * self._area
+        for k, tab in self._lift:
+            lift += qs * tab(mach, aoa_deg) * delta_deg[k]
+        return (d, y, lift)
 
 
 # Per-vehicle derived data, keyed by id() and holding the vehicle itself (so the id cannot

@@ -325,7 +325,8 @@ def measurement(s: StateFrame) -> tuple[Measurement, float]:
     vx, vy, vz = s.v_body_m_s
     a = math.sqrt(GAMMA_AIR * R_AIR * s.temperature_k)
     mach = math.sqrt(vx * vx + vy * vy + vz * vz) / a
-    return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach), s.time_usec * 1e-6
+    return (Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach, s.alt_m),
+            s.time_usec * 1e-6)
 
 
 def controls_from_deflections(delta_deg: Sequence[float], scale_deg: Sequence[float]

@@ -14,6 +14,7 @@ from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
 from bridge.plants.faults import Fault, FaultInjector
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.kinematics import Kinematics
 from x33ftc_ctrl.steplog import StepLog, log_columns, log_scales, log_values
 from x33ftc_ctrl.vehicle import Vehicle
 from x33ftc_ctrl.wire import (
@@ -29,12 +30,15 @@ from x33ftc_ctrl.wire import measurement as wire_measurement
 
 
 def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Config:
-    """The configuration a case runs with: FTC on or off; the rigid plant has no aero and
-    no actuator lag (the observer takes the command, as the paper's model does), and
-    without actuator limits (the paper's model) the controller does not limit either."""
+    """The configuration a case runs with: FTC on or off; the rigid plant has no aero, no
+    flight path (its kinematics are the paper's R2 exactly) and no actuator lag (the
+    observer takes the command, as the paper's model does), and without actuator limits
+    (the paper's model) the controller does not limit either."""
     over: dict[str, dict[str, Any]] = {"ftc": {"enabled": ftc}}
     if plant == "rigid":
         over["controller"] = {"nominal_aero": False}
+        if cfg.controller.kinematics is Kinematics.R2_PATH:
+            over["controller"]["kinematics"] = "R2"
         over["fdo"] = {"actuators": "command"}
         if not spec.actuator_limits:
             over["controller"]["limit_deflections"] = False

@@ -64,7 +64,7 @@ class JSBSimAdapter:
     def measurement(self) -> Measurement:
         s = self.plant.state()
         self._last, self._positions = s, s.surface_pos_deg
-        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach)
+        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach, s.alt_m)
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)
@@ -126,7 +126,7 @@ class RigidAdapter:
 
     def measurement(self) -> Measurement:
         q, v = attitude_from_reentry(self.plant.gamma, self._vt)
-        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach)
+        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach, self._alt)
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)

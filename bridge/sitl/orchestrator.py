@@ -27,6 +27,7 @@ from bridge.experiments.paper import results_table
 from bridge.scenarios import Scenario, load_scenario
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, load_config
+from x33ftc_ctrl.controller import check_profile
 
 
 def _toml_value(v: Any) -> str:
@@ -36,6 +37,8 @@ def _toml_value(v: Any) -> str:
         return json.dumps(v)
     if isinstance(v, list | tuple):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):  # an inline table (a command segment)
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
     return repr(v)
 
 
@@ -48,7 +51,11 @@ def config_toml(cfg: Config) -> str:
 
 
 def resolve_config(scenario: Scenario, base: Path | None) -> Config:
-    return load_config(base).with_overrides(**scenario.controller)
+    """The scenario's configuration, its command profile checked against the vehicle's
+    tables too: a bad one is refused before anything is written or started."""
+    cfg = load_config(base).with_overrides(**scenario.controller)
+    check_profile(cfg, load_vehicle())
+    return cfg
 
 
 def _read_csv(path: Path) -> tuple[list[str], np.ndarray]:
