@@ -255,3 +255,66 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
     assert len(params) >= len(PARAMS) and min(params) > keyed_at
     assert any(k == "HEARTBEAT" and t < keyed_at for k, t in got)
     assert any(k == "ATTITUDE" and t < keyed_at for k, t in got)
+
+
+def _sim_s(msgs: list[Any]) -> float:
+    """The vehicle's simulation time [s]: its last ATTITUDE's time_boot_ms."""
+    att = [m for m in msgs if m.get_type() == "ATTITUDE" and m.get_srcSystem() == 1]
+    return att[-1].time_boot_ms / 1000.0 if att else -1.0
+
+
+def test_mavproxy_bank_and_aoa_steps_raise_no_alarm_and_are_tracked(tmp_path: Path) -> None:
+    """A real-time healthy run commanded from MAVProxy: REF_BANK_DEG 2 -> 2.5 -> 10 -> -10 and
+    REF_AOA_DEG 4 -> 6. Each is set once the vehicle's simulation time (its ATTITUDE, read
+    from MAVProxy's log) has passed the previous step's echo (PARAM_VALUE) by that step's
+    hold time. No FDO alarm follows, and once the filtered command is within 0.05 deg of a
+    target and 2 s more have passed, the attitude stays within 0.1 deg of it until the next
+    step of that axis."""
+    steps = [("REF_BANK_DEG", 2.5, 8.0), ("REF_BANK_DEG", 10.0, 10.0),
+             ("REF_BANK_DEG", -10.0, 14.0), ("REF_AOA_DEG", 6.0, 12.0)]
+    port = free_port()
+    mp = MavProxy(port, tmp_path / "mp")
+    run = _sitl(tmp_path / "run", port, 600.0)  # stopped once the last hold is over
+    sent: list[float] = []
+    try:
+        assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
+        assert mp.wait_for(f"Received {len(PARAMS)} parameters") is not None, mp.lines[-20:]
+        mp.send("set streamrate 20")
+        t_next = 10.0  # past the initial step to the commanded attitude
+        for name, value, hold in steps:
+            msgs = _wait_tlog(mp.tlog, lambda ms, t=t_next: _sim_s(ms) >= t, timeout=120)
+            assert _sim_s(msgs) >= t_next, "the vehicle's time did not advance"
+            sent.append(_sim_s(msgs))
+            wall = time.time()
+            mp.send(f"param set {name} {value}")
+
+            def echoed(ms: list[Any], n: str = name, v: float = value, w: float = wall) -> bool:
+                return any(m.get_type() == "PARAM_VALUE" and m.param_id == n
+                           and abs(m.param_value - v) < 1e-4 and m._timestamp >= w for m in ms)
+
+            msgs = _wait_tlog(mp.tlog, echoed, timeout=60)
+            assert echoed(msgs), f"{name} = {value} not echoed"
+            t_next = _sim_s(msgs) + hold
+        _wait_tlog(mp.tlog, lambda ms: _sim_s(ms) >= t_next, timeout=120)
+        run.send_signal(signal.SIGINT)
+        assert run.wait(timeout=120) == 0
+    finally:
+        run.kill() if run.poll() is None else None
+        mp.close()
+    assert not any("FDO: fault detected" in ln for ln in mp.lines), mp.lines
+    log = read_columns(tmp_path / "run" / "controller.csv")
+    assert not np.any(log["alarm"] > 0.5)
+    t = log["t_s"]
+    axes = {"REF_BANK_DEG": "bank", "REF_AOA_DEG": "aoa"}
+    for i, (name, value, _) in enumerate(steps):
+        cmd, att = log[f"{axes[name]}_cmd_deg"], log[f"{axes[name]}_deg"]
+        begin = int(np.argmax((t > sent[i]) & (np.abs(cmd - value) < 0.05)))
+        assert abs(cmd[begin] - value) < 0.05, f"{name} never reached {value}"
+        window = t >= t[begin] + 2.0
+        nxt = [k for k in range(i + 1, len(steps)) if steps[k][0] == name]
+        if nxt:  # until the next set of this axis
+            window &= t < sent[nxt[0]]
+        else:
+            window &= t <= t[-1]
+        assert np.count_nonzero(window) > 250, (name, value, t[begin])
+        assert float(np.max(np.abs(att[window] - value))) <= 0.1, (name, value)

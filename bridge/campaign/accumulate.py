@@ -25,7 +25,12 @@
   without an isolation), ``isolation_s`` its time after t_f, ``isolated_class`` the class
   given to it at the last frame naming it alone (``x33ftc_ctrl.fdi.CLASS_NAMES``; "" if
   none), ``isolated_wrong_frames`` the frames naming any other surface (on a healthy run:
-  any surface).
+  any surface);
+- manoeuvres, over the whole run from :data:`RUN_FROM_S` on (healthy runs too): RMS and max
+  \\|e_i\\| (``run_rms_err_<axis>_deg``, ``run_max_err_<axis>_deg``), the max \\|e_β\\| while
+  the bank command moves faster than :data:`REVERSAL_RATE_DEG_S` (``max_beta_reversal_deg``;
+  None when it never does), and the flight condition flown: Mach at the first frame, its
+  least and greatest, the least altitude.
 """
 
 from __future__ import annotations
@@ -39,6 +44,10 @@ from x33ftc_ctrl.steplog import StepLog
 
 SCALES = (0.5, 0.75, 1.0, 1.5, 2.0)
 DEG = 180.0 / math.pi
+RUN_FROM_S = 5.0
+"""Whole-run tracking figures leave out the first seconds (the step to the first command)."""
+REVERSAL_RATE_DEG_S = 0.5
+"""A frame belongs to a bank manoeuvre while the bank command moves faster than this."""
 
 
 def scale_key(s: float) -> str:
@@ -84,6 +93,14 @@ class RunMetrics:
         self.diverged = False
         self.diverged_why = ""
         self.t_last = math.nan
+        self.run_n = 0
+        self.run_sq = [0.0, 0.0, 0.0]
+        self.run_peak = [0.0, 0.0, 0.0]
+        self.beta_rev: float | None = None
+        self.bank_cmd_prev = math.nan
+        self.t_prev = math.nan
+        self.mach0 = math.nan
+        self.mach_lo, self.mach_hi, self.alt_lo = math.inf, -math.inf, math.inf
 
     def frame(self, k: int, log: StepLog, plant: Any, injector: FaultInjector) -> bool:
         t = log.t_s
@@ -104,6 +121,25 @@ class RunMetrics:
                 self.iso_class = log.fdi_class
             if iso != self.failed:
                 self.iso_wrong += 1
+        cond = plant.condition()
+        mach = cond[1]
+        if self.frames == 1:
+            self.mach0 = mach
+        self.mach_lo, self.mach_hi = min(self.mach_lo, mach), max(self.mach_hi, mach)
+        self.alt_lo = min(self.alt_lo, cond[2])
+        bank_cmd = log.gamma_d[0]
+        dt = t - self.t_prev
+        if dt > 0.0 and abs(bank_cmd - self.bank_cmd_prev) * DEG > REVERSAL_RATE_DEG_S * dt:
+            b = abs(e2)
+            self.beta_rev = b if self.beta_rev is None or b > self.beta_rev else self.beta_rev
+        self.bank_cmd_prev, self.t_prev = bank_cmd, t
+        if t >= RUN_FROM_S - 1e-9:
+            self.run_n += 1
+            rs, rp = self.run_sq, self.run_peak
+            rs[0] += e0 * e0
+            rs[1] += e1 * e1
+            rs[2] += e2 * e2
+            rp[0], rp[1], rp[2] = max(rp[0], abs(e0)), max(rp[1], abs(e1)), max(rp[2], abs(e2))
         pk = max(map(abs, plant.applied_deg()))
         if pk > self.peak_deflection:
             self.peak_deflection = pk
@@ -176,4 +212,13 @@ class RunMetrics:
                               else None)
         out["isolated_class"] = CLASS_NAMES[self.iso_class] if self.iso_class >= 0 else ""
         out["isolated_wrong_frames"] = self.iso_wrong
+        n = self.run_n
+        for i, ax in enumerate(("bank", "aoa", "beta")):
+            out[f"run_rms_err_{ax}_deg"] = math.sqrt(self.run_sq[i] / n) if n else None
+            out[f"run_max_err_{ax}_deg"] = self.run_peak[i] if n else None
+        out["max_beta_reversal_deg"] = self.beta_rev
+        out["mach0"] = self.mach0
+        out["mach_min"] = self.mach_lo if self.frames else None
+        out["mach_max"] = self.mach_hi if self.frames else None
+        out["alt_min_m"] = self.alt_lo if self.frames else None
         return out

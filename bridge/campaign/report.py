@@ -12,6 +12,8 @@ the first one. Intervals are 95 % Clopper-Pearson (exact binomial, scipy's
 - detection delay as an ECDF per kind;
 - ROC curves from the threshold scales: P(detect) over fault runs against P(false alarm)
   over healthy runs, one point per scale s;
+- a vehicle that manoeuvres (bridge.campaign.report_manoeuvres): false alarms and
+  detection per drawn profile and per flight condition, and each variant's tracking;
 - the recovered fraction per fault kind and variant;
 - error distributions (max \\|error\\| after onset, worst axis) per variant;
 - the worst cases, each with its ``rerun`` command; runs that errored or timed out.
@@ -34,6 +36,7 @@ import numpy as np
 from scipy.stats import binomtest
 
 from bridge.campaign.accumulate import SCALES, scale_key
+from bridge.campaign.report_manoeuvres import manoeuvre_blocks, manoeuvring
 from bridge.campaign.store import Store
 from bridge.plants.faults import CLASS_OF_KIND
 
@@ -135,6 +138,8 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
+    if manoeuvring(rows):
+        out += manoeuvre_blocks(det, det_h, fault_ok, healthy_ok, variants, det_v, _rate)
     iso = isolating_variants(meta, variants)
     out += isolation_blocks(fault_ok, healthy_ok, iso, isolation_variant(meta, det_v, iso))
     # recovery and errors per variant

@@ -86,7 +86,8 @@ def fly_run(r: RunSpec, timeout_s: float | None = None, history: bool = False
     fault = r.fault()
     spec = ExperimentSpec(duration_s=r.duration_s, physics_ratio=r.physics_ratio,
                           eta_amplitude=r.eta_amplitude, eta_phase_rad=r.eta_phase_rad,
-                          gamma0_deg=r.gamma0_deg)
+                          gamma0_deg=r.gamma0_deg, initial_condition=r.initial_condition,
+                          alt0_m=r.alt0_m, vt0_m_s=r.vt0_m_s)
     faults = [fault] if fault is not None else []
     ccfg, ctrl, plant, injector = build_case(r.plant, run_config(r), spec, faults, vehicle)
     onset = None if fault is None else r.onset_s

@@ -40,6 +40,10 @@
     max_error_deg = 1.0
     divergence_deg = 30.0         # diverged: |error| beyond this, or a non-finite state
 
+    initial_condition = "entry"   # aircraft/x33/<name>.xml; [profile] and [condition]:
+                                  # the command profile and the flight condition drawn per
+                                  # run (bridge.campaign.manoeuvre)
+
     [series]                      # time series kept (Parquet) for: failed runs, the
     failed = true                 # worst N by max error after onset, N picked by id
     worst = 5
@@ -56,7 +60,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import tomllib
 from dataclasses import asdict, dataclass
 from importlib import resources
@@ -65,17 +68,37 @@ from typing import Any
 
 import numpy as np
 
-from bridge.plants.faults import KINDS, Fault, ScenarioError
+from bridge.campaign.axes import (
+    PLANT_KINDS,
+    Axis,
+    CampaignError,
+    _axis,
+    _draw,
+    _fault_cases,
+    _keys,
+    _kinds,
+    _number,
+    _surfaces,
+    _variants,
+)
+from bridge.campaign.manoeuvre import (
+    ManoeuvreError,
+    draw_condition,
+    draw_profile,
+    parse_condition,
+    parse_profile,
+)
+from bridge.plants.faults import Fault, ScenarioError
+from bridge.scenarios import initial_conditions
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, ConfigError
+from x33ftc_ctrl.controller import check_profile
 from x33ftc_ctrl.vehicle import Vehicle
 
-PLANT_KINDS = {"jsbsim": KINDS, "rigid": ("loe",)}
-"""Fault kinds each plant applies (the rigid plant has effectiveness only)."""
 MAGNITUDE_KINDS = ("loe", "bias", "stuck")
 TOP_KEYS = {"name", "description", "plant", "duration_s", "rate_hz", "physics_ratio", "seed",
             "mode", "count", "variants", "faults", "disturbance", "initial_attitude", "healthy",
-            "recovery", "series"}
+            "recovery", "series", "initial_condition", "profile", "condition"}
 SECTION_KEYS = {
     "faults": {"surfaces", "kinds", "onset_s", "ramp_s", "magnitude"},
     "disturbance": {"amplitude", "phase_rad"},
@@ -84,10 +107,6 @@ SECTION_KEYS = {
     "recovery": {"settle_s", "max_error_deg", "divergence_deg"},
     "series": {"failed", "worst", "sample"},
 }
-
-
-class CampaignError(ValueError):
-    """A campaign file is invalid (the message names the key, the value, what is allowed)."""
 
 
 @dataclass(frozen=True)
@@ -119,6 +138,16 @@ class RunSpec:
     seed: int
     healthy: bool
     """One of the healthy runs (its whole run after the arm time counts for false alarms)."""
+    initial_condition: str = "reentry"
+    command_json: str = ""
+    """The run's drawn command profile, a [command] overlay (canonical JSON; "" none)."""
+    profile_reversals: int = -1
+    """The drawn profile: its bank reversals (-1: no profile), |bank| and ramp rate."""
+    profile_bank_deg: float | None = None
+    profile_rate_deg_s: float | None = None
+    alt0_m: float | None = None
+    """The drawn initial altitude and airspeed (None: the initial-condition file's)."""
+    vt0_m_s: float | None = None
 
     def fault(self) -> Fault | None:
         if self.kind == "none":
@@ -127,7 +156,10 @@ class RunSpec:
                      ramp_s=self.ramp_s)
 
     def overlay(self) -> dict[str, dict[str, Any]]:
+        """The variant's overlay, and over its [command] the run's drawn profile."""
         out: dict[str, dict[str, Any]] = json.loads(self.overlay_json)
+        if self.command_json:
+            out["command"] = {**out.get("command", {}), **json.loads(self.command_json)}
         return out
 
     def run_id(self, versions: dict[str, str]) -> str:
@@ -265,6 +297,19 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         if isinstance(val, bool) or not isinstance(val, int) or val < 0:
             raise CampaignError(f"{where}: [series] {k} = {val!r}; allowed: an integer >= 0")
 
+    ic = raw.get("initial_condition", "reentry")
+    if ic not in initial_conditions():
+        raise CampaignError(f"{where}: `initial_condition` = {ic!r}; allowed:"
+                            f" {', '.join(initial_conditions())}")
+    try:
+        prof = parse_profile(raw.get("profile"), where)
+        cond = parse_condition(raw.get("condition"), where)
+    except ManoeuvreError as exc:
+        raise CampaignError(str(exc)) from None
+    if plant != "jsbsim" and (prof is not None or cond is not None or ic != "reentry"):
+        raise CampaignError(f"{where}: [profile], [condition] and `initial_condition` need"
+                            " plant = \"jsbsim\" (the rigid plant has one frozen flight point)")
+
     faults = _fault_cases(mode, count, surfaces, kinds, onsets, ramps, mags, seed)
     if not faults and healthy_runs == 0:
         raise CampaignError(f"{where}: the campaign has no run (no fault case and"
@@ -279,6 +324,14 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         eta_phase = phase.sample(rng)
         g0 = (attitude[0].sample(rng), attitude[1].sample(rng), attitude[2].sample(rng))
         run_seed = int(np.random.default_rng([seed, 2, i]).integers(2**31))
+        mrng = np.random.default_rng([seed, 3, i])
+        drawn = draw_profile(prof, mrng, duration) if prof is not None else None
+        alt0, vt0 = draw_condition(cond, mrng)
+        extra: dict[str, Any] = {"initial_condition": ic, "alt0_m": alt0, "vt0_m_s": vt0}
+        if drawn is not None:
+            extra.update(command_json=json.dumps(drawn.command, sort_keys=True),
+                         profile_reversals=drawn.reversals, profile_bank_deg=drawn.bank_deg,
+                         profile_rate_deg_s=drawn.rate_deg_s)
         for vname, overlay in variants.items():
             if case is None:
                 surf, kind, mag, onset, ramp = "", "none", None, 0.0, 0.0
@@ -287,202 +340,32 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
             runs.append(RunSpec(
                 **common, variant=vname, overlay_json=json.dumps(overlay, sort_keys=True),
                 surface=surf, kind=kind, magnitude=mag, onset_s=onset, ramp_s=ramp,
-                eta_phase_rad=eta_phase, gamma0_deg=g0, seed=run_seed, healthy=healthy))
+                eta_phase_rad=eta_phase, gamma0_deg=g0, seed=run_seed, healthy=healthy,
+                **extra))
     # every variant must be a valid configuration at this rate
     for vname, overlay in variants.items():
         try:
             Config().with_overrides(controller={"rate_hz": rate}).with_overrides(**overlay)
         except ConfigError as exc:
             raise CampaignError(f"{where}: [variants.{vname}]: {exc}") from None
+    checked: set[tuple[str, str]] = set()
     for r in runs:
         try:
             r.fault()
         except ScenarioError as exc:
             raise CampaignError(f"{where}: [faults]: {exc}") from None
+        if r.command_json and (r.variant, r.command_json) not in checked:
+            checked.add((r.variant, r.command_json))
+            try:  # every drawn profile is a profile the controller takes
+                cfg = Config().with_overrides(controller={"rate_hz": rate}).with_overrides(
+                    **r.overlay())
+                check_profile(cfg, v)
+            except ConfigError as exc:
+                raise CampaignError(f"{where}: [profile] (drawn for variant {r.variant}):"
+                                    f" {exc}") from None
     return Campaign(name, str(raw.get("description", "")), raw, tuple(runs), failed,
                     int(worst), int(sample))
 
 
-# -- axes --------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Axis:
-    """A fault axis: its grid values, and in sample mode the interval it is drawn from
-    (None: pick among the values)."""
-
-    values: tuple[float, ...]
-    interval: tuple[float, float] | None = None
-
-    def at(self, u: float) -> float:
-        """The value at quantile ``u`` in [0, 1) (sample mode)."""
-        if self.interval is not None:
-            lo, hi = self.interval
-            return lo + u * (hi - lo)
-        return self.values[min(int(u * len(self.values)), len(self.values) - 1)]
-
-
-@dataclass(frozen=True)
-class Draw:
-    """A value sampled per run: fixed, or uniform in [lo, hi]."""
-
-    lo: float
-    hi: float
-
-    def sample(self, rng: np.random.Generator) -> float:
-        return self.lo if self.lo == self.hi else float(rng.uniform(self.lo, self.hi))
-
-
-def _keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
-    unknown = sorted(set(table) - allowed)
-    if unknown:
-        raise CampaignError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed:"
-                            f" {', '.join(sorted(allowed))}")
-
-
-def _is_num(x: Any) -> bool:
-    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
-
-
-def _number(table: dict[str, Any], key: str, default: float, where: str, lo: float = -math.inf,
-            hi: float = math.inf, lo_open: bool = False) -> float:
-    x = table.get(key, default)
-    ok = _is_num(x) and (x > lo if lo_open else x >= lo) and x <= hi
-    if not ok:
-        lo_s = f"> {lo:g}" if lo_open else f">= {lo:g}"
-        rng = lo_s if hi == math.inf else f"{lo_s} and <= {hi:g}"
-        raise CampaignError(f"{where}: `{key}` = {x!r}; allowed: a number {rng}")
-    return float(x)
-
-
-def _check_range(x: float, where: str, lo: float, hi: float, lo_open: bool,
-                 hi_open: bool) -> None:
-    bad = x < lo or x > hi or (lo_open and x == lo) or (hi_open and x == hi)
-    if bad:
-        left, right = ("(" if lo_open else "["), (")" if hi_open else "]")
-        raise CampaignError(f"{where}: {x!r} is out of range; allowed: {left}{lo:g}, {hi:g}"
-                            f"{right}")
-
-
-def _axis(spec: Any, mode: str, where: str, lo: float = -math.inf, hi: float = math.inf,
-          lo_open: bool = False, hi_open: bool = False) -> Axis:
-    if isinstance(spec, list):
-        if not spec:
-            raise CampaignError(f"{where}: the axis is empty; give at least one value")
-        for x in spec:
-            if not _is_num(x):
-                raise CampaignError(f"{where}: {x!r} is not a finite number")
-            _check_range(float(x), where, lo, hi, lo_open, hi_open)
-        return Axis(tuple(float(x) for x in spec))
-    if isinstance(spec, dict):
-        _keys(spec, {"min", "max", "count"}, where)
-        a: Any = spec.get("min")
-        b: Any = spec.get("max")
-        n: Any = spec.get("count")
-        if not (_is_num(a) and _is_num(b) and a <= b):
-            raise CampaignError(f"{where}: a range needs numbers min <= max, got {spec!r}")
-        _check_range(float(a), where, lo, hi, lo_open, hi_open)
-        _check_range(float(b), where, lo, hi, lo_open, hi_open)
-        if mode == "grid":
-            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-                raise CampaignError(f"{where}: `count` = {n!r}; allowed: an integer >= 1 (a"
-                                    " range in grid mode)")
-            return Axis(tuple(float(x) for x in np.linspace(a, b, n)))
-        return Axis((float(a),), (float(a), float(b)))
-    if _is_num(spec):
-        _check_range(float(spec), where, lo, hi, lo_open, hi_open)
-        return Axis((float(spec),))
-    raise CampaignError(f"{where}: {spec!r}; allowed: a list of numbers or"
-                        " {min, max, count}")
-
-
-def _draw(spec: Any, where: str, lim: float = math.inf) -> Draw:
-    if _is_num(spec):
-        _check_range(float(spec), where, -lim, lim, False, False)
-        return Draw(float(spec), float(spec))
-    if isinstance(spec, dict):
-        _keys(spec, {"min", "max"}, where)
-        a: Any = spec.get("min")
-        b: Any = spec.get("max")
-        if _is_num(a) and _is_num(b) and a <= b:
-            _check_range(float(a), where, -lim, lim, False, False)
-            _check_range(float(b), where, -lim, lim, False, False)
-            return Draw(float(a), float(b))
-    raise CampaignError(f"{where}: {spec!r}; allowed: a number or {{min, max}} (min <= max)")
-
-
-def _surfaces(spec: Any, v: Vehicle, where: str) -> tuple[str, ...]:
-    names = v.surface_names
-    if spec == "all":
-        return names
-    if not isinstance(spec, list) or not spec:
-        raise CampaignError(f"{where}: {spec!r}; allowed: \"all\" or a non-empty list of"
-                            f" {', '.join(names)}")
-    for s in spec:
-        if s not in names:
-            raise CampaignError(f"{where}: unknown surface {s!r}; surfaces are"
-                                f" {', '.join(names)}")
-    return tuple(spec)
-
-
-def _kinds(spec: Any, plant: str, where: str) -> tuple[str, ...]:
-    allowed = (*PLANT_KINDS[plant], "none")
-    if not isinstance(spec, list) or not spec:
-        raise CampaignError(f"{where}: {spec!r}; allowed: a non-empty list of"
-                            f" {', '.join(allowed)}")
-    for k in spec:
-        if k not in allowed:
-            raise CampaignError(f"{where}: {k!r} is not a fault kind the {plant} plant has;"
-                                f" allowed: {', '.join(allowed)}")
-    return tuple(spec)
-
-
-FaultCase = tuple[str, str, float | None, float, float]
-"""(surface, kind, magnitude, onset_s, ramp_s)."""
-
-
-def _fault_cases(mode: str, count: int | None, surfaces: tuple[str, ...],
-                 kinds: tuple[str, ...], onsets: Axis, ramps: Axis, mags: dict[str, Axis],
-                 seed: int) -> list[FaultCase]:
-    def one(surf: str, kind: str, mag: float | None, onset: float, ramp: float) -> FaultCase:
-        if kind == "none":
-            return ("", "none", None, onset, 0.0)
-        return (surf, kind, mag, onset, ramp if kind == "loe" else 0.0)
-
-    if mode == "grid":
-        out: list[FaultCase] = []
-        for kind in kinds:
-            ks: tuple[str, ...] = ("",) if kind == "none" else surfaces
-            mvals: tuple[float | None, ...] = mags[kind].values if kind in mags else (None,)
-            rvals = ramps.values if kind == "loe" else (0.0,)
-            for surf in ks:
-                for mag in mvals:
-                    for onset in onsets.values:
-                        for ramp in rvals:
-                            out.append(one(surf, kind, mag, onset, ramp))
-        return out
-    # sample: Latin hypercube over (surface, kind, magnitude, onset, ramp), seeded
-    from scipy.stats import qmc
-
-    assert count is not None
-    u = qmc.LatinHypercube(d=5, seed=np.random.default_rng([seed, 0])).random(count)
-    out = []
-    for row in u:
-        surf = surfaces[min(int(row[0] * len(surfaces)), len(surfaces) - 1)]
-        kind = kinds[min(int(row[1] * len(kinds)), len(kinds) - 1)]
-        mag = mags[kind].at(float(row[2])) if kind in mags else None
-        out.append(one(surf, kind, mag, onsets.at(float(row[3])), ramps.at(float(row[4]))))
-    return out
-
-
-def _variants(spec: Any, where: str) -> dict[str, dict[str, dict[str, Any]]]:
-    if not isinstance(spec, dict) or not spec:
-        raise CampaignError(f"{where}: [variants] must name at least one variant, each a"
-                            " table of configuration overlays by section")
-    out: dict[str, dict[str, dict[str, Any]]] = {}
-    for name, overlay in spec.items():
-        if not isinstance(overlay, dict) or not all(isinstance(x, dict)
-                                                    for x in overlay.values()):
-            raise CampaignError(f"{where}: [variants.{name}] must hold tables of overrides"
-                                " by section, e.g. ftc = {{ enabled = true }}")
-        out[str(name)] = overlay
-    return out
+__all__ = ["PLANT_KINDS", "Campaign", "CampaignError", "RunSpec", "campaign_from_dict",
+           "load_campaign", "shipped_campaigns"]

@@ -37,7 +37,10 @@ AXES = [("run_id", pa.string()), ("index", pa.int64()), ("variant", pa.string())
         ("magnitude", pa.float64()), ("onset_s", pa.float64()), ("ramp_s", pa.float64()),
         ("eta_phase_rad", pa.float64()), ("bank0_deg", pa.float64()),
         ("aoa0_deg", pa.float64()), ("beta0_deg", pa.float64()), ("seed", pa.int64()),
-        ("healthy", pa.bool_())]
+        ("healthy", pa.bool_()), ("initial_condition", pa.string()),
+        ("profile_reversals", pa.int64()), ("profile_bank_deg", pa.float64()),
+        ("profile_rate_deg_s", pa.float64()), ("alt0_m", pa.float64()),
+        ("vt0_m_s", pa.float64())]
 RUN = [("status", pa.string()), ("error", pa.string()), ("wall_s", pa.float64()),
        ("worker", pa.string()), ("retries", pa.int64())]
 METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float64()),
@@ -50,7 +53,12 @@ METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float6
               ("recovered", pa.bool_()), ("diverged", pa.bool_()),
               ("diverged_why", pa.string()), ("isolated_surface", pa.string()),
               ("isolation_right", pa.bool_()), ("isolation_s", pa.float64()),
-              ("isolated_class", pa.string()), ("isolated_wrong_frames", pa.int64())])
+              ("isolated_class", pa.string()), ("isolated_wrong_frames", pa.int64())]
+           + [(f"run_{m}_err_{ax}_deg", pa.float64()) for ax in ("bank", "aoa", "beta")
+              for m in ("rms", "max")]
+           + [("max_beta_reversal_deg", pa.float64()), ("mach0", pa.float64()),
+              ("mach_min", pa.float64()), ("mach_max", pa.float64()),
+              ("alt_min_m", pa.float64())])
 SCHEMA = pa.schema(AXES + RUN + METRICS)
 METRIC_NAMES = [n for n, _ in METRICS]
 """What a rerun must reproduce exactly (the run's own figures)."""
@@ -63,7 +71,10 @@ def axes_row(r: RunSpec, run_id: str, index: int) -> dict[str, Any]:
             "surface": r.surface, "kind": r.kind, "magnitude": r.magnitude,
             "onset_s": r.onset_s, "ramp_s": r.ramp_s, "eta_phase_rad": r.eta_phase_rad,
             "bank0_deg": r.gamma0_deg[0], "aoa0_deg": r.gamma0_deg[1],
-            "beta0_deg": r.gamma0_deg[2], "seed": r.seed, "healthy": r.healthy}
+            "beta0_deg": r.gamma0_deg[2], "seed": r.seed, "healthy": r.healthy,
+            "initial_condition": r.initial_condition, "profile_reversals": r.profile_reversals,
+            "profile_bank_deg": r.profile_bank_deg, "profile_rate_deg_s": r.profile_rate_deg_s,
+            "alt0_m": r.alt0_m, "vt0_m_s": r.vt0_m_s}
 
 
 def versions() -> dict[str, str]:

@@ -49,7 +49,7 @@ def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Con
 def columns(surfaces: tuple[str, ...]) -> list[str]:
     """The controller log's columns, then what the plant applied and the flight condition."""
     return [*log_columns(surfaces), *(f"{s}_pos_deg" for s in surfaces),
-            "fault_effectiveness", "qbar_pa", "mach", "alt_m"]
+            "fault_effectiveness", "qbar_pa", "mach", "alt_m", "path_angle_deg"]
 
 
 def history_table(logs: Sequence[StepLog], applied: Sequence[Sequence[float]],
@@ -78,7 +78,7 @@ class History:
         self.logs: list[StepLog] = []
         self.applied: list[tuple[float, ...]] = []
         self.effs: list[float] = []
-        self.conds: list[tuple[float, float, float]] = []
+        self.conds: list[tuple[float, float, float, float]] = []
 
     def frame(self, k: int, log: StepLog, plant: Plant, injector: FaultInjector) -> bool:
         self.logs.append(log)

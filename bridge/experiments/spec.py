@@ -37,6 +37,13 @@ class ExperimentSpec:
     actuator_limits: bool = True
     """Rigid plant: position and rate limits of aircraft/x33 in plant and controller (False:
     the paper's unlimited model)."""
+    initial_condition: str = "reentry"
+    """JSBSim's initial-condition file ``aircraft/x33/<name>.xml``: ``reentry`` (the paper's
+    40 km, 2,500 m/s) or ``entry`` (the entry segment's 50 km, 3,300 m/s, alpha 30 deg)."""
+    alt0_m: float | None = None
+    """JSBSim: the initial altitude [m] instead of the file's (a campaign's [condition])."""
+    vt0_m_s: float | None = None
+    """JSBSim: the initial airspeed [m/s] instead of the file's."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration_s) and self.duration_s > 0):

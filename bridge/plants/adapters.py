@@ -40,8 +40,8 @@ class Plant(Protocol):
     def applied_deg(self) -> tuple[float, ...]: ...
     def set_effectiveness(self, surface: str, value: float) -> None: ...
     def advance(self, n: int) -> None: ...
-    def condition(self) -> tuple[float, float, float]:
-        """qbar [Pa], Mach, altitude [m] (for the log)."""
+    def condition(self) -> tuple[float, float, float, float]:
+        """qbar [Pa], Mach, altitude [m], flight-path angle [deg] (for the log)."""
         ...
 
 
@@ -49,7 +49,9 @@ class JSBSimAdapter:
     """JSBSim plant with the paper's disturbance (evaluated by JSBSim every physics step)."""
 
     def __init__(self, physics_hz: float, spec: ExperimentSpec) -> None:
-        self.plant = JSBSimPlant(physics_hz=physics_hz, initial_attitude_deg=spec.gamma0_deg)
+        self.plant = JSBSimPlant(physics_hz=physics_hz, initial_attitude_deg=spec.gamma0_deg,
+                                 initfile=spec.initial_condition, initial_alt_m=spec.alt0_m,
+                                 initial_vt_m_s=spec.vt0_m_s)
         self.plant.set_disturbance(spec.eta_amplitude, spec.eta_phase_rad)
         self.vehicle = self.plant.vehicle
         self._last: PlantState | None = None
@@ -92,9 +94,11 @@ class JSBSimAdapter:
         self._positions = None
         self.plant.step(n)
 
-    def condition(self) -> tuple[float, float, float]:
+    def condition(self) -> tuple[float, float, float, float]:
         s = self._last
-        return (math.nan, math.nan, math.nan) if s is None else (s.qbar_pa, s.mach, s.alt_m)
+        if s is None:
+            return (math.nan, math.nan, math.nan, math.nan)
+        return (s.qbar_pa, s.mach, s.alt_m, s.path_angle_rad * DEG)
 
 
 def reentry_condition() -> PlantState:
@@ -146,8 +150,8 @@ class RigidAdapter:
     def advance(self, n: int) -> None:
         self.plant.step(n)
 
-    def condition(self) -> tuple[float, float, float]:
-        return (self._qbar_pa, self._mach, self._alt)
+    def condition(self) -> tuple[float, float, float, float]:
+        return (self._qbar_pa, self._mach, self._alt, 0.0)  # the paper's level flight
 
 
 def make_plant(plant: str, cfg: Config, spec: ExperimentSpec, vehicle: Vehicle) -> Plant:

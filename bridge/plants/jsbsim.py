@@ -40,6 +40,7 @@ _STATE_PROPERTIES = (
     "position/h-sl-ft",
     "atmosphere/T-R",
     "atmosphere/P-psf",
+    "flight-path/gamma-rad",
 )
 
 DISTURBANCE_PROPERTIES = (
@@ -85,6 +86,8 @@ class PlantState(NamedTuple):
     """Static air temperature."""
     pressure_pa: float
     """Static pressure."""
+    path_angle_rad: float
+    """Flight-path angle (of the velocity relative to the Earth, above the local horizon)."""
 
 
 class JSBSimPlant:
@@ -95,7 +98,8 @@ class JSBSimPlant:
     ``initial_commands_deg`` surface commands applied before initialisation (JSBSim starts
     each actuator at its command); ``debug_level`` JSBSim's console verbosity (0 = quiet);
     ``initial_attitude_deg`` (roll, alpha, sideslip) overriding the initial-condition file
-    (flight-path angle kept).
+    (flight-path angle kept); ``initial_alt_m`` and ``initial_vt_m_s`` its altitude above sea
+    level and its airspeed.
     """
 
     def __init__(
@@ -107,6 +111,8 @@ class JSBSimPlant:
         initial_commands_deg: Sequence[float] | None = None,
         debug_level: int = 0,
         initial_attitude_deg: Sequence[float] | None = None,
+        initial_alt_m: float | None = None,
+        initial_vt_m_s: float | None = None,
     ) -> None:
         if not (math.isfinite(physics_hz) and physics_hz > 0.0):
             raise PlantError(f"`physics_hz` must be a finite number > 0, got {physics_hz!r}")
@@ -164,6 +170,12 @@ class JSBSimPlant:
             if not all(map(math.isfinite, (roll, aoa, beta))):
                 raise PlantError(f"initial attitude must be finite, got {initial_attitude_deg!r}")
             fdm["ic/phi-deg"], fdm["ic/alpha-deg"], fdm["ic/beta-deg"] = roll, aoa, beta
+        for key, val in (("ic/h-sl-ft", initial_alt_m), ("ic/vt-fps", initial_vt_m_s)):
+            if val is None:
+                continue
+            if not (math.isfinite(val) and val > 0.0):
+                raise PlantError(f"initial {key} must be a finite number > 0, got {val!r}")
+            fdm[key] = val / FT_TO_M
         if not fdm.run_ic():
             raise PlantError("JSBSim failed to initialise the initial condition")
 
@@ -267,7 +279,7 @@ class JSBSimPlant:
         return tuple([g() for g in self._pos_get])
 
     def state(self) -> PlantState:
-        (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h, temp_r, p_psf) = [
+        (t, phi, theta, psi, p, q, r, u, v, w, vt, mach, qbar, h, temp_r, p_psf, gam) = [
             g() for g in self._state_get
         ]
         quat = euler_to_quat(phi, theta, psi)
@@ -288,6 +300,7 @@ class JSBSimPlant:
             tuple([g() for g in self._pos_get]),
             temp_r / 1.8,
             p_psf * PSF_TO_PA,
+            gam,
         )
 
     def property(self, name: str) -> float:

@@ -6,7 +6,9 @@ fault table of :mod:`bridge.plants.faults`, shared with the experiments and camp
     name = "paper-fault-ftc"
     description = "..."
     duration_s = 30.0
+    initial_condition = "reentry"   # aircraft/x33/<name>.xml: reentry (default) or entry
     [controller]            # overrides of the controller configuration, by section
+    command = { ... }       # the command profile (x33ftc_ctrl.profile), as any section
     ftc = { enabled = true }
     [[fault]]
     surface = "rft"         # a surface of aircraft/x33
@@ -37,6 +39,15 @@ class Scenario:
     duration_s: float = 30.0
     controller: dict[str, dict[str, Any]] = field(default_factory=dict)
     faults: tuple[Fault, ...] = ()
+    initial_condition: str = "reentry"
+
+
+def initial_conditions() -> list[str]:
+    """The initial-condition files of aircraft/x33 (every XML there but the aircraft's)."""
+    from x33ftc_ctrl.aircraft import aircraft_file
+
+    here = aircraft_file().parent
+    return sorted(p.stem for p in here.glob("*.xml") if p.stem != here.name)
 
 
 def _fault_from_table(raw: Any, where: str) -> Fault:
@@ -64,7 +75,7 @@ def _fault_from_table(raw: Any, where: str) -> Fault:
 
 
 def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
-    allowed = {"name", "description", "duration_s", "controller", "fault"}
+    allowed = {"name", "description", "duration_s", "controller", "fault", "initial_condition"}
     unknown = sorted(set(data) - allowed)
     if unknown:
         raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)}")
@@ -76,8 +87,12 @@ def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
         raise ScenarioError(f"{where}: [controller] must hold tables of overrides by section")
     faults = tuple(_fault_from_table(f, f"{where}: fault {i + 1}")
                    for i, f in enumerate(data.get("fault", [])))
+    ic = data.get("initial_condition", "reentry")
+    if ic not in initial_conditions():
+        raise ScenarioError(f"{where}: `initial_condition` must be one of"
+                            f" {', '.join(initial_conditions())}, got {ic!r}")
     return Scenario(str(data.get("name", where)), str(data.get("description", "")),
-                    float(duration), ctrl, faults)
+                    float(duration), ctrl, faults, ic)
 
 
 def shipped_scenarios() -> list[str]:

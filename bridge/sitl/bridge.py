@@ -47,7 +47,7 @@ from typing import Any
 from bridge.experiments.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.faults import FaultInjector, ScenarioError
-from bridge.scenarios import load_scenario
+from bridge.scenarios import Scenario, load_scenario
 from bridge.sitl.histogram import Histogram
 from bridge.sitl.injection import GroundStationFaults
 from bridge.sitl.link import ControllerLink
@@ -82,7 +82,7 @@ class Bridge:
         if self.ratio < 1 or not self.rate_hz > 0:
             raise ValueError("--rate must be > 0 and --physics-ratio an integer >= 1")
         self.duration = float(args.duration or self.scenario.duration_s)
-        self.plant = JSBSimAdapter(self.rate_hz * self.ratio, _spec(args))
+        self.plant = JSBSimAdapter(self.rate_hz * self.ratio, _spec(args, self.scenario))
         self.vehicle = self.plant.vehicle
         self.names = self.vehicle.surface_names
         self.scale = [s.max_abs_deg for s in self.vehicle.surfaces]
@@ -193,9 +193,11 @@ def _r(x: float | None) -> float | None:
     return None if x is None else round(x, 4)
 
 
-def _spec(args: argparse.Namespace) -> ExperimentSpec:
-    """The flight-model settings the bridge takes from its arguments (disturbance)."""
-    return ExperimentSpec(duration_s=1.0, eta_amplitude=float(args.eta_amplitude))
+def _spec(args: argparse.Namespace, scenario: Scenario) -> ExperimentSpec:
+    """The flight-model settings the bridge takes from its arguments (disturbance) and its
+    scenario (the initial condition)."""
+    return ExperimentSpec(duration_s=1.0, eta_amplitude=float(args.eta_amplitude),
+                          initial_condition=scenario.initial_condition)
 
 
 def build_parser() -> argparse.ArgumentParser:

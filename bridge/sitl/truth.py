@@ -17,13 +17,13 @@ DEG = 180.0 / math.pi
 def truth_log(path: Path, names: Sequence[str]) -> BinaryLog:
     m = len(names)
     cols = (["t_s", "bank_deg", "aoa_deg", "beta_deg", "p_deg_s", "q_deg_s", "r_deg_s",
-             "alt_m", "qbar_pa", "mach"]
+             "alt_m", "qbar_pa", "mach", "path_angle_deg"]
             + [f"{s}_cmd_received_deg" for s in names]
             + [f"{s}_cmd_applied_deg" for s in names]
             + [f"{s}_pos_deg" for s in names]
             + [f"{s}_effectiveness" for s in names]
             + ["failsafe", "command_age_frames", "period_error_ms", "command_latency_ms"])
-    scales = [1.0] + [DEG] * 6 + [1.0] * (3 + 4 * m + 4)
+    scales = [1.0] + [DEG] * 6 + [1.0] * 3 + [DEG] + [1.0] * (4 * m + 4)
     return BinaryLog(path, cols, scales)
 
 
@@ -32,5 +32,5 @@ def truth_row(s: PlantState, eff: Sequence[float], received: Sequence[float],
               ) -> list[float]:
     """One truth row: frame state ``s``, effectiveness ``eff`` (surface order)."""
     return [s.t_s, s.bank_rad, s.aoa_rad, s.beta_rad, *s.omega_rad_s, s.alt_m, s.qbar_pa,
-            s.mach, *received, *applied, *s.surface_pos_deg, *eff,
+            s.mach, s.path_angle_rad, *received, *applied, *s.surface_pos_deg, *eff,
             float(failsafe), float(age), perr, lat]
