@@ -5,6 +5,7 @@ manoeuvres (a drawn command profile and flight condition), checked and refused c
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 from typing import Any
@@ -97,7 +98,7 @@ def test_a_campaign_draws_a_profile_and_a_condition_per_case() -> None:
         assert len(segs) == r.profile_reversals + 1 and r.profile_reversals in (1, 2)
         assert all(abs(abs(s["target_deg"]) - r.profile_bank_deg) < 1e-9 for s in segs)
         assert all(np.sign(a["target_deg"]) != np.sign(b["target_deg"])
-                   for a, b in zip(segs, segs[1:], strict=False))
+                   for a, b in itertools.pairwise(segs))
         assert cmd["schedule"] == "mach" and r.overlay()["command"]["schedule"] == "mach"
     again = campaign_from_dict(_campaign(), "m")
     assert again.runs == c.runs  # seeded
