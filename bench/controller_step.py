@@ -8,6 +8,10 @@
   the WLS allocation, isolation on) over the same frames: from the isolation at ~10.3 s
   on it holds the surface and reallocates; target <= 35 us. ``_after_isolation`` is the
   median over those frames alone;
+- ``manoeuvre_terms_us``: what the actuator model, the flight-path terms and the command
+  filter add to the step: the default controller against the paper's form of each
+  (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``),
+  interleaved over the same frames in the same run; target <= 3 us;
 - ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
   cases of the paper experiment on JSBSim (250 Hz control, 1 kHz physics, CSV kept in
   memory, no figures); target >= 30.
@@ -78,6 +82,14 @@ def main() -> dict[str, float]:
                                       ftc={"enabled": False})
     rec = step_times_us(lambda: Controller(rec_cfg), frames, 3)
     after = [x for j, x in enumerate(rec) if frames[j % len(frames)][1] >= 10.5]
+    paper_form = Config().with_overrides(controller={"kinematics": "R2"},
+                                         fdo={"actuators": "command"},
+                                         command={"filter": "none"})
+    plain, full = [], []
+    for _ in range(3):  # interleaved, so that both see the same machine
+        plain += step_times_us(lambda: Controller(paper_form), frames, 1)
+        full += step_times_us(Controller, frames, 1)
+    terms = statistics.median(full) - statistics.median(plain)
     vehicle = load_vehicle()
     spec = ExperimentSpec()
     wall0 = time.perf_counter()
@@ -95,6 +107,8 @@ def main() -> dict[str, float]:
         "controller_step_us_median_reconfig_after_isolation": round(statistics.median(after),
                                                                     2),
         "controller_steps_timed": len(samples),
+        "controller_step_us_median_paper_form": round(statistics.median(plain), 2),
+        "manoeuvre_terms_us": round(terms, 2),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
         "experiment_jsbsim_wall_s": round(wall, 3),
         "calibration_us": round(cal, 3),

@@ -89,3 +89,19 @@ def test_the_healthy_steady_aoa_error_with_and_without_the_path_terms(
     assert steady_lo <= float(np.mean(z[:, 1])) <= steady_hi
     if kinematics == "R2-path":
         assert np.all(np.sqrt(np.mean(z**2, axis=0)) <= 0.03)
+
+
+def test_the_drag_turns_nothing() -> None:
+    """The drag acts along the velocity: f_path is the same with it or without it (the
+    controller passes 0 and saves its lookup)."""
+    from x33ftc_ctrl.kinematics import euler_to_quat
+
+    pp = path_params(34019.0)
+    for att, v in [((0.3, 0.5, 0.02), (2400.0, 40.0, 600.0)), ((-0.7, 0.1, -0.05),
+                                                              (3000.0, -80.0, 90.0))]:
+        q = euler_to_quat(*att)
+        gamma = (att[0], float(np.arctan2(v[2], v[0])), 0.0)
+        with_drag = path_rates(gamma, q, v, (0.02, -0.01, 0.03), 45000.0,
+                               (2.0e5, 3.0e3, 1.0e5), pp)
+        without = path_rates(gamma, q, v, (0.02, -0.01, 0.03), 45000.0, (0.0, 3.0e3, 1.0e5), pp)
+        np.testing.assert_allclose(with_drag, without, rtol=0, atol=1e-12)

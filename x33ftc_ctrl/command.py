@@ -94,19 +94,38 @@ def schedule_value(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> fl
     return ys[i] + f * (ys[i + 1] - ys[i])
 
 
+_INF = float("inf")
+
+
 def _clip(v: float, lim: float) -> float:
     return lim if v > lim else (-lim if v < -lim else v)
 
 
-def _segment_value(seg: Segment, r0: float, t: float) -> tuple[float, float]:
-    """C1 within a segment: the target and its rate."""
-    d = seg.target_rad - r0
-    if seg.rate_rad_s == float("inf"):
-        return seg.target_rad, 0.0
-    moved = seg.rate_rad_s * (t - seg.t_s)
+def _target(seg: int, r0: float, override: float, base: float, segs: tuple[Segment, ...],
+            t: float) -> tuple[float, float]:
+    """C1 for one axis: its target and the target's rate at ``t``; ``seg`` the segment in
+    force (-1: none, the base; -2: a ground station's override)."""
+    if seg == -2:
+        return override, 0.0
+    if seg < 0:
+        return base, 0.0
+    g = segs[seg]
+    d = g.target_rad - r0
+    if g.rate_rad_s == _INF:
+        return g.target_rad, 0.0
+    moved = g.rate_rad_s * (t - g.t_s)
     if moved >= abs(d):
-        return seg.target_rad, 0.0
-    return (r0 + moved, seg.rate_rad_s) if d >= 0.0 else (r0 - moved, -seg.rate_rad_s)
+        return g.target_rad, 0.0
+    return (r0 + moved, g.rate_rad_s) if d >= 0.0 else (r0 - moved, -g.rate_rad_s)
+
+
+def _filter(x: float, xd: float, r: float, p: ProfileParams, v_max: float, a_max: float,
+            dt: float) -> tuple[float, float]:
+    """C3-C5 for one axis: the next (x, x_dot)."""
+    vc = _clip(p.k_p * (r - x), v_max)
+    acc = _clip(p.k_v * (vc - xd), a_max)
+    xdn = _clip(xd + acc * dt, v_max)
+    return x + 0.5 * (xd + xdn) * dt, xdn
 
 
 def command_override(s: CommandState, axis: int, value_rad: float) -> CommandState:
@@ -121,45 +140,36 @@ def command_step(s: CommandState, t: float, base: Vec3, mach: float, vt_m_s: flo
                  p: ProfileParams, dt: float) -> tuple[CommandState, CommandTerms]:
     """C1-C6 for one frame at time ``t``: this frame's gamma_d and gamma_d_dot, and the state
     advanced by ``dt`` for the next."""
-    act = [s.active[0], s.active[1], s.active[2]]
-    r0 = [s.r0[0], s.r0[1], s.r0[2]]
-    base_l = [base[0], base[1], base[2]]
+    b0, b1, b2 = base
     if p.schedule != SCHEDULE_NONE:
-        xv = mach if p.schedule == SCHEDULE_MACH else vt_m_s
-        base_l[1] = schedule_value(p.sched_x, p.sched_rad, xv)
+        b1 = schedule_value(p.sched_x, p.sched_rad, mach if p.schedule == SCHEDULE_MACH
+                            else vt_m_s)
     segs = p.segments
     nxt = s.next_seg
+    g0, g1, g2 = s.active
+    r00, r01, r02 = s.r0
+    ov = s.override
     # each segment that begins by now starts from the target in force at its time
     while nxt < len(segs) and segs[nxt].t_s <= t:
-        a = segs[nxt].axis
-        r0[a] = _target(a, act, r0, s.override, base_l, segs, segs[nxt].t_s)[0]
-        act[a] = nxt
+        g = segs[nxt]
+        if g.axis == 0:
+            r00, g0 = _target(g0, r00, ov[0], b0, segs, g.t_s)[0], nxt
+        elif g.axis == 1:
+            r01, g1 = _target(g1, r01, ov[1], b1, segs, g.t_s)[0], nxt
+        else:
+            r02, g2 = _target(g2, r02, ov[2], b2, segs, g.t_s)[0], nxt
         nxt += 1
-    r = [0.0, 0.0, 0.0]
-    r_dot = [0.0, 0.0, 0.0]
-    for a in range(3):
-        r[a], r_dot[a] = _target(a, act, r0, s.override, base_l, segs, t)
-    target = (r[0], r[1], r[2])
-    state = s._replace(next_seg=nxt, active=(act[0], act[1], act[2]), r0=(r0[0], r0[1], r0[2]))
+    r0, rd0 = _target(g0, r00, ov[0], b0, segs, t)
+    r1, rd1 = _target(g1, r01, ov[1], b1, segs, t)
+    r2, rd2 = _target(g2, r02, ov[2], b2, segs, t)
+    target = (r0, r1, r2)
     if not p.prefilter:
-        return state, CommandTerms(target, target, (r_dot[0], r_dot[1], r_dot[2]))
+        return (CommandState(s.x, s.x_dot, nxt, (g0, g1, g2), (r00, r01, r02), ov),
+                CommandTerms(target, target, (rd0, rd1, rd2)))
     x, xd = s.x, s.x_dot
-    xn = [0.0, 0.0, 0.0]
-    xdn = [0.0, 0.0, 0.0]
-    for a in range(3):
-        vc = _clip(p.k_p * (r[a] - x[a]), p.v_max[a])
-        acc = _clip(p.k_v * (vc - xd[a]), p.a_max[a])
-        xdn[a] = _clip(xd[a] + acc * dt, p.v_max[a])
-        xn[a] = x[a] + 0.5 * (xd[a] + xdn[a]) * dt
-    state = state._replace(x=(xn[0], xn[1], xn[2]), x_dot=(xdn[0], xdn[1], xdn[2]))
-    return state, CommandTerms(target, x, xd)
-
-
-def _target(a: int, act: list[int], r0: list[float], override: Vec3, base: list[float],
-            segs: tuple[Segment, ...], t: float) -> tuple[float, float]:
-    j = act[a]
-    if j == -2:
-        return override[a], 0.0
-    if j < 0:
-        return base[a], 0.0
-    return _segment_value(segs[j], r0[a], t)
+    vm, am = p.v_max, p.a_max
+    x0, v0 = _filter(x[0], xd[0], r0, p, vm[0], am[0], dt)
+    x1, v1 = _filter(x[1], xd[1], r1, p, vm[1], am[1], dt)
+    x2, v2 = _filter(x[2], xd[2], r2, p, vm[2], am[2], dt)
+    return (CommandState((x0, x1, x2), (v0, v1, v2), nxt, (g0, g1, g2), (r00, r01, r02), ov),
+            CommandTerms(target, x, xd))

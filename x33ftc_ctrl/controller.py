@@ -402,7 +402,7 @@ class Controller:
                                             self._period)
         gamma_d, gd_dot = cmd.gamma_d, cmd.gamma_d_dot
         if self._path:  # the flight-path terms as known feed-forward: x2d uses gd_dot - f
-            F = self._F_aero(qbar_psf, m.mach, aoa, beta, vt_fps, self._reached_prev)
+            F = self._F_aero(qbar_psf, m.mach, aoa, beta, vt_fps, self._reached_prev, False)
             f = path_rates(x1, q, v, omega, m.alt_m,
                            (F[0] * _LBF_TO_N, F[1] * _LBF_TO_N, F[2] * _LBF_TO_N), self._pp)
             gd_dot = (gd_dot[0] - f[0], gd_dot[1] - f[1], gd_dot[2] - f[2])

@@ -34,6 +34,10 @@ r2_dot = alpha_dot (-ca, 0, -sa). At beta = 0 and a level path this is the wind-
 alpha_dot = q - tan(beta)(p ca + r sa) - L / (m V cos(beta)) + g cos(gamma) cos(mu) /
 (V cos(beta)) and its companions (Stevens and Lewis); on a round Earth the local vertical
 turns at V / (R + h), which is where (g - V^2 / r) enters the flight-path angle.
+
+The drag acts along the velocity: it changes V alone, and its parts of P5 cancel exactly
+(u w_dot - w u_dot and V v_dot - v V_dot), so the controller passes it as 0 and saves its
+table lookup.
 """
 
 from __future__ import annotations
