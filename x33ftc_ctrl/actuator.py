@@ -11,6 +11,7 @@ the surfaces reach, from the commands (beyond the paper, whose observer uses the
 | d_eff  | A4  | the frame's effective deflection: the mean of delta over it    | deg   | (m,)  |
 | a      | A1  | the lag [rad/s] of aircraft/x33's <lag>                        | 1/s   | (m,)  |
 | h      | -   | the substep: the frame over ``substeps``                       | s     | -     |
+| e_pos  | A5  | measured position minus the model's, delta_meas - clip(x)      | deg   | (m,)  |
 
 Per substep, each surface, exactly as JSBSim's FGActuator runs (``src/models/
 flight_control/FGActuator.cpp``: Lag, then RateLimit, then Clip, each on the previous
@@ -23,6 +24,10 @@ A3  delta = clip(x, min, max)
 A4  d_eff = mean of delta over the substeps: JSBSim runs the flight controls before the
     aerodynamics in each step, so the moment of each step is that of the position just
     reached.
+
+A5  e_pos = delta_meas - clip(x, min, max) at the frame's start, where the vehicle measures
+    its surface positions (``fdo.position_monitor``): a stuck, floating or hard-over surface,
+    or a bias, moves it away from what its command makes the model reach.
 
 Every actuator starts at 0 deg with a 0 deg command, as the flight model initialises its
 surfaces (JSBSim's initialisation runs each actuator once on the initial command, which
@@ -106,3 +111,16 @@ def actuator_step(state: ActuatorState, u_prev: tuple[float, ...], u: tuple[floa
         xs.append(x)
         eff.append(acc / n)
     return ActuatorState(tuple(xl), tuple(xs)), tuple(eff)
+
+
+def position_error(state: ActuatorState, measured: tuple[float, ...],
+                   p: ActuatorParams) -> tuple[float, int]:
+    """A5: the largest |e_pos| over the surfaces and its surface (-1 when there are none)."""
+    worst, at = 0.0, -1
+    x, lo, hi = state.x, p.lo, p.hi
+    for j in range(len(measured)):
+        xj = x[j]
+        e = abs(measured[j] - (hi[j] if xj > hi[j] else lo[j] if xj < lo[j] else xj))
+        if e > worst or at < 0:
+            worst, at = e, j
+    return worst, at

@@ -9,7 +9,8 @@ TOML layout (every key optional; unknown keys are an error)::
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
                       rho1, rho2, eta_bar, limit_deflections, allocation, wls_gamma,
                       reconfigure, nominal_aero
-    [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps
+    [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps,
+                      position_monitor, position_tolerance_deg
     [fdi]             enabled, baseline_s, memory_s, min_time_s, fit_min, ambiguity,
                       c_min_deg, ridge, collinear, tie, apart, theta_min, floor, near,
                       probe_deg, probe_s, probe_hz
@@ -153,6 +154,15 @@ class FdoParams:
     actuator_substeps: int = 4
     """Substeps of the actuator model per control frame: the flight model's physics steps
     per frame (4 at 250 Hz control and 1 kHz physics), so the model repeats its arithmetic."""
+    position_monitor: bool = False
+    """Beyond the paper and the residual: the vehicle measures its surface positions (the
+    bridge sends them, ACTUATOR_OUTPUT_STATUS), and a measured position further than
+    ``position_tolerance_deg`` from the actuator model's (x33ftc_ctrl.actuator A5) is a
+    detection too. Needs ``actuators = "model"``."""
+    position_tolerance_deg: float = 0.5
+    """A5's tolerance [deg]. In lockstep and in process the model repeats JSBSim's actuators
+    (0 difference but float32 rounding); in real time a command applied one frame late by a
+    surface at its 60 deg/s rate limit is 0.24 deg off."""
 
 
 @dataclass(frozen=True)
@@ -322,6 +332,11 @@ def validate(cfg: Config) -> None:
             or not 1 <= f.actuator_substeps <= 1000):
         raise ConfigError("`fdo.actuator_substeps` must be an integer in [1, 1000], got"
                           f" {f.actuator_substeps!r}")
+    _range("fdo.position_tolerance_deg", f.position_tolerance_deg, 0.0, 90.0)
+    if f.position_monitor and f.actuators != "model":
+        raise ConfigError("`fdo.position_monitor` compares the measured positions with the"
+                          " actuator model's: it needs `fdo.actuators = \"model\"`, got"
+                          f" {f.actuators!r}")
     i_ = cfg.fdi
     _range("fdi.baseline_s", i_.baseline_s, 0.0, 1e3)
     _range("fdi.memory_s", i_.memory_s, 0.0, 1e3)

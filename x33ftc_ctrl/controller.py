@@ -18,7 +18,13 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from x33ftc_ctrl.actuator import ActuatorState, actuator_init, actuator_params, actuator_step
+from x33ftc_ctrl.actuator import (
+    ActuatorState,
+    actuator_init,
+    actuator_params,
+    actuator_step,
+    position_error,
+)
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.allocation import (
     Allocation,
@@ -80,6 +86,9 @@ class Measurement(NamedTuple):
     mach: float
     alt_m: float
     """Altitude above sea level (the flight-path terms' gravity and Earth radius)."""
+    surface_pos_deg: tuple[float, ...] = ()
+    """The measured surface positions, where the vehicle has position sensors (the bridge's
+    ``--surface-positions``); ``fdo.position_monitor`` needs them."""
 
 
 class ControllerError(ValueError):
@@ -124,6 +133,8 @@ class Controller:
     _sigma_bar: float
     _rho2: float
     _isolate: bool
+    _monitor: bool
+    _pos_tol: float
 
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
@@ -187,6 +198,7 @@ class Controller:
         self._ftc_on, self._lambda_ftc, self._sigma_bar = ft.enabled, ft.lambda_ftc, ft.sigma_bar
         self._rho2 = c.rho2
         self._model_actuators = f.actuators == "model"
+        self._monitor, self._pos_tol = f.position_monitor, f.position_tolerance_deg
         self._act = actuator_params(self.vehicle.surfaces, self._period, f.actuator_substeps)
 
     def _wls_bounds(self) -> tuple[list[float], list[float]]:
@@ -408,6 +420,18 @@ class Controller:
             gd_dot = (gd_dot[0] - f[0], gd_dot[1] - f[1], gd_dot[2] - f[2])
 
         fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, self._lam, self._arm_s)
+        if self._monitor:  # A5: the measured positions against the actuator model's
+            pos = m.surface_pos_deg
+            if len(pos) != len(self._delta_prev):
+                raise ControllerError(
+                    f"`fdo.position_monitor` needs the {len(self._delta_prev)} surface"
+                    f" positions in every measurement, got {len(pos)} at t = {t_s!r} (the"
+                    " bridge sends them with --surface-positions)")
+            e_pos, _ = position_error(self._act_state, pos, self._act)
+            if t_s > self._arm_s and e_pos > self._pos_tol:
+                if fdo_state.td_s is None:
+                    fdo_state = fdo_state._replace(td_s=t_s)
+                fdo_terms = fdo_terms._replace(exceeded=True, alarm=True)
         B_prev = self._B_prev
         fdi = self._fdi_idle
         td = fdo_state.td_s

@@ -79,6 +79,7 @@ from x33ftc_ctrl.steplog import log_columns, log_scales, log_values
 from x33ftc_ctrl.udp import kernel_drops, udp_socket
 from x33ftc_ctrl.wait import STRATEGIES, Waiter
 from x33ftc_ctrl.wire import (
+    ACTUATOR_OUTPUT_STATUS_ID,
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
     HIL_SENSOR_ID,
@@ -202,7 +203,7 @@ class ControllerNode:
             if f.msgid == COMMAND_ACK_ID:
                 self.failure_ack(f.raw)
                 continue
-            if f.msgid not in (ODOMETRY_ID, HIL_SENSOR_ID):
+            if f.msgid not in (ODOMETRY_ID, HIL_SENSOR_ID, ACTUATOR_OUTPUT_STATUS_ID):
                 self.stats["rejected"] += 1
                 continue
             t_usec = int.from_bytes(f.payload[:8], "little")
@@ -215,7 +216,8 @@ class ControllerNode:
             self.pending.setdefault(t_usec, {})[f.msgid] = f.payload
         for t_usec in sorted(self.pending):
             parts = self.pending[t_usec]
-            if len(parts) < 2:
+            want = 3 if self.ctrl.config.fdo.position_monitor else 2
+            if ODOMETRY_ID not in parts or HIL_SENSOR_ID not in parts or len(parts) < want:
                 continue
             del self.pending[t_usec]
             self.bridge_addr = src
@@ -224,7 +226,8 @@ class ControllerNode:
                 self.send(self.last_reply, src)
                 continue
             try:
-                state = decode_state(parts[ODOMETRY_ID], parts[HIL_SENSOR_ID])
+                state = decode_state(parts[ODOMETRY_ID], parts[HIL_SENSOR_ID],
+                                     parts.get(ACTUATOR_OUTPUT_STATUS_ID))
             except WireError:
                 self.stats["rejected"] += 1
                 continue

@@ -11,6 +11,13 @@ with the simulation time ``time_usec`` (uint64, microseconds):
 | HIL_SENSOR (107)    | xgyro ygyro zgyro [rad/s], abs_pressure (static) [hPa],           |
 |                     | diff_pressure = dynamic pressure [hPa], temperature (static)      |
 |                     | [degC]; fields_updated = gyro | pressures | temperature           |
+| ACTUATOR_OUTPUT_    | optional (``--surface-positions``): the measured surface positions|
+| STATUS (375)        | [deg], actuator[k] in the aircraft/x33 order, ``active`` bits set |
+
+ACTUATOR_OUTPUT_STATUS is the one common message that carries per-actuator floats with a
+time stamp and an "active" mask; its values have no defined unit, and here they are
+positions, as a vehicle's actuator position sensors would give them (HIL_ACTUATOR_CONTROLS
+and ACTUATOR_CONTROL_TARGET carry commands, SERVO_OUTPUT_RAW integer PWM).
 
 All are float32, so hypersonic speeds fit (HIL_STATE_QUATERNION and GLOBAL_POSITION_INT
 carry velocity as int16 cm/s and would overflow above 327 m/s). Mach is not a MAVLink
@@ -49,11 +56,14 @@ SIGNATURE_LEN = 13
 ODOMETRY_ID, ODOMETRY_CRC = 331, 91
 HIL_SENSOR_ID, HIL_SENSOR_CRC = 107, 108
 HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC = 93, 47
+ACTUATOR_OUTPUT_STATUS_ID, ACTUATOR_OUTPUT_STATUS_CRC = 375, 251
 COMMAND_LONG_ID = 76
 
 _ODOMETRY = struct.Struct("<Q3f4f3f3f21f21fBBBBb")
 _HIL_SENSOR = struct.Struct("<Q13fIB")
 _HIL_ACTUATOR_CONTROLS = struct.Struct("<QQ16fB")
+_ACTUATOR_OUTPUT_STATUS = struct.Struct("<QI32f")
+_POS_HEAD = struct.Struct("<QI")
 # the leading fields the state uses (time, position, q, velocity, rates; time, 13 floats):
 # the rest of both payloads is the same in every frame the bridge sends
 _ODOMETRY_HEAD = struct.Struct("<Q3f4f3f3f")
@@ -92,6 +102,8 @@ class StateFrame(NamedTuple):
     qbar_pa: float
     pressure_pa: float
     temperature_k: float
+    surface_pos_deg: tuple[float, ...] = ()
+    """The measured surface positions (ACTUATOR_OUTPUT_STATUS), when the bridge sends them."""
 
 
 class CommandFrame(NamedTuple):
@@ -117,6 +129,7 @@ _KNOWN = {
     ODOMETRY_ID: (ODOMETRY_CRC, _ODOMETRY.size),
     HIL_SENSOR_ID: (HIL_SENSOR_CRC, _HIL_SENSOR.size),
     HIL_ACTUATOR_CONTROLS_ID: (HIL_ACTUATOR_CONTROLS_CRC, _HIL_ACTUATOR_CONTROLS.size),
+    ACTUATOR_OUTPUT_STATUS_ID: (ACTUATOR_OUTPUT_STATUS_CRC, _ACTUATOR_OUTPUT_STATUS.size),
 }
 
 
@@ -161,9 +174,18 @@ class Packer:
         return body + _CRC16.pack(_crc(memoryview(body)[1:], crc_extra))
 
     def state(self, s: StateFrame) -> bytes:
-        """The two-frame state datagram."""
+        """The state datagram: two frames, three with the surface positions."""
         a, b = self.state_frames(s)
+        if s.surface_pos_deg:
+            return a + b + self.positions(s)
         return a + b
+
+    def positions(self, s: StateFrame) -> bytes:
+        """ACTUATOR_OUTPUT_STATUS with the surface positions of ``s``."""
+        n = len(s.surface_pos_deg)
+        pos = tuple(s.surface_pos_deg) + (0.0,) * (32 - n)
+        payload = _ACTUATOR_OUTPUT_STATUS.pack(s.time_usec, (1 << n) - 1, *pos)
+        return self.frame(ACTUATOR_OUTPUT_STATUS_ID, ACTUATOR_OUTPUT_STATUS_CRC, payload)
 
     def state_frames(self, s: StateFrame) -> tuple[bytes, bytes]:
         """ODOMETRY and HIL_SENSOR frames of one state."""
@@ -219,9 +241,34 @@ def iter_frames(datagram: bytes, crc_extras: dict[int, int] | None = None) -> It
         i += total
 
 
-def decode_state(odo: bytes, sensor: bytes) -> StateFrame:
-    """The state from full-length (zero-padded) ODOMETRY and HIL_SENSOR payloads."""
-    return _state(_ODOMETRY_HEAD.unpack_from(odo), _HIL_SENSOR_HEAD.unpack_from(sensor))
+def decode_state(odo: bytes, sensor: bytes, positions: bytes | None = None) -> StateFrame:
+    """The state from full-length (zero-padded) ODOMETRY and HIL_SENSOR payloads, and
+    ACTUATOR_OUTPUT_STATUS's when the bridge sends the surface positions."""
+    s = _state(_ODOMETRY_HEAD.unpack_from(odo), _HIL_SENSOR_HEAD.unpack_from(sensor))
+    if positions is None:
+        return s
+    return s._replace(surface_pos_deg=_positions(positions, 0, len(positions), s.time_usec))
+
+
+def _positions(d: bytes, i: int, ln: int, t: int) -> tuple[float, ...]:
+    """The active actuator values of the ACTUATOR_OUTPUT_STATUS payload at ``d[i:i+ln]``
+    (trailing zeros truncated)."""
+    full = d[i:i + ln] + bytes(max(0, _ACTUATOR_OUTPUT_STATUS.size - ln))
+    v = _ACTUATOR_OUTPUT_STATUS.unpack(full)
+    if v[0] != t:
+        raise WireError(f"ACTUATOR_OUTPUT_STATUS time {v[0]} and the state's {t} differ")
+    active: int = v[1]
+    n = 0
+    while n < 32 and active >> n & 1:
+        n += 1
+    if active != (1 << n) - 1:
+        raise WireError(f"ACTUATOR_OUTPUT_STATUS active mask 0x{active:x} is not the first"
+                        " n actuators")
+    out = tuple(v[2:2 + n])
+    for x in out:
+        if not math.isfinite(x):
+            raise WireError(f"non-finite surface position at time_usec {t}")
+    return out
 
 
 def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
@@ -289,13 +336,22 @@ def parse_state_datagram(d: bytes) -> StateFrame | None:
         return None
     i = HEADER.size + ln + 2
     ln2 = _head_ok(d, i, HIL_SENSOR_ID, HIL_SENSOR_CRC, _HIL_SENSOR_HEAD.size)
-    if ln2 < 0 or len(d) != i + HEADER.size + ln2 + 2 or ln2 > _HIL_SENSOR.size:
+    if ln2 < 0 or ln2 > _HIL_SENSOR.size or ln > _ODOMETRY.size:
         return None
-    if ln > _ODOMETRY.size:
-        return None
+    j = i + HEADER.size + ln2 + 2
+    ln3 = -1
+    if len(d) != j:  # the surface positions, or something the general path must judge
+        ln3 = _head_ok(d, j, ACTUATOR_OUTPUT_STATUS_ID, ACTUATOR_OUTPUT_STATUS_CRC,
+                       _POS_HEAD.size)
+        if (ln3 < 0 or ln3 > _ACTUATOR_OUTPUT_STATUS.size
+                or len(d) != j + HEADER.size + ln3 + 2):
+            return None
     try:
-        return _state(_ODOMETRY_HEAD.unpack_from(d, HEADER.size),
-                      _HIL_SENSOR_HEAD.unpack_from(d, i + HEADER.size))
+        s = _state(_ODOMETRY_HEAD.unpack_from(d, HEADER.size),
+                   _HIL_SENSOR_HEAD.unpack_from(d, i + HEADER.size))
+        if ln3 < 0:
+            return s
+        return s._replace(surface_pos_deg=_positions(d, j + HEADER.size, ln3, s.time_usec))
     except WireError:
         return None
 
@@ -325,8 +381,8 @@ def measurement(s: StateFrame) -> tuple[Measurement, float]:
     vx, vy, vz = s.v_body_m_s
     a = math.sqrt(GAMMA_AIR * R_AIR * s.temperature_k)
     mach = math.sqrt(vx * vx + vy * vy + vz * vz) / a
-    return (Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach, s.alt_m),
-            s.time_usec * 1e-6)
+    return (Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach, s.alt_m,
+                        s.surface_pos_deg), s.time_usec * 1e-6)
 
 
 def controls_from_deflections(delta_deg: Sequence[float], scale_deg: Sequence[float]
@@ -342,7 +398,8 @@ def deflections_from_controls(controls: Sequence[float], scale_deg: Sequence[flo
 def round_trip_state(packer: Packer, s: StateFrame) -> StateFrame:
     """Encode and decode in memory: what the controller sees of ``s`` over the wire."""
     frames = list(iter_frames(packer.state(s)))
-    return decode_state(frames[0].payload, frames[1].payload)
+    return decode_state(frames[0].payload, frames[1].payload,
+                        frames[2].payload if len(frames) > 2 else None)
 
 
 def round_trip_command(packer: Packer, c: CommandFrame, n_surfaces: int) -> CommandFrame:

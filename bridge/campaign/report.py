@@ -115,6 +115,9 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         rk = [r for r in det if r["kind"] == kind]
         table.append([kind, _rate(sum(r["detected"] for r in rk), len(rk))])
     out.append(("table", ["kind", "detected [95 % CI]"], table))
+    by_variant = _detection_by_variant(fault_ok, healthy_ok, variants, kinds)
+    if by_variant:
+        out += by_variant
     # false alarms
     fa_h = sum(bool(r["false_alarm"]) for r in det_h)
     fa_f = sum(bool(r["false_alarm"]) for r in det)
@@ -180,6 +183,33 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
                                                                "status", "why"],
                 [[r["run_id"], r["variant"], _fault(r), r["status"], r["error"]] for r in bad])]
     return out
+
+
+def _detection_by_variant(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
+                          variants: list[str], kinds: list[str]) -> list[Block]:
+    """Where the variants detect differently (their observers differ, e.g. one measures the
+    surface positions): detection, median delay and false alarms per variant and kind."""
+    def det(v: str, k: str | None) -> list[dict[str, Any]]:
+        return [r for r in fault_ok if r["variant"] == v and (k is None or r["kind"] == k)]
+
+    sig = {v: sorted((r["surface"], r["kind"], r["magnitude"] or 0.0, r["onset_s"],
+                      -1.0 if r["td_s"] is None else r["td_s"]) for r in det(v, None))
+           for v in variants}
+    if len(variants) < 2 or all(sig[v] == sig[variants[0]] for v in variants):
+        return []
+    rows = []
+    for v in variants:
+        for k in [None, *kinds]:
+            rk = det(v, k)
+            d = [r for r in rk if r["detected"]]
+            h = [r for r in healthy_ok if r["variant"] == v]
+            rows.append([v, k or "all", _rate(len(d), len(rk)),
+                         _quantiles([r["delay_s"] for r in d]),
+                         _rate(sum(bool(r["false_alarm"]) for r in h), len(h)) if k is None
+                         else ""])
+    return [("p", "The variants' observers differ: detection per variant."),
+            ("table", ["variant", "kind", "detected [95 % CI]", "delay [s]: median (min, max)",
+                       "false alarms, healthy"], rows)]
 
 
 def _criterion(meta: dict[str, Any]) -> str:

@@ -39,7 +39,7 @@ def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Con
         over["controller"] = {"nominal_aero": False}
         if cfg.controller.kinematics is Kinematics.R2_PATH:
             over["controller"]["kinematics"] = "R2"
-        over["fdo"] = {"actuators": "command"}
+        over["fdo"] = {"actuators": "command", "position_monitor": False}
         if not spec.actuator_limits:
             over["controller"]["limit_deflections"] = False
     return cfg.with_overrides(**over)
@@ -98,7 +98,10 @@ def build_case(plant_name: str, cfg: Config, spec: ExperimentSpec, faults: Seque
     ``cfg``'s), the controller, the plant and the fault injector."""
     ccfg = case_config(cfg, plant_name, cfg.ftc.enabled if ftc is None else ftc, spec)
     injector = FaultInjector(faults, vehicle.surface_names)
-    return ccfg, Controller(ccfg, vehicle), make_plant(plant_name, ccfg, spec, vehicle), injector
+    plant = make_plant(plant_name, ccfg, spec, vehicle)
+    if isinstance(plant, JSBSimAdapter):  # as the bridge's --surface-positions
+        plant.send_positions = ccfg.fdo.position_monitor
+    return ccfg, Controller(ccfg, vehicle), plant, injector
 
 
 def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics_ratio: int,

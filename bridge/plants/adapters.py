@@ -22,10 +22,12 @@ DEG = 180.0 / math.pi
 PLANTS = ("rigid", "jsbsim")
 
 
-def state_frame(s: PlantState) -> StateFrame:
-    """What the bridge sends for plant state ``s`` (the wire contract of x33ftc_ctrl.wire)."""
+def state_frame(s: PlantState, positions: bool = False) -> StateFrame:
+    """What the bridge sends for plant state ``s`` (the wire contract of x33ftc_ctrl.wire);
+    ``positions``: the measured surface positions too."""
     return StateFrame(time_usec(s.t_s), s.q_nb, s.v_body_m_s, s.omega_rad_s, s.alt_m,
-                      s.qbar_pa, s.pressure_pa, s.temperature_k)
+                      s.qbar_pa, s.pressure_pa, s.temperature_k,
+                      s.surface_pos_deg if positions else ())
 
 
 class Plant(Protocol):
@@ -58,6 +60,8 @@ class JSBSimAdapter:
         self._positions: tuple[float, ...] | None = None
         """The surface positions of the last state read, until the next step (surfaces move
         only when JSBSim steps)."""
+        self.send_positions = False
+        """The wire state carries the measured surface positions (``--surface-positions``)."""
 
     @property
     def t_s(self) -> float:
@@ -66,7 +70,8 @@ class JSBSimAdapter:
     def measurement(self) -> Measurement:
         s = self.plant.state()
         self._last, self._positions = s, s.surface_pos_deg
-        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach, s.alt_m)
+        return Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, s.mach, s.alt_m,
+                           s.surface_pos_deg)
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)
@@ -88,7 +93,7 @@ class JSBSimAdapter:
         """The state as the bridge puts it on the wire (same fields, before float32)."""
         s = self.plant.state()
         self._last, self._positions = s, s.surface_pos_deg
-        return state_frame(s)
+        return state_frame(s, self.send_positions)
 
     def advance(self, n: int) -> None:
         self._positions = None
@@ -130,7 +135,8 @@ class RigidAdapter:
 
     def measurement(self) -> Measurement:
         q, v = attitude_from_reentry(self.plant.gamma, self._vt)
-        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach, self._alt)
+        return Measurement(q, v, self.plant.omega, self._qbar_pa, self._mach, self._alt,
+                           tuple(self.plant.delta_deg))
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)

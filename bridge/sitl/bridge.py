@@ -83,6 +83,8 @@ class Bridge:
             raise ValueError("--rate must be > 0 and --physics-ratio an integer >= 1")
         self.duration = float(args.duration or self.scenario.duration_s)
         self.plant = JSBSimAdapter(self.rate_hz * self.ratio, _spec(args, self.scenario))
+        self.positions = bool(args.surface_positions)
+        """Send the measured surface positions with each state (ACTUATOR_OUTPUT_STATUS)."""
         self.vehicle = self.plant.vehicle
         self.names = self.vehicle.surface_names
         self.scale = [s.max_abs_deg for s in self.vehicle.surfaces]
@@ -210,6 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--rate", type=float, default=250.0, help="control rate [Hz]")
     ap.add_argument("--physics-ratio", type=int, default=4, help="physics steps per frame")
     ap.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
+    ap.add_argument("--surface-positions", action="store_true",
+                    help="send the measured surface positions with each state"
+                         " (ACTUATOR_OUTPUT_STATUS), as actuator position sensors would")
     ap.add_argument("--eta-amplitude", type=float, default=1.0e3,
                     help="amplitude of the paper's disturbance [ft*lbf] (0 = off)")
     ap.add_argument("--resend-timeout", type=float, default=0.05,

@@ -139,8 +139,10 @@ class ControllerLink:
     def send_state(self, sf: StateFrame, marks: Any = None) -> tuple[int, float]:
         """Send a frame's state; ``marks``: the cycle trace (encoded, sent). Returns its
         ``time_usec`` and when it went out (``perf_counter``)."""
-        frames = self.packer.state_frames(sf)
-        data = frames[0] + frames[1]
+        frames: tuple[bytes, ...] = self.packer.state_frames(sf)
+        if sf.surface_pos_deg:
+            frames = (*frames, self.packer.positions(sf))
+        data = b"".join(frames)
         if marks is not None:
             marks.append(time.perf_counter_ns())
         self.send(data)

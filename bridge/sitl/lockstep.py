@@ -52,7 +52,7 @@ def _loop(b: Bridge, n: int, writer: Any, rows: list[Any]) -> int:
         t = b.plant.t_s
         b.gcs_faults.apply(b.plant, t)
         state = b.plant.plant.state()
-        sf = state_frame(state)
+        sf = state_frame(state, b.positions)
         t_usec, sent = link.send_state(sf, tr)
         waiter.begin(sent)
         while rows:  # the previous frame's row, while the controller works

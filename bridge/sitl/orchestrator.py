@@ -131,6 +131,8 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     if rate_hz is not None:
         cfg = cfg.with_overrides(controller={"rate_hz": float(rate_hz)})
     extra_bridge += ["--rate", repr(cfg.controller.rate_hz)]
+    if cfg.fdo.position_monitor:  # the controller needs the measured surface positions
+        extra_bridge.append("--surface-positions")
     if gcs:
         from x33ftc_ctrl.process import parse_gcs
 

@@ -34,7 +34,8 @@ def run_realtime(b: Bridge, n: int, writer: Any) -> int:
     newest_echo = -1
     failsafe = False
     state = b.plant.plant.state()
-    t_usec, sent = link.send_state(state_frame(state))  # may be answered before frame 0
+    # may be answered before frame 0
+    t_usec, sent = link.send_state(state_frame(state, b.positions))
     sent_at[t_usec] = (0, sent)
     t0 = time.perf_counter() + 2 * b.period
     held_box = [held]
@@ -108,7 +109,7 @@ def run_realtime(b: Bridge, n: int, writer: Any) -> int:
                                 failsafe, k - last_cmd_frame - 1, perr, lat))
         b.plant.advance(b.ratio)
         state = b.plant.plant.state()
-        t_usec, sent = link.send_state(state_frame(state))
+        t_usec, sent = link.send_state(state_frame(state, b.positions))
         sent_at[t_usec] = (k + 1, sent)
         if len(sent_at) > 1000:  # never answered: lost
             oldest = min(sent_at)
