@@ -98,12 +98,13 @@ def test_bad_faults_are_named(tmp_path: Path, fault: dict, pattern: str) -> None
 def test_unknown_surface_and_scenario() -> None:
     with pytest.raises(ScenarioError, match="unknown surface 'zz'"):
         FaultInjector([Fault("zz", "floating", 1.0)], ("rei", "lei"))
-    with pytest.raises(ScenarioError, match="unknown scenario 'nope'; shipped: paper-fault-ftc"):
+    with pytest.raises(ScenarioError, match="unknown scenario 'nope'; shipped: entry, paper-fault"):
         load_scenario("nope")
 
 
 def test_shipped_scenarios() -> None:
-    assert shipped_scenarios() == ["paper-fault-ftc", "paper-fault-normal", "paper-healthy"]
+    assert shipped_scenarios() == ["entry", "paper-fault-ftc", "paper-fault-normal",
+                                   "paper-healthy"]
     s, _ = load_scenario("paper-fault-ftc")
     assert s.controller == {"ftc": {"enabled": True}}
     assert s.faults == (Fault("rft", "loe", 10.0, magnitude=0.5),)
