@@ -105,3 +105,27 @@ def test_lockstep_with_positions_is_the_in_process_run(tmp_path: Path) -> None:
     td = summary["detection_time_s"]
     assert td is not None and 10.0 <= td < 10.1 and math.isclose(
         td, ref.summary["detection_time_s"])
+
+
+def test_a_measured_position_names_the_surface_and_its_class_at_once() -> None:
+    """The reconfiguring controller with the position monitor: a rudder stuck at 5 deg, which
+    the residual leaves ambiguous between the two rudders (identical columns), and an
+    inboard elevon gone hard-over are named at their detection frame with the right class,
+    and the surface is held with its fault torque known (B_i (measured - model))."""
+    cfg = Config().with_overrides(controller={"allocation": "wls", "reconfigure": True},
+                                  ftc={"enabled": False}, fdo={"position_monitor": True})
+    for fault, cls in ((Fault("lvr", "stuck", 10.0, magnitude=5.0), 2),
+                       (Fault("lei", "hardover", 10.0), 3)):
+        r = run_case("jsbsim", cfg, ExperimentSpec(duration_s=16.0), "x", True, False,
+                     faults=[fault])
+        c = {n: i for i, n in enumerate(r.columns)}
+        t, iso = r.col("t_s"), r.col("fdi_isolated")
+        td = r.summary["detection_time_s"]
+        assert td is not None and 10.0 < td < 10.05
+        named = iso >= 0
+        want = 5 if fault.surface == "lvr" else 1
+        assert abs(t[np.argmax(named)] - td) < 1e-6 and np.all(iso[t >= td - 1e-6] == want)
+        assert r.data[-1, c["fdi_class"]] == cls and np.all(r.col("reconfigured")[named] > 0.5)
+        late = t >= 12.0
+        z = r.data[late][:, [c["z1_bank_deg"], c["z1_aoa_deg"], c["z1_beta_deg"]]]
+        assert float(np.max(np.abs(z))) < 0.1

@@ -43,9 +43,14 @@ from x33ftc_ctrl.command import (
 from x33ftc_ctrl.config import Config, ConfigError
 from x33ftc_ctrl.dsc import DscParams, DscState, dsc_init, dsc_step
 from x33ftc_ctrl.fdi import (
+    CLASS_BIAS,
+    CLASS_HARDOVER,
+    CLASS_LOE,
+    CLASS_STUCK,
     ISOLATED_AMBIGUOUS,
     FdiParams,
     FdiState,
+    FdiTerms,
     fdi_baseline,
     fdi_idle,
     fdi_init,
@@ -135,6 +140,10 @@ class Controller:
     _isolate: bool
     _monitor: bool
     _pos_tol: float
+    _pos_iso: int
+    _pos_t: float
+    _pos_model_prev: float
+    _pos_cls: int
 
     def __init__(self, config: Config | None = None, vehicle: Vehicle | None = None) -> None:
         self.config = config or Config()
@@ -200,6 +209,39 @@ class Controller:
         self._model_actuators = f.actuators == "model"
         self._monitor, self._pos_tol = f.position_monitor, f.position_tolerance_deg
         self._act = actuator_params(self.vehicle.surfaces, self._period, f.actuator_substeps)
+
+    def _position_isolation(self, pos: tuple[float, ...]) -> FdiTerms:
+        """Isolation from the measured positions (A5, with ``fdo.position_monitor``): the
+        surface the monitor found away from the actuator model's position is the failed one;
+        what its moment is off by where it is commanded, B_i shift, is known exactly,
+        shift = measured - model. Its class: hard-over at a position limit; a surface that
+        holds still while the model moves is stuck (at 0 deg: floating, a loss with k = 0,
+        as the moment residual would name it); one that moves with its command, a bias."""
+        i = self._pos_iso
+        a = self._act
+        xi = self._act_state.x[i]
+        model = a.hi[i] if xi > a.hi[i] else a.lo[i] if xi < a.lo[i] else xi
+        meas = pos[i]
+        shift = meas - model
+        moved = abs(meas - self._pos_prev[i]) if len(self._pos_prev) == len(pos) else 0.0
+        moved_model = abs(model - self._pos_model_prev)
+        self._pos_model_prev = model
+        cls = self._pos_cls
+        if meas >= a.hi[i] - 0.1 or meas <= a.lo[i] + 0.1:
+            cls = CLASS_HARDOVER
+        elif moved_model > 1e-3:  # the model moved: did the surface follow?
+            cls = CLASS_STUCK if moved < 0.1 * moved_model else CLASS_BIAS
+        elif cls < 0:
+            cls = CLASS_BIAS if moved > 1e-3 else CLASS_STUCK
+        self._pos_cls = cls
+        k = [1.0] * len(pos)
+        off = meas
+        if cls == CLASS_STUCK and abs(meas) < 0.1:  # floating: no moment, a loss with k = 0
+            cls, off = CLASS_LOE, 0.0
+            k[i] = 0.0
+        elif cls == CLASS_BIAS:
+            off = shift
+        return FdiTerms(i, (i,), cls, tuple(k), off, 0.0, shift, 1.0, 1.0, self._pos_t, False)
 
     def _wls_bounds(self) -> tuple[list[float], list[float]]:
         """The WLS bounds of this frame: the position limits, and what the rate limits reach
@@ -365,6 +407,12 @@ class Controller:
         self._amb_deg = ()
         self._amb_t = 0.0
         self._amb_done = False
+        self._pos_iso = -1
+        """The surface the position monitor found off its model (-1: none), and when."""
+        self._pos_t = 0.0
+        self._pos_prev: tuple[float, ...] = ()
+        self._pos_model_prev = math.nan
+        self._pos_cls = -1
 
     @property
     def detection_time_s(self) -> float | None:
@@ -427,11 +475,13 @@ class Controller:
                     f"`fdo.position_monitor` needs the {len(self._delta_prev)} surface"
                     f" positions in every measurement, got {len(pos)} at t = {t_s!r} (the"
                     " bridge sends them with --surface-positions)")
-            e_pos, _ = position_error(self._act_state, pos, self._act)
+            e_pos, j_pos = position_error(self._act_state, pos, self._act)
             if t_s > self._arm_s and e_pos > self._pos_tol:
                 if fdo_state.td_s is None:
                     fdo_state = fdo_state._replace(td_s=t_s)
                 fdo_terms = fdo_terms._replace(exceeded=True, alarm=True)
+                if self._pos_iso < 0:
+                    self._pos_iso, self._pos_t = j_pos, t_s
         B_prev = self._B_prev
         fdi = self._fdi_idle
         td = fdo_state.td_s
@@ -446,6 +496,10 @@ class Controller:
                 self._fdi_state, fdi = fdi_step(
                     self._fdi_state, self._tau0, tau, self._wls_wu, B_prev, self._reached_prev,
                     t_s, td, dt_prev, self._lo, self._hi, self._fdi)
+        if self._pos_iso >= 0 and self._isolate:  # a measured position names the surface
+            fdi = self._position_isolation(m.surface_pos_deg)
+        if self._monitor:
+            self._pos_prev = m.surface_pos_deg
         dsc_next, d = dsc_step(
             dsc_state, x1, omega, gamma_d, gd_dot, self._J, M_aero, self._dsc,
             self._period,
