@@ -188,7 +188,8 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
 def _detection_by_variant(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
                           variants: list[str], kinds: list[str]) -> list[Block]:
     """Where the variants detect differently (their observers differ, e.g. one measures the
-    surface positions): detection, median delay and false alarms per variant and kind."""
+    surface positions, or their commands do, e.g. another allocation): detection, median
+    delay and false alarms per variant and kind."""
     def det(v: str, k: str | None) -> list[dict[str, Any]]:
         return [r for r in fault_ok if r["variant"] == v and (k is None or r["kind"] == k)]
 
@@ -207,7 +208,8 @@ def _detection_by_variant(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[
                          _quantiles([r["delay_s"] for r in d]),
                          _rate(sum(bool(r["false_alarm"]) for r in h), len(h)) if k is None
                          else ""])
-    return [("p", "The variants' observers differ: detection per variant."),
+    return [("p", "The variants detect differently (their observers or their commands differ):"
+                  " detection per variant."),
             ("table", ["variant", "kind", "detected [95 % CI]", "delay [s]: median (min, max)",
                        "false alarms, healthy"], rows)]
 
