@@ -10,8 +10,9 @@
   median over those frames alone;
 - ``manoeuvre_terms_us``: what the actuator model, the flight-path terms and the command
   filter add to the step: the default controller against the paper's form of each
-  (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``),
-  interleaved over the same frames in the same run; target <= 3 us;
+  (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``):
+  both step each recorded frame in turn, and the key is the median of the per-frame
+  differences (paired, so that both see the machine of that moment); target <= 3 us;
 - ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
   cases of the paper experiment on JSBSim (250 Hz control, 1 kHz physics, CSV kept in
   memory, no figures); target >= 30.
@@ -71,6 +72,26 @@ def step_times_us(make: Callable[[], Controller], frames: list[tuple[Measurement
     return samples
 
 
+def paired_us(make_a: Callable[[], Controller], make_b: Callable[[], Controller],
+              frames: list[tuple[Measurement, float]], repeats: int
+              ) -> tuple[list[float], list[float]]:
+    """Two controllers stepping each frame in turn: the first's microseconds per step, and
+    the second's minus the first's, frame by frame."""
+    ns = time.perf_counter_ns
+    a_us, diff = [], []
+    for _ in range(repeats):
+        a, b = make_a().step, make_b().step
+        for m, t in frames:
+            t0 = ns()
+            a(m, t)
+            t1 = ns()
+            b(m, t)
+            t2 = ns()
+            a_us.append((t1 - t0) / 1000.0)
+            diff.append(((t2 - t1) - (t1 - t0)) / 1000.0)
+    return a_us, diff
+
+
 def main() -> dict[str, float]:
     cal0 = calibration_us()
     frames = record()
@@ -85,11 +106,8 @@ def main() -> dict[str, float]:
     paper_form = Config().with_overrides(controller={"kinematics": "R2"},
                                          fdo={"actuators": "command"},
                                          command={"filter": "none"})
-    plain, full = [], []
-    for _ in range(3):  # interleaved, so that both see the same machine
-        plain += step_times_us(lambda: Controller(paper_form), frames, 1)
-        full += step_times_us(Controller, frames, 1)
-    terms = statistics.median(full) - statistics.median(plain)
+    plain, diff = paired_us(lambda: Controller(paper_form), Controller, frames, 3)
+    terms = statistics.median(diff)
     vehicle = load_vehicle()
     spec = ExperimentSpec()
     wall0 = time.perf_counter()
