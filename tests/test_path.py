@@ -14,9 +14,9 @@ from bridge.experiments.paper import run_case
 from bridge.experiments.spec import ExperimentSpec
 from bridge.plants.jsbsim import FT_TO_M, JSBSimPlant
 from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.forces import ForceModel
 from x33ftc_ctrl.kinematics import R2
 from x33ftc_ctrl.path import path_params, path_rates
-from x33ftc_ctrl.vehicle import ForceModel
 
 LBF = 4.4482216152605
 PSF = LBF / FT_TO_M**2

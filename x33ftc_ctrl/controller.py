@@ -58,13 +58,14 @@ from x33ftc_ctrl.fdi import (
     torque_residual,
 )
 from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
+from x33ftc_ctrl.forces import ForceModel
 from x33ftc_ctrl.ftc import compensation_torque
 from x33ftc_ctrl.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.path import PathParams, path_params, path_rates
 from x33ftc_ctrl.profile import ProfileError, check_tables
 from x33ftc_ctrl.steplog import StepLog, surface_bits
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
-from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, ForceModel, Vehicle
+from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
 from x33ftc_ctrl.wls import wls_allocate
 
 _PA_TO_PSF = 0.3048**2 / 4.4482216152605

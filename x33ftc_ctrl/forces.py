@@ -1,0 +1,104 @@
+"""The aerodynamic force of aircraft/x33 for the controller's flight-path terms
+(x33ftc_ctrl.path): drag, side force and lift in JSBSim's wind axes, read from the same
+``<axis name="DRAG|SIDE|LIFT">`` functions JSBSim flies (:mod:`x33ftc_ctrl.aircraft` parses
+them, as it parses the moments), tested equal to JSBSim's ``forces/fw{x,y,z}-aero-lbs``.
+"""
+
+from __future__ import annotations
+
+from x33ftc_ctrl.vehicle import _DEG_PER_RAD, BasicMomentModel, Table, Vehicle, _bracket
+
+
+class ForceModel:
+    """The aerodynamic force of aircraft/x33 in JSBSim's wind axes, (drag, side, lift) [lbf]:
+    the clean configuration's terms plus each surface's lift q S CL_per_deg(Mach, alpha)
+    delta (effectiveness 1), the surfaces at ``delta_deg``.
+
+    Fast where the file has the usual forms (tested against JSBSim's forces): each clean
+    term a constant times q-bar, optionally the sideslip and a (Mach, alpha) table, and the
+    surfaces' lift tables on shared breakpoints, blended once per cell as
+    :class:`EffectivenessLookup` does; otherwise the general term evaluation."""
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        self._generic = BasicMomentModel(vehicle, forces=True)
+        self._terms: list[tuple[int, float, bool, Table | None]] = []
+        fast = True
+        for axis, terms in enumerate(vehicle.force_terms):
+            for t in terms:
+                vs = t.variables
+                tab = t.table
+                if (vs.count("aero/qbar-psf") != 1 or vs.count("aero/beta-rad") > 1
+                        or any(x not in ("aero/qbar-psf", "aero/beta-rad") for x in vs)
+                        or (tab is not None and (tab.row_var, tab.col_var)
+                            != ("velocities/mach", "aero/alpha-deg"))):
+                    fast = False
+                self._terms.append((axis, t.constant, "aero/beta-rad" in vs, tab))
+        self._fast = fast
+        area = vehicle.wing_area_ft2
+        lifts = [(k, tb) for k, tb in enumerate(vehicle.lift_tables) if tb is not None]
+        self._tables = lifts
+        self._area = area
+        first = lifts[0][1] if lifts else None
+        self._shared = first is not None and first.col_var is not None and all(
+            tb.rows == first.rows and tb.cols == first.cols and tb.row_var == first.row_var
+            and tb.col_var == first.col_var for _, tb in lifts)
+        self._rows: tuple[float, ...] = first.rows if first is not None else (0.0,)
+        self._cols: tuple[float, ...] = first.cols if first is not None else (0.0,)
+        self._cells: list[list[list[tuple[int, float, float, float, float]]]] = []
+        if self._shared:
+            nr, nc = len(self._rows), len(self._cols)
+            for i in range(nr):
+                i1 = min(i + 1, nr - 1)
+                row_cells = []
+                for j in range(nc):
+                    j1 = min(j + 1, nc - 1)
+                    row_cells.append([(k, area * tb.data[i][j], area * tb.data[i][j1],
+                                       area * tb.data[i1][j], area * tb.data[i1][j1])
+                                      for k, tb in lifts])
+                self._cells.append(row_cells)
+
+    def __call__(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        vt_fps: float,
+        delta_deg: tuple[float, ...],
+        drag: bool = True,
+    ) -> tuple[float, float, float]:
+        """``drag`` False leaves the drag at 0 (the fast form only): it acts along the
+        velocity, so the flight-path terms do not need it."""
+        aoa_deg = aoa_rad * _DEG_PER_RAD
+        if self._fast:
+            d = y = lift = 0.0
+            for axis, const, beta, tab in self._terms:
+                if axis == 0 and not drag:
+                    continue
+                v = const * qbar_psf
+                if beta:
+                    v *= beta_rad
+                if tab is not None:
+                    v *= tab(mach, aoa_deg)
+                if axis == 0:
+                    d += v
+                elif axis == 1:
+                    y += v
+                else:
+                    lift += v
+        else:
+            d, y, lift = self._generic(qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0),
+                                       vt_fps)
+        if self._shared:
+            i, fr = _bracket(self._rows, mach)
+            j, fc = _bracket(self._cols, aoa_deg)
+            g = 1.0 - fr
+            w0, w1 = g * (1.0 - fc) * qbar_psf, g * fc * qbar_psf
+            w2, w3 = fr * (1.0 - fc) * qbar_psf, fr * fc * qbar_psf
+            for k, a, b, c, e in self._cells[i][j]:
+                lift += (w0 * a + w1 * b + w2 * c + w3 * e) * delta_deg[k]
+        else:
+            qs = qbar_psf * self._area
+            for k, tab in self._tables:
+                lift += qs * tab(mach, aoa_deg) * delta_deg[k]
+        return (d, y, lift)
