@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   Initial condition of the entry segment (scenario `entry`, campaign `manoeuvres`): the X-33 at
-  50 km and 3,300 m/s (Mach 10.3 in US76), descending at a flight-path angle of -0.5 deg, at
+  50 km and 3,300 m/s (Mach 10.0 in JSBSim's US76), descending at a flight-path angle of -0.5 deg, at
   the angle of attack its schedule commands there (30 deg), wings level, heading east.
   A modelling choice inside the aerodynamic tables (Mach 4-12, alpha 0-40 deg): the X-33's
   envelope ran to about Mach 15, and entry control runs to the terminal-area hand-over near
