@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "x33ftc_ctrl"
 # the per-frame path: control law, tables, codec, log buffer
 MODULES = ("vec", "kinematics", "dsc", "fdo", "ftc", "allocation", "vehicle", "controller",
-           "wire", "binlog", "wls", "fdi", "steplog", "actuator", "path", "command", "forces")
+           "wire", "binlog", "wls", "fdi", "steplog", "actuator", "path", "command", "forces",
+           "reallocation")
 
 
 def compiled_files() -> list[Path]:
