@@ -87,9 +87,8 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
         assert mp.wait_for("DSC_K1           1.0", after=n) is not None
         mp.send("param set DSC_K1 1.5")
         mp.send("param set REF_BANK_DEG 3")
-        time.sleep(1.0)
         n = len(mp.lines)
-        mp.send("param show DSC_K1")
+        mp.send("param show DSC_K1")  # shows 1.5 once the vehicle has echoed the set
         assert mp.wait_for("DSC_K1           1.5", after=n) is not None, mp.lines[n:]
         n = len(mp.lines)
         mp.send("long SET_MESSAGE_INTERVAL 30 20000")  # ATTITUDE at 50 Hz
@@ -99,7 +98,9 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
         stats = mp.wait_for("% loss", after=n)
         assert stats is not None and " 0 lost, 0.0% loss" in stats, stats  # 99.6 % when
         # every telemetry frame carried sequence number 0
-        time.sleep(3.5)  # past the initial step to the commanded attitude
+        # past the initial step to the commanded attitude, in the vehicle's time
+        msgs = _wait_tlog(mp.tlog, lambda ms: _sim_s(ms) >= 4.0, timeout=60)
+        assert _sim_s(msgs) >= 4.0
         n = len(mp.lines)
         mp.send("long INJECT_FAILURE 102 4 3 0.5 0 0 0")
         assert mp.wait_for("INJECT_FAILURE: ACCEPTED", after=n) is not None, mp.lines[n:]
