@@ -87,8 +87,14 @@ def test_mavproxy_monitors_tunes_and_injects_a_fault(tmp_path: Path) -> None:
         assert mp.wait_for("DSC_K1           1.0", after=n) is not None
         mp.send("param set DSC_K1 1.5")
         mp.send("param set REF_BANK_DEG 3")
+
+        def echoed(ms: list[Any]) -> bool:  # the vehicle's PARAM_VALUE answers to both sets
+            got = {m.param_id: m.param_value for m in ms if m.get_type() == "PARAM_VALUE"}
+            return got.get("DSC_K1") == 1.5 and got.get("REF_BANK_DEG") == 3.0
+
+        assert echoed(_wait_tlog(mp.tlog, echoed, timeout=60))
         n = len(mp.lines)
-        mp.send("param show DSC_K1")  # shows 1.5 once the vehicle has echoed the set
+        mp.send("param show DSC_K1")
         assert mp.wait_for("DSC_K1           1.5", after=n) is not None, mp.lines[n:]
         n = len(mp.lines)
         mp.send("long SET_MESSAGE_INTERVAL 30 20000")  # ATTITUDE at 50 Hz
