@@ -9,10 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import J0_PAPER, PAPER_SURFACE_ORDER
 from x33ftc_ctrl.aircraft import default_root, load_vehicle
-from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError
+from x33ftc_ctrl.vehicle import BasicMomentModel, Vehicle, VehicleDataError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -165,3 +167,20 @@ def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) ->
         assert vehicle_mod._MODEL_CACHE[id(v)][0] is v
         del v
         gc.collect()
+
+
+@settings(max_examples=300, deadline=None)
+@given(qbar=st.floats(1.0, 2000.0), mach=st.floats(0.0, 30.0), aoa=st.floats(-1.0, 1.0),
+       beta=st.floats(-0.5, 0.5), p=st.floats(-2.0, 2.0), q=st.floats(-2.0, 2.0),
+       r=st.floats(-2.0, 2.0), vt=st.floats(100.0, 30000.0), forces=st.booleans())
+def test_the_fast_moment_model_is_the_general_loop_bit_for_bit(
+        qbar: float, mach: float, aoa: float, beta: float, p: float, q: float, r: float,
+        vt: float, forces: bool) -> None:
+    """The per-frame form (each variable read from native locals) against the general
+    loop over one tuple of variables: the same products in the same order, so equal."""
+    model = _MODELS.setdefault(forces, BasicMomentModel(load_vehicle(), forces=forces))
+    args = (qbar, mach, aoa, beta, (p, q, r), vt)
+    assert model(*args) == model._general(*args)
+
+
+_MODELS: dict[bool, BasicMomentModel] = {}

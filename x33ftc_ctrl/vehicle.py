@@ -259,7 +259,12 @@ class EffectivenessLookup:
 
 class BasicMomentModel:
     """Fast :meth:`Vehicle.basic_moment` for the control loop (same terms, same numbers);
-    with ``forces``, the clean configuration's (drag, side force, lift) [lbf] instead."""
+    with ``forces``, the clean configuration's (drag, side force, lift) [lbf] instead.
+
+    Each term's variables are read from native locals by index (:func:`_variable`), not
+    from a tuple of boxed floats: terms of up to three variables (all of aircraft/x33's);
+    a longer product takes the general loop. The products are formed in the file's order,
+    so the numbers are the general loop's, bit for bit (tested)."""
 
     def __init__(self, vehicle: Vehicle, forces: bool = False) -> None:
         index = {name: n for n, name in enumerate(BASIC_MOMENT_VARIABLES)}
@@ -273,6 +278,11 @@ class BasicMomentModel:
                 self._terms.append(
                     (axis, t.constant, tuple(index[v] for v in t.variables), tab, r, c)
                 )
+        self._short = all(len(idx) <= 3 for _, _, idx, _, _, _ in self._terms)
+        self._fast: list[tuple[int, float, int, int, int, int, Table | None, int, int]] = []
+        for axis, const, idx, tab, r, c in self._terms:
+            k = (*idx, -1, -1, -1)
+            self._fast.append((axis, const, len(idx), k[0], k[1], k[2], tab, r, c))
 
     def __call__(
         self,
@@ -283,6 +293,43 @@ class BasicMomentModel:
         omega_rad_s: tuple[float, float, float],
         vt_fps: float,
     ) -> tuple[float, float, float]:
+        if not self._short:
+            return self._general(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
+        ad, bd = aoa_rad * _DEG_PER_RAD, beta_rad * _DEG_PER_RAD
+        bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
+        p, q, r = omega_rad_s
+        out0 = out1 = out2 = 0.0
+        for axis, const, n, k0, k1, k2, tab, tr, tc in self._fast:
+            v = const
+            if n > 0:
+                v *= _variable(k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            if n > 1:
+                v *= _variable(k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            if n > 2:
+                v *= _variable(k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            if tab is not None:
+                x = _variable(tr, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                     if tc >= 0 else 0.0)
+                v *= tab(x, y)
+            if axis == 0:
+                out0 += v
+            elif axis == 1:
+                out1 += v
+            else:
+                out2 += v
+        return (out0, out1, out2)
+
+    def _general(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> tuple[float, float, float]:
+        """Any number of variables per term, read from one tuple."""
         env = (
             qbar_psf, mach, aoa_rad, aoa_rad * _DEG_PER_RAD, beta_rad, beta_rad * _DEG_PER_RAD,
             self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps),
@@ -297,6 +344,16 @@ class BasicMomentModel:
                 v *= tab(env[r], env[c] if c >= 0 else 0.0)
             out[axis] += v
         return (out[0], out[1], out[2])
+
+
+def _variable(k: int, qbar: float, mach: float, a: float, ad: float, b: float, bd: float,
+              bi: float, ci: float, p: float, q: float, r: float) -> float:
+    """Variable ``k`` of BASIC_MOMENT_VARIABLES, from its value among the arguments."""
+    if k < 4:
+        return qbar if k == 0 else mach if k == 1 else a if k == 2 else ad
+    if k < 8:
+        return b if k == 4 else bd if k == 5 else bi if k == 6 else ci
+    return p if k == 8 else q if k == 9 else r
 
 
 # Per-vehicle derived data, keyed by id() and holding the vehicle itself (so the id cannot
