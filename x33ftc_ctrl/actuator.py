@@ -110,7 +110,7 @@ def actuator_step(state: ActuatorState, u_prev: tuple[float, ...], u: tuple[floa
         xl.append(lag)
         xs.append(x)
         eff.append(acc / n)
-    return ActuatorState(tuple(xl), tuple(xs)), tuple(eff)
+    return tuple.__new__(ActuatorState, (tuple(xl), tuple(xs))), tuple(eff)
 
 
 def position_error(state: ActuatorState, measured: tuple[float, ...],

@@ -74,7 +74,7 @@ def allocate(
     raw = pseudo_inverse_apply(B, u)
     if prev is None or max_step is None:
         lim, sat = limit(raw, lo, hi)
-        return Allocation(lim, raw, sat, torque(B, lim))
+        return tuple.__new__(Allocation, (lim, raw, sat, torque(B, lim)))
     m = len(raw)
     if not len(lo) == len(hi) == len(prev) == len(max_step) == m:
         raise ValueError(
@@ -102,7 +102,7 @@ def allocate(
         L += b0[k] * d
         M += b1[k] * d
         N += b2[k] * d
-    return Allocation(tuple(out), raw, sat, (L, M, N))
+    return tuple.__new__(Allocation, (tuple(out), raw, sat, (L, M, N)))
 
 
 def torque(B: BMatrix, delta: tuple[float, ...]) -> Vec3:

@@ -28,11 +28,13 @@ at the attitude of the first frame with zero rate.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.vec import Vec3
 
-SCHEDULE_NONE, SCHEDULE_MACH, SCHEDULE_VELOCITY = 0, 1, 2
+SCHEDULE_NONE: Final = 0
+SCHEDULE_MACH: Final = 1
+SCHEDULE_VELOCITY: Final = 2
 
 
 class Segment(NamedTuple):
@@ -94,7 +96,7 @@ def schedule_value(xs: tuple[float, ...], ys: tuple[float, ...], x: float) -> fl
     return ys[i] + f * (ys[i + 1] - ys[i])
 
 
-_INF = float("inf")
+_INF: Final = float("inf")
 
 
 def _clip(v: float, lim: float) -> float:
@@ -164,12 +166,13 @@ def command_step(s: CommandState, t: float, base: Vec3, mach: float, vt_m_s: flo
     r2, rd2 = _target(g2, r02, ov[2], b2, segs, t)
     target = (r0, r1, r2)
     if not p.prefilter:
-        return (CommandState(s.x, s.x_dot, nxt, (g0, g1, g2), (r00, r01, r02), ov),
-                CommandTerms(target, target, (rd0, rd1, rd2)))
+        return (tuple.__new__(CommandState, (s.x, s.x_dot, nxt, (g0, g1, g2), (r00, r01, r02), ov)),
+                tuple.__new__(CommandTerms, (target, target, (rd0, rd1, rd2))))
     x, xd = s.x, s.x_dot
     vm, am = p.v_max, p.a_max
     x0, v0 = _filter(x[0], xd[0], r0, p, vm[0], am[0], dt)
     x1, v1 = _filter(x[1], xd[1], r1, p, vm[1], am[1], dt)
     x2, v2 = _filter(x[2], xd[2], r2, p, vm[2], am[2], dt)
-    return (CommandState((x0, x1, x2), (v0, v1, v2), nxt, (g0, g1, g2), (r00, r01, r02), ov),
-            CommandTerms(target, x, xd))
+    return (tuple.__new__(CommandState, ((x0, x1, x2), (v0, v1, v2), nxt, (g0, g1, g2),
+                                         (r00, r01, r02), ov)),
+            tuple.__new__(CommandTerms, (target, x, xd)))

@@ -16,7 +16,7 @@ Time is passed in, never read; the same inputs give the same outputs.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.actuator import (
     actuator_init,
@@ -69,11 +69,11 @@ from x33ftc_ctrl.steplog import StepLog, surface_bits
 from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
 from x33ftc_ctrl.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
 
-_PA_TO_PSF = 0.3048**2 / 4.4482216152605
-_M_TO_FT = 1.0 / 0.3048
-_LBF_TO_N = 4.4482216152605
-_LB_TO_KG = 0.45359237
-_DEG = 180.0 / math.pi
+_PA_TO_PSF: Final = 0.3048**2 / 4.4482216152605
+_M_TO_FT: Final = 1.0 / 0.3048
+_LBF_TO_N: Final = 4.4482216152605
+_LB_TO_KG: Final = 0.45359237
+_DEG: Final = 180.0 / math.pi
 
 
 
@@ -432,11 +432,11 @@ class Controller(Reallocation):
         self._t_prev = t_s
         self._dsc_state = dsc_next
         self._fdo_state = fdo_state
-        return StepLog(
+        return tuple.__new__(StepLog, (
             t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
             u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
             fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
             engaged, fdi.isolated, surface_bits(fdi.candidates), fdi.fault_class, fdi.k_hat,
             fdi.offset_deg, fdi.shift_deg, fdi.confidence, fdi.fit,
             fdi.t_iso_s if finite(fdi.t_iso_s) else -1.0, reconf,
-        )
+        ))

@@ -119,4 +119,5 @@ def dsc_step(
     )
     g = p.c1 * dt
     eta_next = (eh[0] + g * z2[0], eh[1] + g * z2[1], eh[2] + g * z2[2])
-    return DscState(alpha2_next, eta_next), DscTerms(z1, x2d, a2, a2dot, z2, eh, u_N)
+    return (tuple.__new__(DscState, (alpha2_next, eta_next)),
+            tuple.__new__(DscTerms, (z1, x2d, a2, a2dot, z2, eh, u_N)))

@@ -74,15 +74,19 @@ apart, and it stays ambiguous.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.allocation import BMatrix
 from x33ftc_ctrl.vec import Mat3, Vec3, cross, matvec, norm
 
-CLASS_NONE, CLASS_LOE, CLASS_STUCK, CLASS_HARDOVER, CLASS_BIAS = 0, 1, 2, 3, 4
+CLASS_NONE: Final = 0
+CLASS_LOE: Final = 1
+CLASS_STUCK: Final = 2
+CLASS_HARDOVER: Final = 3
+CLASS_BIAS: Final = 4
 CLASS_NAMES = ("none", "loe", "stuck", "hardover", "bias")
-ISOLATED_NONE = -1
-ISOLATED_AMBIGUOUS = -2
+ISOLATED_NONE: Final = -1
+ISOLATED_AMBIGUOUS: Final = -2
 
 
 class FdiParams(NamedTuple):
@@ -264,8 +268,9 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
         ps.append((mu * sa + da, mu * sb + db, mu * qa + da * da, mu * qb + db * db,
                    mu * pab + da * db))
     # (built whole: a NamedTuple's _replace is an interpreted call, compiled or not)
-    new = FdiState(tuple(R), tuple(r), S, state.samples + 1, state.t_iso_s, state.last,
-                   state.last_terms, mu * state.n + 1.0, pairs, tuple(ps))
+    new = tuple.__new__(FdiState, (tuple(R), tuple(r), S, state.samples + 1, state.t_iso_s,
+                                   state.last, state.last_terms, mu * state.n + 1.0, pairs,
+                                   tuple(ps)))
     if t_s - td_s < p.min_time_s or S <= 0.0:
         return new, _nothing(m, state.t_iso_s)
     best = 0
@@ -313,18 +318,19 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
         lc, lk, lo_, ls = state.last_terms
         if state.last >= 0 and state.last in cands:  # keep the last isolation's estimate
             ks0 = tuple([lk if i == state.last else 1.0 for i in range(m)])
-            return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, lc, ks0, lo_, 0.0, ls, conf, fit,
-                                 _t(state.t_iso_s), alike)
-        return new, FdiTerms(ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m, 0.0, 0.0,
-                             0.0, conf, fit, _t(state.t_iso_s), alike)
+            return new, tuple.__new__(FdiTerms, (ISOLATED_AMBIGUOUS, cands, lc, ks0, lo_, 0.0,
+                                                 ls, conf, fit, _t(state.t_iso_s), alike))
+        return new, tuple.__new__(FdiTerms, (ISOLATED_AMBIGUOUS, cands, CLASS_NONE, (1.0,) * m,
+                                             0.0, 0.0, 0.0, conf, fit, _t(state.t_iso_s), alike))
     cls, k, off, th = classify(R[best], r[best], S, lo[best], hi[best], p.c_min_deg, p.tie)
     ks = tuple([k if i == best else 1.0 for i in range(m)])
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
     th2, c2 = xs[best]
     shift = th2 * delta_prev[best] + c2
-    return (FdiState(new.R, new.r, S, new.samples, t_iso, best, (cls, k, off, shift),
-                     new.n, pairs, new.psums),
-            FdiTerms(best, cands, cls, ks, off, th, shift, conf, fit, t_iso, False))
+    return (tuple.__new__(FdiState, (new.R, new.r, S, new.samples, t_iso, best,
+                                     (cls, k, off, shift), new.n, pairs, new.psums)),
+            tuple.__new__(FdiTerms, (best, cands, cls, ks, off, th, shift, conf, fit, t_iso,
+                                     False)))
 
 
 def classify(R: tuple[float, float, float], r: tuple[float, float], S: float, lo: float,

@@ -136,7 +136,7 @@ def fdo_check(
     if td is None and exceeded:
         td = t_s
         state = state._replace(td_s=td)
-    return state, FdoTerms(r, thr, exceeded, td is not None)
+    return state, tuple.__new__(FdoTerms, (r, thr, exceeded, td is not None))
 
 
 def fdo_propagate(
@@ -155,4 +155,4 @@ def fdo_propagate(
         fl[2] + dt * (-lam[2] * fl[2] + bound[2]),
     )
     # built whole: a NamedTuple's _replace is an interpreted call, compiled or not
-    return FdoState(oh_next, fl_next, state.residual0, state.t0_s, state.td_s)
+    return tuple.__new__(FdoState, (oh_next, fl_next, state.residual0, state.t0_s, state.td_s))

@@ -18,12 +18,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from enum import StrEnum
+from typing import Final
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 Mat3 = tuple[Vec3, Vec3, Vec3]
 
-COS_THETA_MIN = 1e-6
+COS_THETA_MIN: Final = 1e-6
 """|cos(theta)| below this makes R1 singular."""
 
 

@@ -273,10 +273,10 @@ class ControllerNode:
             gap = round((state.time_usec - self.last_time) * 1e-6 * rate)
             if gap > 1:
                 self.stats["lost"] += gap - 1
-        reply = self.packer.command(CommandFrame(
+        reply = self.packer.command(tuple.__new__(CommandFrame, (
             state.time_usec, controls_from_deflections(log.delta_deg, self.scale),
             MAV_MODE_FLAG_SAFETY_ARMED | MAV_MODE_FLAG_HIL_ENABLED,
-            HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP))
+            HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP)))
         if tr is not None:
             tr.append(time.perf_counter_ns())
         self.send(reply, src)

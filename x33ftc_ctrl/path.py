@@ -43,14 +43,14 @@ table lookup.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.kinematics import Quat
 from x33ftc_ctrl.vec import Vec3
 
-GM_EARTH = 3.986004418e14
+GM_EARTH: Final = 3.986004418e14
 """Earth's gravitational parameter [m^3/s^2] (WGS84)."""
-R_EARTH_M = 6371000.0
+R_EARTH_M: Final = 6371000.0
 """Mean Earth radius [m]: the controller is not sent its latitude, so not the ellipsoid's."""
 
 

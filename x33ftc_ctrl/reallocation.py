@@ -8,6 +8,7 @@ write (declared here); the equations are those of x33ftc_ctrl.wls, fdi and actua
 from __future__ import annotations
 
 import math
+from typing import Final
 
 from x33ftc_ctrl.actuator import ActuatorParams, ActuatorState
 from x33ftc_ctrl.allocation import Allocation, BMatrix, pseudo_inverse_apply, torque
@@ -15,7 +16,7 @@ from x33ftc_ctrl.fdi import CLASS_BIAS, CLASS_HARDOVER, CLASS_LOE, CLASS_STUCK, 
 from x33ftc_ctrl.vec import Vec3, finite
 from x33ftc_ctrl.wls import wls_allocate
 
-MAX_PROBED = 3
+MAX_PROBED: Final = 3
 """The largest ambiguous set the reconfiguring controller probes (square waves at 1, 2 and
 4 times ``fdi.probe_hz``; faster ones the rate limits would flatten)."""
 
@@ -85,7 +86,8 @@ class Reallocation:
             k[i] = 0.0
         elif cls == CLASS_BIAS:
             off = shift
-        return FdiTerms(i, (i,), cls, tuple(k), off, 0.0, shift, 1.0, 1.0, self._pos_t, False)
+        return tuple.__new__(FdiTerms, (i, (i,), cls, tuple(k), off, 0.0, shift, 1.0, 1.0,
+                                        self._pos_t, False))
 
     def _wls_bounds(self) -> tuple[list[float], list[float]]:
         """The WLS bounds of this frame: the position limits, and what the rate limits reach
@@ -159,8 +161,8 @@ class Reallocation:
         for j in range(len(res.active)):
             if res.active[j] != 0 and j not in pins:
                 saturated = True
-        return Allocation(res.delta_deg, pseudo_inverse_apply(B, u), saturated,
-                          torque(B, res.delta_deg))
+        return tuple.__new__(Allocation, (res.delta_deg, pseudo_inverse_apply(B, u), saturated,
+                          torque(B, res.delta_deg)))
 
     def _allocate_probing(self, B: BMatrix, u: Vec3, candidates: tuple[int, ...],
                           t_s: float) -> Allocation | None:

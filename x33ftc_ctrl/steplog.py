@@ -15,11 +15,11 @@ binary logs.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.vec import Vec3
 
-_DEG = 180.0 / math.pi
+_DEG: Final = 180.0 / math.pi
 
 
 class StepLog(NamedTuple):

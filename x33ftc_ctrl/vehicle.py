@@ -16,6 +16,7 @@ from __future__ import annotations
 from bisect import bisect_right
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,7 +65,7 @@ def _bracket(breaks: tuple[float, ...], x: float) -> tuple[int, float]:
     return i, (x - breaks[i]) / (breaks[i + 1] - breaks[i])
 
 
-_DEG_PER_RAD = 57.29577951308232
+_DEG_PER_RAD: Final = 57.29577951308232
 
 BASIC_MOMENT_VARIABLES = (
     "aero/qbar-psf",

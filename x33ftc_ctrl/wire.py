@@ -42,44 +42,49 @@ from __future__ import annotations
 import math
 import struct
 from collections.abc import Iterator, Sequence
-from typing import Any, NamedTuple
+from typing import Any, Final, NamedTuple
 
 from fastcrc import crc16
 
 from x33ftc_ctrl.controller import Measurement
 from x33ftc_ctrl.vec import Vec3
 
-MAVLINK2_MAGIC = 0xFD
-HEADER = struct.Struct("<BBBBBBBHB")  # magic len incompat compat seq sys comp msgid(lo16, hi8)
-SIGNATURE_LEN = 13
+MAVLINK2_MAGIC: Final = 0xFD
+# magic len incompat compat seq sys comp msgid(lo16, hi8)
+HEADER: Final = struct.Struct("<BBBBBBBHB")
+SIGNATURE_LEN: Final = 13
 
-ODOMETRY_ID, ODOMETRY_CRC = 331, 91
-HIL_SENSOR_ID, HIL_SENSOR_CRC = 107, 108
-HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC = 93, 47
-ACTUATOR_OUTPUT_STATUS_ID, ACTUATOR_OUTPUT_STATUS_CRC = 375, 251
-COMMAND_LONG_ID = 76
+ODOMETRY_ID: Final = 331
+ODOMETRY_CRC: Final = 91
+HIL_SENSOR_ID: Final = 107
+HIL_SENSOR_CRC: Final = 108
+HIL_ACTUATOR_CONTROLS_ID: Final = 93
+HIL_ACTUATOR_CONTROLS_CRC: Final = 47
+ACTUATOR_OUTPUT_STATUS_ID: Final = 375
+ACTUATOR_OUTPUT_STATUS_CRC: Final = 251
+COMMAND_LONG_ID: Final = 76
 
-_ODOMETRY = struct.Struct("<Q3f4f3f3f21f21fBBBBb")
-_HIL_SENSOR = struct.Struct("<Q13fIB")
-_HIL_ACTUATOR_CONTROLS = struct.Struct("<QQ16fB")
-_ACTUATOR_OUTPUT_STATUS = struct.Struct("<QI32f")
-_POS_HEAD = struct.Struct("<QI")
+_ODOMETRY: Final = struct.Struct("<Q3f4f3f3f21f21fBBBBb")
+_HIL_SENSOR: Final = struct.Struct("<Q13fIB")
+_HIL_ACTUATOR_CONTROLS: Final = struct.Struct("<QQ16fB")
+_ACTUATOR_OUTPUT_STATUS: Final = struct.Struct("<QI32f")
+_POS_HEAD: Final = struct.Struct("<QI")
 # the leading fields the state uses (time, position, q, velocity, rates; time, 13 floats):
 # the rest of both payloads is the same in every frame the bridge sends
-_ODOMETRY_HEAD = struct.Struct("<Q3f4f3f3f")
-_HIL_SENSOR_HEAD = struct.Struct("<Q13f")
-_CRC16 = struct.Struct("<H")
+_ODOMETRY_HEAD: Final = struct.Struct("<Q3f4f3f3f")
+_HIL_SENSOR_HEAD: Final = struct.Struct("<Q13f")
+_CRC16: Final = struct.Struct("<H")
 
-MAV_FRAME_LOCAL_NED = 1
-MAV_FRAME_BODY_FRD = 12
-HIL_SENSOR_FIELDS = 0x7 | 0x38 | 0x200 | 0x400 | 0x1000  # acc, gyro, pressures, temperature
-HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP = 1
-MAV_MODE_FLAG_SAFETY_ARMED = 128
-MAV_MODE_FLAG_HIL_ENABLED = 32
+MAV_FRAME_LOCAL_NED: Final = 1
+MAV_FRAME_BODY_FRD: Final = 12
+HIL_SENSOR_FIELDS: Final = 0x7 | 0x38 | 0x200 | 0x400 | 0x1000  # acc, gyro, pressures, temperature
+HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP: Final = 1
+MAV_MODE_FLAG_SAFETY_ARMED: Final = 128
+MAV_MODE_FLAG_HIL_ENABLED: Final = 32
 
-GAMMA_AIR = 1.4
-R_AIR = 287.05287  # J/(kg K), US76
-_NAN = math.nan
+GAMMA_AIR: Final = 1.4
+R_AIR: Final = 287.05287  # J/(kg K), US76
+_NAN: Final = math.nan
 _NAN_COV = (_NAN,) + (0.0,) * 20
 
 
@@ -135,7 +140,7 @@ _KNOWN = {
 }
 
 
-_EXTRA = [bytes((k,)) for k in range(256)]
+_EXTRA: Final = [bytes((k,)) for k in range(256)]
 
 
 def _crc(data: bytes | memoryview, extra: int) -> int:
@@ -154,9 +159,9 @@ def _truncated(payload: bytes) -> bytes:
 # Every state frame the bridge sends ends with the same bytes: unknown covariances (NaN
 # first element), the frame ids and quality 100 (ODOMETRY); fields_updated and id 0, which
 # truncation drops (HIL_SENSOR). They are packed once.
-_ODOMETRY_TAIL = _ODOMETRY.pack(0, *(0.0,) * 13, *_NAN_COV, *_NAN_COV, MAV_FRAME_LOCAL_NED,
+_ODOMETRY_TAIL: Final = _ODOMETRY.pack(0, *(0.0,) * 13, *_NAN_COV, *_NAN_COV, MAV_FRAME_LOCAL_NED,
                                 MAV_FRAME_BODY_FRD, 0, 0, 100)[_ODOMETRY_HEAD.size:]
-_HIL_SENSOR_TAIL = _truncated(struct.pack("<IB", HIL_SENSOR_FIELDS, 0))
+_HIL_SENSOR_TAIL: Final = _truncated(struct.pack("<IB", HIL_SENSOR_FIELDS, 0))
 
 
 class Packer:
@@ -302,8 +307,9 @@ def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
              + ax + ay + az)
     if not math.isfinite(total):
         raise WireError(f"non-finite state field at time_usec {t}")
-    return StateFrame(t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z, p_diff * 100.0,
-                      p_abs * 100.0, temp + 273.15, (), (ax, ay, az))
+    return tuple.__new__(StateFrame, (t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z,
+                                      p_diff * 100.0, p_abs * 100.0, temp + 273.15, (),
+                                      (ax, ay, az)))
 
 
 def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
@@ -312,7 +318,7 @@ def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
     for k, c in enumerate(controls[:n_surfaces]):
         if not (math.isfinite(c) and -1.0 <= c <= 1.0):
             raise WireError(f"control {k} = {c!r} at time_usec {v[0]} is outside [-1, 1]")
-    return CommandFrame(v[0], tuple(controls), v[18], v[1])
+    return tuple.__new__(CommandFrame, (v[0], tuple(controls), v[18], v[1]))
 
 
 def _head_ok(d: bytes, i: int, msgid: int, crc_extra: int, full: int) -> int:
@@ -392,8 +398,8 @@ def air_data_mach(v_body_m_s: Sequence[float], temperature_k: float) -> float:
 def measurement(s: StateFrame) -> tuple[Measurement, float]:
     """The controller's measurement and time from a decoded state frame."""
     mach = air_data_mach(s.v_body_m_s, s.temperature_k)
-    return (Measurement(s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach, s.alt_m,
-                        s.surface_pos_deg), s.time_usec * 1e-6)
+    return (tuple.__new__(Measurement, (s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach,
+                                        s.alt_m, s.surface_pos_deg)), s.time_usec * 1e-6)
 
 
 def controls_from_deflections(delta_deg: Sequence[float], scale_deg: Sequence[float]

@@ -29,13 +29,13 @@ the torque direction where the other surfaces can.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from x33ftc_ctrl.vec import finite, inv3
 
 Row = tuple[float, ...]
 
-MAX_ITER = 100
+MAX_ITER: Final = 100
 
 
 class WlsError(ValueError):
@@ -168,7 +168,7 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
                 for i in range(m):
                     if W[i] != 0:
                         sat = True
-                return WlsResult(tuple(x), tuple(W), it, sat)
+                return tuple.__new__(WlsResult, (tuple(x), tuple(W), it, sat))
             W[i_worst] = 0
         else:
             alpha, i_alpha, side = 1.0, -1, 0
