@@ -318,12 +318,12 @@ class Controller(Reallocation):
         u_, v_, w_ = m.v_body_m_s
         aoa = math.atan2(w_, u_)
         qbar_psf = m.qbar_pa * _PA_TO_PSF
-        B = self._B(qbar_psf, m.mach, aoa * _DEG)
+        B = self._B.at(qbar_psf, m.mach, aoa * _DEG)
         vt = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_)
         vt_fps = vt * _M_TO_FT
         beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
         if self._nominal_aero:
-            M_aero = self._M_aero(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
+            M_aero = self._M_aero.at(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
         else:
             M_aero = (0.0, 0.0, 0.0)
         cs = self._cmd_state if self._cmd_state is not None else command_init(x1)
@@ -331,7 +331,7 @@ class Controller(Reallocation):
                                             self._period)
         gamma_d, gd_dot = cmd.gamma_d, cmd.gamma_d_dot
         if self._path:  # the flight-path terms as known feed-forward: x2d uses gd_dot - f
-            F = self._F_aero(qbar_psf, m.mach, aoa, beta, vt_fps, self._reached_prev, False)
+            F = self._F_aero.at(qbar_psf, m.mach, aoa, beta, vt_fps, self._reached_prev, False)
             f = path_rates(x1, q, v, omega, m.alt_m,
                            (F[0] * _LBF_TO_N, F[1] * _LBF_TO_N, F[2] * _LBF_TO_N), self._pp)
             gd_dot = (gd_dot[0] - f[0], gd_dot[1] - f[1], gd_dot[2] - f[2])

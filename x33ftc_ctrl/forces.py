@@ -67,6 +67,18 @@ class ForceModel:
         delta_deg: tuple[float, ...],
         drag: bool = True,
     ) -> tuple[float, float, float]:
+        return self.at(qbar_psf, mach, aoa_rad, beta_rad, vt_fps, delta_deg, drag)
+
+    def at(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        vt_fps: float,
+        delta_deg: tuple[float, ...],
+        drag: bool = True,
+    ) -> tuple[float, float, float]:
         """``drag`` False leaves the drag at 0 (the fast form only): it acts along the
         velocity, so the flight-path terms do not need it."""
         aoa_deg = aoa_rad * _DEG_PER_RAD
@@ -79,7 +91,7 @@ class ForceModel:
                 if beta:
                     v *= beta_rad
                 if tab is not None:
-                    v *= tab(mach, aoa_deg)
+                    v *= tab.at(mach, aoa_deg)
                 if axis == 0:
                     d += v
                 elif axis == 1:
@@ -87,7 +99,7 @@ class ForceModel:
                 else:
                     lift += v
         else:
-            d, y, lift = self._generic(qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0),
+            d, y, lift = self._generic.at(qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0),
                                        vt_fps)
         if self._shared:
             i, fr = _bracket(self._rows, mach)
@@ -100,5 +112,5 @@ class ForceModel:
         else:
             qs = qbar_psf * self._area
             for k, tab in self._tables:
-                lift += qs * tab(mach, aoa_deg) * delta_deg[k]
+                lift += qs * tab.at(mach, aoa_deg) * delta_deg[k]
         return (d, y, lift)

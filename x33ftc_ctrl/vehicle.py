@@ -41,6 +41,9 @@ class Table:
     data: tuple[tuple[float, ...], ...]
 
     def __call__(self, row: float, col: float = 0.0) -> float:
+        return self.at(row, col)
+
+    def at(self, row: float, col: float = 0.0) -> float:
         i, fr = _bracket(self.rows, row)
         if self.col_var is None:
             if fr == 0.0:
@@ -248,6 +251,11 @@ class EffectivenessLookup:
     def __call__(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
         tuple[float, ...], tuple[float, ...], tuple[float, ...]
     ]:
+        return self.at(qbar_psf, mach, aoa_deg)
+
+    def at(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
+        tuple[float, ...], tuple[float, ...], tuple[float, ...]
+    ]:
         i, fr = _bracket(self._rows, mach)
         j, fc = _bracket(self._cols, aoa_deg)
         g = 1.0 - fr
@@ -294,6 +302,17 @@ class BasicMomentModel:
         omega_rad_s: tuple[float, float, float],
         vt_fps: float,
     ) -> tuple[float, float, float]:
+        return self.at(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
+
+    def at(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> tuple[float, float, float]:
         if not self._short:
             return self._general(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
         ad, bd = aoa_rad * _DEG_PER_RAD, beta_rad * _DEG_PER_RAD
@@ -312,7 +331,7 @@ class BasicMomentModel:
                 x = _variable(tr, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
                 y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
                      if tc >= 0 else 0.0)
-                v *= tab(x, y)
+                v *= tab.at(x, y)
             if axis == 0:
                 out0 += v
             elif axis == 1:
@@ -342,7 +361,7 @@ class BasicMomentModel:
             for k in idx:
                 v *= env[k]
             if tab is not None:
-                v *= tab(env[r], env[c] if c >= 0 else 0.0)
+                v *= tab.at(env[r], env[c] if c >= 0 else 0.0)
             out[axis] += v
         return (out[0], out[1], out[2])
 
