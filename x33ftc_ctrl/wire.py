@@ -47,7 +47,7 @@ from typing import Any, Final, NamedTuple
 from fastcrc import crc16
 
 from x33ftc_ctrl.controller import Measurement
-from x33ftc_ctrl.vec import Vec3
+from x33ftc_ctrl.vec import Vec3, finite
 
 MAVLINK2_MAGIC: Final = 0xFD
 # magic len incompat compat seq sys comp msgid(lo16, hi8)
@@ -274,7 +274,7 @@ def _positions(d: bytes, i: int, ln: int, t: int) -> tuple[float, ...]:
                         " n actuators")
     out = tuple(v[2:2 + n])
     for x in out:
-        if not math.isfinite(x):
+        if not finite(x):
             raise WireError(f"non-finite surface position at time_usec {t}")
     return out
 
@@ -305,7 +305,7 @@ def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
     # when all of them are
     total = (z + qw + qx + qy + qz + vx + vy + vz + p + q + r + p_abs + p_diff + temp
              + ax + ay + az)
-    if not math.isfinite(total):
+    if not finite(total):
         raise WireError(f"non-finite state field at time_usec {t}")
     return tuple.__new__(StateFrame, (t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z,
                                       p_diff * 100.0, p_abs * 100.0, temp + 273.15, (),
@@ -314,11 +314,12 @@ def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
 
 def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
     v = _HIL_ACTUATOR_CONTROLS.unpack(payload)
-    controls = v[2:18]
-    for k, c in enumerate(controls[:n_surfaces]):
-        if not (math.isfinite(c) and -1.0 <= c <= 1.0):
+    controls: tuple[float, ...] = v[2:18]
+    for k in range(min(n_surfaces, 16)):
+        c: float = controls[k]
+        if not (finite(c) and -1.0 <= c <= 1.0):
             raise WireError(f"control {k} = {c!r} at time_usec {v[0]} is outside [-1, 1]")
-    return tuple.__new__(CommandFrame, (v[0], tuple(controls), v[18], v[1]))
+    return tuple.__new__(CommandFrame, (v[0], controls, v[18], v[1]))
 
 
 def _head_ok(d: bytes, i: int, msgid: int, crc_extra: int, full: int) -> int:
@@ -404,12 +405,15 @@ def measurement(s: StateFrame) -> tuple[Measurement, float]:
 
 def controls_from_deflections(delta_deg: Sequence[float], scale_deg: Sequence[float]
                               ) -> tuple[float, ...]:
-    return tuple(d / s for d, s in zip(delta_deg, scale_deg, strict=True))
+    n = len(delta_deg)
+    if len(scale_deg) != n:
+        raise ValueError(f"{n} deflections for {len(scale_deg)} surfaces")
+    return tuple([delta_deg[i] / scale_deg[i] for i in range(n)])
 
 
 def deflections_from_controls(controls: Sequence[float], scale_deg: Sequence[float]
                               ) -> tuple[float, ...]:
-    return tuple(c * s for c, s in zip(controls, scale_deg, strict=False))
+    return tuple([controls[i] * scale_deg[i] for i in range(min(len(controls), len(scale_deg)))])
 
 
 def round_trip_state(packer: Packer, s: StateFrame) -> StateFrame:
