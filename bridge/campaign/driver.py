@@ -69,6 +69,19 @@ def pool_engine(workers: int) -> Engine:
         max_workers=workers, initializer=_ignore_sigint), (BrokenProcessPool,))
 
 
+QUIET_WORKERS = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "5s",
+}
+"""The LocalCluster's workers without their frequent housekeeping: the statistical profiler
+(every 10 ms), the event-loop tick (20 ms) and the system and memory monitors (500 and
+100 ms). Each wakes the worker's event loop beside the run's thread; with all four a run
+took 4-5 % longer than in a pool worker (0.191 against 0.183 s, 12-run medians), without
+them the same (docs/campaigns.md). The dashboard's profile and its plots are what is lost."""
+
+
 def dask_engine(address: str, workers: int) -> Engine:
     """``address`` of a running scheduler, or "local" for a LocalCluster of ``workers``
     process workers with one thread each."""
@@ -76,7 +89,7 @@ def dask_engine(address: str, workers: int) -> Engine:
     from distributed import Client, KilledWorker, LocalCluster
 
     if address == "local":
-        dask.config.set({"distributed.scheduler.allowed-failures": 0})
+        dask.config.set({"distributed.scheduler.allowed-failures": 0, **QUIET_WORKERS})
         cluster = LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
             silence_logs=40)

@@ -10,6 +10,7 @@ repeat it. A worker that dies is the driver's business (see :mod:`bridge.campaig
 
 from __future__ import annotations
 
+import gc
 import math
 import os
 import time
@@ -70,8 +71,12 @@ def preload() -> Vehicle:
 
 
 def warm() -> None:
-    """Run on every Dask worker when the driver connects (returns nothing to send back)."""
+    """Run on every Dask worker when the driver connects (returns nothing to send back):
+    the vehicle loaded, and everything the worker holds so far moved out of the cyclic
+    collector's way (``gc.freeze``), as the SITL processes do."""
     preload()
+    gc.collect()
+    gc.freeze()
 
 
 def run_config(r: RunSpec) -> Config:
