@@ -186,6 +186,27 @@ def _like_pairs(gs: list[Vec3], collinear: float) -> tuple[tuple[int, int], ...]
     return tuple(out)
 
 
+def _column(w: Vec3, B: BMatrix, i: int) -> Vec3:
+    """I4: g_i = W b_i (computed where needed rather than kept: compiled, a Vec3 returned
+    is a C struct, a list of them boxes every number)."""
+    return (w[0] * B[0][i], w[1] * B[1][i], w[2] * B[2][i])
+
+
+def _fit(R11: float, R12: float, R22: float, r1: float, r2: float, ridge: float
+         ) -> tuple[float, float]:
+    """I5's (theta_i, c_i). The ridge, relative to the information in each direction,
+    keeps the 2x2 solvable when the command did not vary (theta and c then cannot be told
+    apart)."""
+    a11 = R11 + ridge * (R22 * 100.0 + 1e-30)
+    a22 = R22 + ridge * (R22 + 1e-30)
+    det = a11 * a22 - R12 * R12
+    return (a22 * r1 - R12 * r2) / det, (a11 * r2 - R12 * r1) / det
+
+
+def _theta(R: tuple[float, float, float], r: tuple[float, float], ridge: float) -> float:
+    return _fit(R[0], R[1], R[2], r[0], r[1], ridge)[0]
+
+
 def _abs_cos(a: Vec3, b: Vec3) -> float:
     """|cos| of the angle between two columns (0 when either is zero)."""
     return abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b) + 1e-300)
@@ -226,14 +247,10 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
     R: list[tuple[float, float, float]] = []
     r: list[tuple[float, float]] = []
     errs: list[float] = []
-    xs: list[tuple[float, float]] = []
-    gs: list[Vec3] = []
-    BL, BM, BN = B_prev
     for i in range(m):
-        g0, g1, g2 = w[0] * BL[i], w[1] * BM[i], w[2] * BN[i]
+        g0, g1, g2 = _column(w, B_prev, i)
         gg = g0 * g0 + g1 * g1 + g2 * g2
         gd = g0 * d0 + g1 * d1 + g2 * d2
-        gs.append((g0, g1, g2))
         di = delta_prev[i]
         R11, R12, R22 = state.R[i]
         R11 = mu * R11 + gg * di * di
@@ -244,21 +261,14 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
         r2 = mu * r2 + gd
         R.append((R11, R12, R22))
         r.append((r1, r2))
-        # the ridge, relative to the information in each direction, keeps the 2x2 solvable
-        # when the command did not vary (theta and c then cannot be told apart)
-        a11 = R11 + p.ridge * (R22 * 100.0 + 1e-30)
-        a22 = R22 + p.ridge * (R22 + 1e-30)
-        det = a11 * a22 - R12 * R12
-        th = (a22 * r1 - R12 * r2) / det
-        c = (a11 * r2 - R12 * r1) / det
-        xs.append((th, c))
+        th, c = _fit(R11, R12, R22, r1, r2, p.ridge)
         e = S - 2.0 * (th * r1 + c * r2) + th * th * R11 + 2.0 * th * c * R12 + c * c * R22
         errs.append(max(e, 0.0))
     # I9: the like pairs chosen once, at the first frame after Td
     pairs = state.pairs
     psums = state.psums
     if state.samples == 0:
-        pairs = _like_pairs(gs, p.collinear)
+        pairs = _like_pairs([_column(w, B_prev, i) for i in range(m)], p.collinear)
         psums = ((0.0, 0.0, 0.0, 0.0, 0.0),) * len(pairs)
     ps: list[tuple[float, float, float, float, float]] = []
     for ip in range(len(pairs)):
@@ -288,8 +298,9 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
     floor = p.floor * new.n
     cl: list[int] = []
     alike = True
+    g_best = _column(w, B_prev, best)
     for i in range(m):
-        cos = _abs_cos(gs[i], gs[best])
+        cos = _abs_cos(_column(w, B_prev, i), g_best)
         if i == best or errs[i] <= p.ambiguity * eb + (floor if cos >= p.near else 0.0) or (
                 cos >= p.collinear and command_correlation(new, i, best) >= p.apart):
             cl.append(i)
@@ -299,7 +310,7 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
     if len(cands) > 1:  # I10: a set whose commands moved apart is told by its thetas
         top, t1, t2 = -1, 0.0, 0.0
         for i in cands:
-            ti = abs(xs[i][0])
+            ti = abs(_theta(R[i], r[i], p.ridge))
             if ti > t1:
                 top, t1, t2 = i, ti, t1
             elif ti > t2:
@@ -308,8 +319,9 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
         told = (top >= 0 and (state.last < 0 or state.last == top) and t1 >= p.theta_min
                 and t2 <= 0.5 * t1)
         if told:
+            g_top = _column(w, B_prev, top)
             for i in cands:
-                if i != top and (_abs_cos(gs[i], gs[top]) < p.collinear
+                if i != top and (_abs_cos(_column(w, B_prev, i), g_top) < p.collinear
                                  or command_correlation(new, i, top) >= p.apart):
                     told = False
         if told:
@@ -325,7 +337,8 @@ def fdi_step(state: FdiState, t0: Vec3, tau: Vec3, w: Vec3, B_prev: BMatrix,
     cls, k, off, th = classify(R[best], r[best], S, lo[best], hi[best], p.c_min_deg, p.tie)
     ks = tuple([k if i == best else 1.0 for i in range(m)])
     t_iso = state.t_iso_s if state.t_iso_s is not None else t_s
-    th2, c2 = xs[best]
+    Rb, rb = R[best], r[best]
+    th2, c2 = _fit(Rb[0], Rb[1], Rb[2], rb[0], rb[1], p.ridge)
     shift = th2 * delta_prev[best] + c2
     return (tuple.__new__(FdiState, (new.R, new.r, S, new.samples, t_iso, best,
                                      (cls, k, off, shift), new.n, pairs, new.psums)),
