@@ -88,11 +88,9 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
     if s == 0.0:
         s = 1.0
     inv = 1.0 / s
-    a0 = [w_u[0] * B[0][i] * kk[i] * inv for i in range(m)]
-    a1 = [w_u[1] * B[1][i] * kk[i] * inv for i in range(m)]
-    a2 = [w_u[2] * B[2][i] * kk[i] * inv for i in range(m)]
+    # A's torque column i and W_d's weight are formed where used (_column, _weight), not
+    # kept in lists: compiled, that is arithmetic on C doubles, where a list boxes each
     b0, b1, b2 = w_u[0] * u[0] * inv, w_u[1] * u[1] * inv, w_u[2] * u[2] * inv
-    w = [gamma * wd[i] * wd[i] for i in range(m)]
     # a feasible start (clipped into the bounds) and its active set
     x = [0.0] * m
     W = [0] * m
@@ -117,12 +115,12 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
         r0, r1, r2 = b0, b1, b2
         m00 = m01 = m02 = m11 = m12 = m22 = 0.0
         for i in range(m):
-            c0, c1, c2 = a0[i], a1[i], a2[i]
+            c0, c1, c2 = _column(B, w_u, kk, inv, i)
             if W[i] != 0:
                 xi = x[i]
             else:
                 xi = dp[i]
-                iw = 1.0 / w[i]
+                iw = 1.0 / _weight(gamma, wd, i)
                 m00 += c0 * c0 * iw
                 m01 += c0 * c1 * iw
                 m02 += c0 * c2 * iw
@@ -139,7 +137,8 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
         feasible = True
         for i in range(m):
             if W[i] == 0:
-                target = dp[i] + (a0[i] * y0 + a1[i] * y1 + a2[i] * y2) / w[i]
+                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                target = dp[i] + (c0 * y0 + c1 * y1 + c2 * y2) / _weight(gamma, wd, i)
                 p[i] = target - x[i]
                 if target < lo[i] or target > hi[i]:
                     feasible = False
@@ -152,14 +151,17 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
             # multipliers of the active bounds: the gradient, signed by the bound
             e0, e1, e2 = -b0, -b1, -b2
             for i in range(m):
-                e0 += a0[i] * x[i]
-                e1 += a1[i] * x[i]
-                e2 += a2[i] * x[i]
+                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                e0 += c0 * x[i]
+                e1 += c1 * x[i]
+                e2 += c2 * x[i]
             worst, i_worst = 0.0, -1
             for i in range(m):
                 if W[i] == 0 or lo[i] == hi[i]:
                     continue
-                grad = a0[i] * e0 + a1[i] * e1 + a2[i] * e2 + w[i] * (x[i] - dp[i])
+                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                grad = (c0 * e0 + c1 * e1 + c2 * e2
+                        + _weight(gamma, wd, i) * (x[i] - dp[i]))
                 lam = grad if W[i] < 0 else -grad  # >= 0 at the optimum
                 if lam < worst - 1e-13:
                     worst, i_worst = lam, i
@@ -191,3 +193,15 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
                 x[i_alpha] = lo[i_alpha] if side < 0 else hi[i_alpha]
                 W[i_alpha] = side
     raise WlsError(f"allocation: no optimum after {MAX_ITER} active-set iterations")
+
+
+def _column(B: tuple[Row, Row, Row], w_u: tuple[float, float, float], k: Row, inv: float,
+            i: int) -> tuple[float, float, float]:
+    """Column i of A's torque block, W_u B k / s."""
+    return (w_u[0] * B[0][i] * k[i] * inv, w_u[1] * B[1][i] * k[i] * inv,
+            w_u[2] * B[2][i] * k[i] * inv)
+
+
+def _weight(gamma: float, w_d: Row, i: int) -> float:
+    """gamma W_d,i^2, the deflection term's weight."""
+    return gamma * w_d[i] * w_d[i]
