@@ -66,7 +66,7 @@ def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
     m = _meas(omega=(0.05, -0.05, 0.02))
     log = c.step(m, 0.0)
     assert log.saturated
-    B = EffectivenessLookup(vehicle)(qbar_psf_from_pa(m.qbar_pa), m.mach, 0.0)
+    B = EffectivenessLookup(vehicle).at(qbar_psf_from_pa(m.qbar_pa), m.mach, 0.0)
     J = as_mat3(vehicle.inertia_slugft2.tolist())
     w = m.omega_rad_s
     f_lim = np.linalg.solve(np.array(J), np.array(

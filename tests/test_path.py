@@ -35,7 +35,7 @@ def _manoeuvre(seconds: float = 6.0) -> tuple[np.ndarray, np.ndarray, np.ndarray
         plant.set_commands([5 * math.sin(1.3 * tk), -4 * math.sin(0.7 * tk), 6 * math.sin(2 * tk),
                             3.0, 8 * math.sin(tk), -8 * math.sin(tk), 2 * math.cos(tk), 1.0])
         s = plant.state()
-        D, Y, L = fm(s.qbar_pa / PSF, s.mach, s.aoa_rad, s.beta_rad, s.vt_m_s / FT_TO_M,
+        D, Y, L = fm.at(s.qbar_pa / PSF, s.mach, s.aoa_rad, s.beta_rad, s.vt_m_s / FT_TO_M,
                      s.surface_pos_deg)
         g = (s.bank_rad, s.aoa_rad, s.beta_rad)
         t.append(s.t_s)
@@ -54,7 +54,7 @@ def test_the_force_model_is_jsbsims() -> None:
     for _ in range(5):
         plant.step(300)
         s = plant.state()
-        got = fm(s.qbar_pa / PSF, s.mach, s.aoa_rad, s.beta_rad, s.vt_m_s / FT_TO_M,
+        got = fm.at(s.qbar_pa / PSF, s.mach, s.aoa_rad, s.beta_rad, s.vt_m_s / FT_TO_M,
                  s.surface_pos_deg)
         want = [plant.property(f"forces/fw{a}-aero-lbs") for a in "xyz"]
         np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-6)

@@ -246,7 +246,7 @@ def test_controller_model_of_the_clean_moment_equals_jsbsims(
             p.property("velocities/vt-fps"))
     ref = _moment(p)
     np.testing.assert_allclose(vehicle.basic_moment(*args), ref, rtol=1e-9, atol=1e-6)
-    np.testing.assert_allclose(BasicMomentModel(vehicle)(*args), ref, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(BasicMomentModel(vehicle).at(*args), ref, rtol=1e-9, atol=1e-6)
 
 
 def test_fast_B_lookup_equals_the_reference(vehicle: Vehicle) -> None:
@@ -255,5 +255,5 @@ def test_fast_B_lookup_equals_the_reference(vehicle: Vehicle) -> None:
     fast = EffectivenessLookup(vehicle)
     for qbar, mach, aoa in ((260.8, 7.88, 4.0), (100.0, 3.0, -5.0), (500.0, 13.0, 45.0),
                             (300.0, 6.1, 25.5)):
-        np.testing.assert_allclose(np.array(fast(qbar, mach, aoa)),
+        np.testing.assert_allclose(np.array(fast.at(qbar, mach, aoa)),
                                    vehicle.control_effectiveness(qbar, mach, aoa), rtol=1e-12)

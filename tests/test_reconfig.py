@@ -84,7 +84,7 @@ def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
     cfg = Config().with_overrides(**RECONF, fdi={"probe_deg": 0.0})
     c = Controller(cfg)
     c._delta_prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
-    B = c._B(150.0, 0.9, 5.0)
+    B = c._B.at(150.0, 0.9, 5.0)
     for bad in (math.nan, math.inf, 1e6):
         a = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, bad, 0.0)
         assert all(math.isfinite(x) for x in a.delta_deg)

@@ -63,8 +63,8 @@ def test_B_scales_with_dynamic_pressure_and_grows_with_alpha(vehicle: Vehicle) -
 
 def test_table_lookup_clamps_like_jsbsim(vehicle: Vehicle) -> None:
     tab = vehicle.derivative_tables[2][1]  # rft Cm
-    assert tab(7.88, -50.0) == tab(7.88, tab.cols[0])
-    assert tab(99.0, 20.0) == tab(tab.rows[-1], 20.0)
+    assert tab.at(7.88, -50.0) == tab.at(7.88, tab.cols[0])
+    assert tab.at(99.0, 20.0) == tab.at(tab.rows[-1], 20.0)
 
 
 def test_unknown_surface_is_a_clear_error(vehicle: Vehicle) -> None:
@@ -152,13 +152,13 @@ def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) ->
     doubled = re.sub(r"-?\d\.\d+e-\d+", lambda m: repr(2 * float(m.group(0))), body)
     xml.write_text(head + sep + doubled + end + tail)
     ref = load_vehicle()
-    b_ref = np.array(EffectivenessLookup(ref)(260.8, 7.88, 20.0))
+    b_ref = np.array(EffectivenessLookup(ref).at(260.8, 7.88, 20.0))
     m_ref = ref.basic_moment(260.8, 7.88, 0.05, 0.0, (0.0, 0.0, 0.0), 8202.0)
     del ref
     gc.collect()
     for _ in range(5):
         v = load_vehicle(tmp_path)
-        b = np.array(EffectivenessLookup(v)(260.8, 7.88, 20.0))
+        b = np.array(EffectivenessLookup(v).at(260.8, 7.88, 20.0))
         np.testing.assert_allclose(b[1, 2], 2 * b_ref[1, 2], rtol=1e-3)
         np.testing.assert_allclose(b[1, 3], b_ref[1, 3], rtol=1e-12)
         np.testing.assert_allclose(v.control_effectiveness(260.8, 7.88, 20.0), b, rtol=1e-12)
@@ -180,7 +180,7 @@ def test_the_fast_moment_model_is_the_general_loop_bit_for_bit(
     loop over one tuple of variables: the same products in the same order, so equal."""
     model = _MODELS.setdefault(forces, BasicMomentModel(load_vehicle(), forces=forces))
     args = (qbar, mach, aoa, beta, (p, q, r), vt)
-    assert model(*args) == model._general(*args)
+    assert model.at(*args) == model._general(*args)
 
 
 _MODELS: dict[bool, BasicMomentModel] = {}

@@ -57,18 +57,6 @@ class ForceModel:
                                       for k, tb in lifts])
                 self._cells.append(row_cells)
 
-    def __call__(
-        self,
-        qbar_psf: float,
-        mach: float,
-        aoa_rad: float,
-        beta_rad: float,
-        vt_fps: float,
-        delta_deg: tuple[float, ...],
-        drag: bool = True,
-    ) -> tuple[float, float, float]:
-        return self.at(qbar_psf, mach, aoa_rad, beta_rad, vt_fps, delta_deg, drag)
-
     def at(
         self,
         qbar_psf: float,

@@ -40,9 +40,6 @@ class Table:
     cols: tuple[float, ...]
     data: tuple[tuple[float, ...], ...]
 
-    def __call__(self, row: float, col: float = 0.0) -> float:
-        return self.at(row, col)
-
     def at(self, row: float, col: float = 0.0) -> float:
         i, fr = _bracket(self.rows, row)
         if self.col_var is None:
@@ -181,7 +178,7 @@ class Vehicle:
         out = np.empty((3, len(self.surfaces)))
         for k, tabs in enumerate(self.derivative_tables):
             for a in range(3):
-                out[a, k] = tabs[a](mach, aoa_deg)
+                out[a, k] = tabs[a].at(mach, aoa_deg)
         return out
 
     def control_effectiveness(self, qbar_psf: float, mach: float, aoa_deg: float) -> FloatArray:
@@ -211,7 +208,7 @@ class Vehicle:
         hit = _MODEL_CACHE.get(id(self))
         if hit is None or hit[0] is not self:
             hit = _MODEL_CACHE[id(self)] = (self, BasicMomentModel(self))
-        return hit[1](qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
+        return hit[1].at(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
 
 
 class EffectivenessLookup:
@@ -247,11 +244,6 @@ class EffectivenessLookup:
                     for a in range(3) for k in range(self._m)
                 ])
             self._cells.append(row_cells)
-
-    def __call__(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
-        tuple[float, ...], tuple[float, ...], tuple[float, ...]
-    ]:
-        return self.at(qbar_psf, mach, aoa_deg)
 
     def at(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
         tuple[float, ...], tuple[float, ...], tuple[float, ...]
@@ -292,17 +284,6 @@ class BasicMomentModel:
         for axis, const, idx, tab, r, c in self._terms:
             k = (*idx, -1, -1, -1)
             self._fast.append((axis, const, len(idx), k[0], k[1], k[2], tab, r, c))
-
-    def __call__(
-        self,
-        qbar_psf: float,
-        mach: float,
-        aoa_rad: float,
-        beta_rad: float,
-        omega_rad_s: tuple[float, float, float],
-        vt_fps: float,
-    ) -> tuple[float, float, float]:
-        return self.at(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
 
     def at(
         self,
