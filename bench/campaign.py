@@ -13,6 +13,9 @@ variants, no time series):
 - ``campaign_run_cost_over_floor``: the mean wall time of a run on the one-worker pool
   (as the worker measured it) over frames x (physics_ratio x the bare JSBSim step + the
   controller step), both timed in this process just before and after; target <= 1.3;
+- ``alternating_over_floor``: the floor's JSBSim steps and controller step alternating
+  with nothing between them (``alternating_us`` a frame) over the floor's frame: what
+  the alternation alone costs, which no glue removed can win back;
 - ``in_loop_*_us``: where a frame of one run goes, each step of the loop timed inside it
   (fault step, state read, controller, command write, metrics, JSBSim steps).
 
@@ -75,6 +78,28 @@ def floor_us(frames_per_run: int, ratio: int) -> tuple[float, float, float]:
         adapter.advance(4)
     ctrl = statistics.median(step_times_us(lambda: Controller(Config()), frames, 2))
     return jsb, ctrl, frames_per_run * (ratio * jsb + ctrl)
+
+
+def alternating_us(ratio: int) -> float:
+    """The floor's two parts alternating with nothing between them, as a run alternates
+    them: ``ratio`` JSBSim steps, then a controller step on a recorded frame, for 2000
+    frames; the median of their sum, us. Over the floor's per-frame figure it is what the
+    alternation alone costs (the two evict each other's caches)."""
+    adapter = JSBSimAdapter(1000.0, ExperimentSpec())
+    frames = []
+    for _ in range(2000):
+        frames.append((adapter.measurement(), adapter.t_s))
+        adapter.advance(ratio)
+    plant = JSBSimPlant(physics_hz=1000.0)
+    step = Controller(Config()).step
+    pc = time.perf_counter_ns
+    out = []
+    for m, t in frames:
+        a = pc()
+        plant.step(ratio)
+        step(m, t)
+        out.append((pc() - a) / 1000.0)
+    return statistics.median(out)
 
 
 def in_loop_us(campaign: Campaign) -> dict[str, float]:
@@ -143,6 +168,7 @@ def main() -> dict[str, float]:
             teardown()
         walls = [r["wall_s"] for r in Store(out1).rows() if r["status"] == "ok"]
         breakdown = in_loop_us(campaign)
+        alternating = alternating_us(4)
     floor = (floor0 + floor1) / 2 / 1e6
     result = {
         "campaign_runs": len(campaign.runs),
@@ -157,6 +183,8 @@ def main() -> dict[str, float]:
         "jsbsim_step_us": round((jsb0 + jsb1) / 2, 2),
         "controller_step_us": round((ctl0 + ctl1) / 2, 2),
         "campaign_run_cost_over_floor": round(statistics.mean(walls) / floor, 3),
+        "alternating_us": round(alternating, 2),
+        "alternating_over_floor": round(alternating / (floor * 1e6 / frames), 3),
         **breakdown,
         "calibration_us_before": cal0,
         "calibration_us_after": calibration_us(),

@@ -157,3 +157,48 @@ def test_every_campaign_file_that_validates_completes_all_its_runs(raw: dict[str
         row = execute(r, f"run{i}", None)
         assert row["status"] == "ok", (r, row["error"])
         assert row["frames"] == round(r.duration_s * r.rate_hz)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scenarios())
+def test_the_injectors_quiet_frames_change_nothing(case: tuple[dict[str, Any], float, int]
+                                                   ) -> None:
+    """:meth:`FaultInjector.apply` returns at once while no fault can start, end or ramp
+    (most frames of a run). Against the same injector made to look at every frame, on two
+    JSBSim plants: the same effectiveness, positions and events, frame by frame."""
+    data, rate, ratio = case
+    try:
+        sc = scenario_from_dict(data, "generated")
+    except ScenarioError:
+        assume(False)
+        return
+    plants = [JSBSimPlant(physics_hz=rate * ratio) for _ in range(2)]
+    injectors = [FaultInjector(sc.faults, SURFACES) for _ in range(2)]
+    cmd = [2.0, -2.0, 5.0, 5.0, 1.0, -1.0, 2.0, 2.0]
+    for _ in range(round(sc.duration_s * rate)):
+        rows = []
+        for n, (plant, inj) in enumerate(zip(plants, injectors, strict=True)):
+            if n == 1:
+                inj._quiet_until = -math.inf  # the reference: every frame looked at
+            inj.apply(plant, plant.t_s, plant.surface_positions_deg)
+            plant.set_commands(inj.commands(cmd))
+            plant.step(ratio)
+            rows.append(([plant.effectiveness(s) for s in SURFACES],
+                         plant.surface_positions_deg(), list(inj.events)))
+        assert rows[0] == rows[1]
+
+
+def test_the_injector_is_quiet_between_a_faults_start_and_end() -> None:
+    plant = JSBSimPlant(physics_hz=1000.0)
+    inj = FaultInjector([Fault("rft", "loe", onset_s=0.1, magnitude=0.5, ramp_s=0.05,
+                               end_s=0.3)], SURFACES)
+    looked = []
+    for _ in range(100):  # 0.4 s at 250 Hz
+        t = plant.t_s
+        looked.append(not t < inj._quiet_until)
+        inj.apply(plant, t, plant.surface_positions_deg)
+        plant.step(4)
+    # the first frame, the ramp (0.1-0.15 s: 13 frames and the one reaching 1), the end
+    assert looked[0] and looked[25] and looked[75]
+    assert sum(looked) == 1 + 14 + 1, [i for i, x in enumerate(looked) if x]
+    assert plant.effectiveness("rft") == 1.0

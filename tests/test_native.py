@@ -73,11 +73,12 @@ def test_a_stale_extension_is_refused(tmp_path: Path) -> None:
 
 
 def _records_built_whole() -> list[tuple[str, int, str, int]]:
-    """Every ``tuple.__new__(Record, (...))`` in the package: module, line, record, fields."""
+    """Every ``tuple.__new__(Record, (...))`` in the flight software and the rig: module,
+    line, record, fields."""
     import ast
 
     out = []
-    for path in sorted((ROOT / "x33ftc_ctrl").glob("*.py")):
+    for path in sorted([*(ROOT / "x33ftc_ctrl").glob("*.py"), *(ROOT / "bridge").rglob("*.py")]):
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                     and node.func.attr == "__new__" and isinstance(node.func.value, ast.Name)
@@ -86,21 +87,24 @@ def _records_built_whole() -> list[tuple[str, int, str, int]]:
                 assert isinstance(cls, ast.Name) and isinstance(fields, ast.Tuple), (
                     f"{path.name}:{node.lineno}: a record is built from a name and a tuple")
                 assert not any(isinstance(e, ast.Starred) for e in fields.elts)
-                out.append((path.stem, node.lineno, cls.id, len(fields.elts)))
+                module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+                out.append((module, node.lineno, cls.id, len(fields.elts)))
     return out
 
 
 def test_records_built_without_their_constructor_have_every_field() -> None:
     """The per-frame NamedTuples are built as ``tuple.__new__(Record, (...))``: compiled,
     a NamedTuple's own constructor is an interpreted call (about 0.3-0.8 us each), this is
-    not. It also skips the arity check and the defaults, so this test is that check."""
+    not; the rig's per-frame records (the plant's state, the sensors', the wire's) are
+    built the same way. It also skips the arity check and the defaults, so this test is
+    that check."""
     import importlib
 
     built = _records_built_whole()
-    assert len(built) >= 20  # the control law's steps, the codec, the allocation
+    assert len(built) >= 25  # the control law's steps, the codec, the allocation, the plant
     for module, line, name, n in built:
-        cls = getattr(importlib.import_module(f"x33ftc_ctrl.{module}"), name)
+        cls = getattr(importlib.import_module(module), name)
         assert issubclass(cls, tuple) and hasattr(cls, "_fields"), f"{module}:{line} {name}"
         assert n == len(cls._fields), (
-            f"x33ftc_ctrl/{module}.py:{line}: {name} has {len(cls._fields)} fields, built"
+            f"{module}:{line}: {name} has {len(cls._fields)} fields, built"
             f" with {n}")

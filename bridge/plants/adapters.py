@@ -27,8 +27,9 @@ PLANTS = ("rigid", "jsbsim")
 def state_frame(m: Measured, positions: tuple[float, ...] = ()) -> StateFrame:
     """What the bridge sends for what the sensors measured, ``m`` (the wire contract of
     x33ftc_ctrl.wire), with the measured surface ``positions`` if any."""
-    return StateFrame(time_usec(m.t_s), m.q_nb, m.v_body_m_s, m.omega_rad_s, m.alt_m,
-                      m.qbar_pa, m.pressure_pa, m.temperature_k, positions, m.accel_m_s2)
+    return tuple.__new__(StateFrame, (time_usec(m.t_s), m.q_nb, m.v_body_m_s, m.omega_rad_s,
+                                      m.alt_m, m.qbar_pa, m.pressure_pa, m.temperature_k,
+                                      positions, m.accel_m_s2))
 
 
 class Plant(Protocol):
@@ -85,16 +86,16 @@ class JSBSimAdapter:
             # (the same values as the sensor path: ideal's measured state is the truth)
             t = self.plant.state()
             self._last, self._positions = t, t.surface_pos_deg
-            return Measurement(t.q_nb, t.v_body_m_s, t.omega_rad_s, t.qbar_pa, t.mach,
-                               t.alt_m, t.surface_pos_deg)
+            return tuple.__new__(Measurement, (t.q_nb, t.v_body_m_s, t.omega_rad_s,
+                                               t.qbar_pa, t.mach, t.alt_m, t.surface_pos_deg))
         m = self._measured()
         s = self._last
         assert s is not None
         # ideal: the true Mach, as without sensors; else the air-data computer's, from the
         # measured velocity and temperature, as the controller process derives it
         mach = s.mach if self.ideal else air_data_mach(m.v_body_m_s, m.temperature_k)
-        return Measurement(m.q_nb, m.v_body_m_s, m.omega_rad_s, m.qbar_pa, mach, m.alt_m,
-                           s.surface_pos_deg)
+        return tuple.__new__(Measurement, (m.q_nb, m.v_body_m_s, m.omega_rad_s, m.qbar_pa,
+                                           mach, m.alt_m, s.surface_pos_deg))
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)

@@ -145,6 +145,9 @@ class FaultInjector:
         self._override: dict[str, float] = {}
         self.effectiveness = dict.fromkeys(surfaces, 1.0)
         self.events: list[tuple[float, str]] = []
+        self._quiet_until = -math.inf
+        """Before this time no fault starts, ends or ramps and nothing is held at a
+        position: :meth:`apply` has nothing to do (most frames of a run)."""
 
     def _log(self, t: float, msg: str) -> None:
         self.events.append((t, msg))
@@ -153,7 +156,10 @@ class FaultInjector:
               positions: Callable[[], Sequence[float]]) -> None:
         """Start and clear the faults due at ``t``. ``positions`` reads the surface positions
         [deg]; it is called only when a stuck fault needs them."""
+        if t < self._quiet_until:
+            return
         eps = 1e-9
+        quiet = math.inf
         for i, f in enumerate(self.faults):
             on = not self._cancelled[i] and f.onset_s - eps <= t < f.end_s - eps
             if on and f.kind == "loe" and not is_sensor(f.surface):
@@ -167,6 +173,18 @@ class FaultInjector:
             elif not on and self._active[i]:
                 self._active[i] = False
                 self._clear(plant, f, t, i)
+            if self._cancelled[i]:
+                continue
+            # when this fault next changes: its start, its end (none once over), or the
+            # next frame while a loss ramps (as effectiveness_at holds r at 1 from there)
+            if not self._active[i]:
+                if t < f.onset_s - eps:
+                    quiet = min(quiet, f.onset_s - eps)
+            elif f.kind == "loe" and f.ramp_s > 0.0 and (t - f.onset_s) / f.ramp_s < 1.0:
+                quiet = -math.inf
+            else:
+                quiet = min(quiet, f.end_s - eps)
+        self._quiet_until = -math.inf if self._override else quiet
         now = positions() if self._override else ()
         for s, pos in list(self._override.items()):
             k = self.surfaces.index(s)
@@ -182,6 +200,7 @@ class FaultInjector:
         self.faults.append(fault)
         self._active.append(False)
         self._cancelled.append(False)
+        self._quiet_until = -math.inf
 
     def clear_surface(self, surface: str, t: float) -> int:
         """Cancel every fault on ``surface`` that has begun by ``t`` (the next :meth:`apply`
@@ -191,6 +210,7 @@ class FaultInjector:
             if f.surface == surface and not self._cancelled[i] and f.onset_s <= t + 1e-9:
                 self._cancelled[i] = True
                 n += 1
+        self._quiet_until = -math.inf
         return n
 
     def _start(self, plant: FaultablePlant, f: Fault, t: float,

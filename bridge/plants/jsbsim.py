@@ -318,7 +318,7 @@ class JSBSimPlant:
         ]
         quat = euler_to_quat(phi, theta, psi)
         bank, aoa, beta = reentry_attitude(quat, (u, v, w))
-        return PlantState(
+        return tuple.__new__(PlantState, (  # built whole: the constructor is Python
             t,
             quat,
             (phi, theta, psi),
@@ -335,7 +335,7 @@ class JSBSimPlant:
             temp_r / 1.8,
             p_psf * PSF_TO_PA,
             gam,
-        )
+        ))
 
     def measured(self, s: PlantState | None = None) -> Measured:
         """What the sensors give for the current state ``s`` (read now if not given; the

@@ -103,14 +103,16 @@ class SensorReader:
         ga, gb, gc = self._acc
         ax, ay, az = ga() * FT_TO_M, gb() * FT_TO_M, gc() * FT_TO_M
         if self.ideal:
-            return Measured(s.t_s, s.q_nb, s.v_body_m_s, s.omega_rad_s, s.alt_m, s.qbar_pa,
-                            s.pressure_pa, s.temperature_k, (ax, ay, az))
+            return tuple.__new__(Measured, (s.t_s, s.q_nb, s.v_body_m_s, s.omega_rad_s,
+                                            s.alt_m, s.qbar_pa, s.pressure_pa,
+                                            s.temperature_k, (ax, ay, az)))
         (p, q, r, phi, theta, psi, vn, ve, vd, h, p_psf, qbar, temp_r) = [
             g() for g in self._get]
         quat = euler_to_quat(phi, theta, psi)
         u, v, w = c_bn(quat, (vn * FT_TO_M, ve * FT_TO_M, vd * FT_TO_M))
-        return Measured(s.t_s, quat, (u, v, w), (p, q, r), h * FT_TO_M, qbar * PSF_TO_PA,
-                        p_psf * PSF_TO_PA, temp_r / 1.8, (ax, ay, az))
+        return tuple.__new__(Measured, (s.t_s, quat, (u, v, w), (p, q, r), h * FT_TO_M,
+                                        qbar * PSF_TO_PA, p_psf * PSF_TO_PA, temp_r / 1.8,
+                                        (ax, ay, az)))
 
 
 def _zero() -> float:
