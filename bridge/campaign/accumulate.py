@@ -78,6 +78,20 @@ def _ratio(r: float, thr: float) -> float:
     return math.inf if a > 0.0 else 0.0
 
 
+def _accumulate(sq: list[float], peak: list[float], e0: float, e1: float, e2: float,
+                a0: float, a1: float, a2: float) -> None:
+    """Squared errors summed and the peak |error| per axis (``a`` = |e|)."""
+    sq[0] += e0 * e0
+    sq[1] += e1 * e1
+    sq[2] += e2 * e2
+    if a0 > peak[0]:
+        peak[0] = a0
+    if a1 > peak[1]:
+        peak[1] = a1
+    if a2 > peak[2]:
+        peak[2] = a2
+
+
 class RunMetrics:
     """A frame observer (see :func:`bridge.experiments.loop.fly`) for one campaign run."""
 
@@ -122,6 +136,8 @@ class RunMetrics:
         self.mach_lo, self.mach_hi, self.alt_lo = math.inf, -math.inf, math.inf
 
     def frame(self, k: int, log: StepLog, plant: Any, injector: FaultInjector) -> bool:
+        # every frame of every run: comparisons written out (a builtin min/max call costs
+        # more than the test), each the builtin's choice exactly (the first of equals)
         t = log.t_s
         self.frames += 1
         self.t_last = t
@@ -143,32 +159,39 @@ class RunMetrics:
                 self.iso_class = log.fdi_class
             if iso != self.failed:
                 self.iso_wrong += 1
-        cond = plant.condition()
-        mach = cond[1]
+        _, mach, alt, _ = plant.condition()
         if self.frames == 1:
             self.mach0 = mach
-        self.mach_lo, self.mach_hi = min(self.mach_lo, mach), max(self.mach_hi, mach)
-        self.alt_lo = min(self.alt_lo, cond[2])
+        if mach < self.mach_lo:
+            self.mach_lo = mach
+        if mach > self.mach_hi:
+            self.mach_hi = mach
+        if alt < self.alt_lo:
+            self.alt_lo = alt
         bank_cmd = log.gamma_d[0]
         dt = t - self.t_prev
+        a0, a1, a2 = abs(e0), abs(e1), abs(e2)
         if dt > 0.0 and abs(bank_cmd - self.bank_cmd_prev) * DEG > REVERSAL_RATE_DEG_S * dt:
-            b = abs(e2)
-            self.beta_rev = b if self.beta_rev is None or b > self.beta_rev else self.beta_rev
+            rev = self.beta_rev
+            self.beta_rev = a2 if rev is None or a2 > rev else rev
         self.bank_cmd_prev, self.t_prev = bank_cmd, t
         if t >= RUN_FROM_S - 1e-9:
             self.run_n += 1
-            rs, rp = self.run_sq, self.run_peak
-            rs[0] += e0 * e0
-            rs[1] += e1 * e1
-            rs[2] += e2 * e2
-            rp[0], rp[1], rp[2] = max(rp[0], abs(e0)), max(rp[1], abs(e1)), max(rp[2], abs(e2))
-        pk = max(map(abs, plant.applied_deg()))
-        if pk > self.peak_deflection:
-            self.peak_deflection = pk
+            _accumulate(self.run_sq, self.run_peak, e0, e1, e2, a0, a1, a2)
+        pk = self.peak_deflection
+        for x in plant.applied_deg():
+            if abs(x) > pk:
+                pk = abs(x)
+        self.peak_deflection = pk
         res, thr = log.residual, log.threshold
-        rho = max(_ratio(res[0], thr[0]), _ratio(res[1], thr[1]), _ratio(res[2], thr[2]))
+        rho = _ratio(res[0], thr[0])
+        r = _ratio(res[1], thr[1])
+        if r > rho:
+            rho = r
+        r = _ratio(res[2], thr[2])
+        if r > rho:
+            rho = r
         onset = self.onset
-        a0, a1, a2 = abs(e0), abs(e1), abs(e2)
         if onset is None or t < onset - 1e-9:
             if t > self.arm and rho > self.peak_ratio_before:
                 self.peak_ratio_before = rho
@@ -179,17 +202,18 @@ class RunMetrics:
                     if cross[i] is None and rho > s:
                         cross[i] = t
             self.after += 1
-            sq, peak = self.sq, self.peak
-            sq[0] += e0 * e0
-            sq[1] += e1 * e1
-            sq[2] += e2 * e2
-            peak[0], peak[1], peak[2] = max(peak[0], a0), max(peak[1], a1), max(peak[2], a2)
+            _accumulate(self.sq, self.peak, e0, e1, e2, a0, a1, a2)
             if t >= self.settle_at - 1e-9:
                 sp = self.settled_peak
-                sp[0], sp[1], sp[2] = max(sp[0], a0), max(sp[1], a1), max(sp[2], a2)
-        worst = max(a0, a1, a2)
-        if not (math.isfinite(e0) and math.isfinite(e1) and math.isfinite(e2)) or (
-                worst > self.divergence):
+                if a0 > sp[0]:
+                    sp[0] = a0
+                if a1 > sp[1]:
+                    sp[1] = a1
+                if a2 > sp[2]:
+                    sp[2] = a2
+        if not (e0 - e0 == 0.0 and e1 - e1 == 0.0 and e2 - e2 == 0.0) or (
+                a0 > self.divergence or a1 > self.divergence or a2 > self.divergence):
+            worst = max(a0, a1, a2)
             self.diverged = True
             self.diverged_why = (f"|error| {worst:.3g} deg > {self.divergence:g} deg at"
                                  f" t = {t:.3f} s")
