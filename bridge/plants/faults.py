@@ -265,8 +265,11 @@ class FaultInjector:
         """Each surface's effectiveness, in surface order."""
         return tuple(self.effectiveness.values())  # keys were made in surface order
 
-    def commands(self, delta_deg: Sequence[float]) -> list[float]:
-        """The controller's commands with any stuck-at-position override applied."""
+    def commands(self, delta_deg: Sequence[float]) -> Sequence[float]:
+        """The controller's commands with any stuck-at-position override applied (the same
+        sequence when there is none)."""
+        if not self._override:
+            return delta_deg
         out = list(delta_deg)
         for s, pos in self._override.items():
             out[self.surfaces.index(s)] = pos

@@ -235,7 +235,8 @@ class JSBSimPlant:
                 f"expected {len(self._cmd_nodes)} surface commands ({', '.join(self._names)}),"
                 f" got {len(deg)}"
             )
-        if not all(map(math.isfinite, deg)):
+        # the sum of finite values is finite unless it overflows: only then look closer
+        if not math.isfinite(sum(deg)) and not all(map(math.isfinite, deg)):
             k = next(i for i, v in enumerate(deg) if not math.isfinite(v))
             raise PlantError(f"command for surface {self._names[k]!r} is not finite: {deg[k]!r}")
         for setter, v in zip(self._cmd_set, deg, strict=True):
