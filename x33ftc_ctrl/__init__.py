@@ -7,6 +7,10 @@ Imports neither ``jsbsim`` nor ``bridge``; vehicle data comes from ``aircraft/x3
 # The hot modules may be compiled in place with mypyc (tools/build_native.py, run by
 # ``make``). An extension module shadows its source on import, so a stale one (its source
 # edited since) is refused here rather than silently run; X33FTC_PURE=1 imports the sources.
+# Compiled, three things still go through the interpreter, and the per-frame code avoids
+# them: a NamedTuple's own constructor (records are built whole, ``tuple.__new__(Record,
+# (...))``; tests/test_native.py checks each has all its fields), a native class's
+# ``__call__`` (the models are called as ``.at``), and a module global not marked ``Final``.
 
 from __future__ import annotations
 
