@@ -6,7 +6,7 @@ them, as it parses the moments), tested equal to JSBSim's ``forces/fw{x,y,z}-aer
 
 from __future__ import annotations
 
-from x33ftc_ctrl.vehicle import _DEG_PER_RAD, BasicMomentModel, Table, Vehicle, _bracket
+from x33ftc_ctrl.vehicle import _DEG_PER_RAD, BasicMomentModel, Vehicle, _bracket
 
 
 class ForceModel:
@@ -14,26 +14,14 @@ class ForceModel:
     the clean configuration's terms plus each surface's lift q S CL_per_deg(Mach, alpha)
     delta (effectiveness 1), the surfaces at ``delta_deg``.
 
-    Fast where the file has the usual forms (tested against JSBSim's forces): each clean
-    term a constant times q-bar, optionally the sideslip and a (Mach, alpha) table, and the
-    surfaces' lift tables on shared breakpoints, blended once per cell as
-    :class:`EffectivenessLookup` does; otherwise the general term evaluation."""
+    The clean terms are :class:`BasicMomentModel`'s (with ``forces``); the surfaces' lift
+    tables, where they share breakpoints (they do in aircraft/x33), are blended once per
+    cell as :class:`EffectivenessLookup` does, otherwise looked up one by one."""
 
     def __init__(self, vehicle: Vehicle) -> None:
-        self._generic = BasicMomentModel(vehicle, forces=True)
-        self._terms: list[tuple[int, float, bool, Table | None]] = []
-        fast = True
-        for axis, terms in enumerate(vehicle.force_terms):
-            for t in terms:
-                vs = t.variables
-                tab = t.table
-                if (vs.count("aero/qbar-psf") != 1 or vs.count("aero/beta-rad") > 1
-                        or any(x not in ("aero/qbar-psf", "aero/beta-rad") for x in vs)
-                        or (tab is not None and (tab.row_var, tab.col_var)
-                            != ("velocities/mach", "aero/alpha-deg"))):
-                    fast = False
-                self._terms.append((axis, t.constant, "aero/beta-rad" in vs, tab))
-        self._fast = fast
+        self._clean = BasicMomentModel(vehicle, forces=True)
+        self._lateral = BasicMomentModel(vehicle, forces=True, axes=(1, 2))
+        """Without the drag terms (``drag`` False)."""
         area = vehicle.wing_area_ft2
         lifts = [(k, tb) for k, tb in enumerate(vehicle.lift_tables) if tb is not None]
         self._tables = lifts
@@ -67,28 +55,11 @@ class ForceModel:
         delta_deg: tuple[float, ...],
         drag: bool = True,
     ) -> tuple[float, float, float]:
-        """``drag`` False leaves the drag at 0 (the fast form only): it acts along the
-        velocity, so the flight-path terms do not need it."""
+        """``drag`` False leaves the drag at 0, unevaluated: it acts along the velocity, so
+        the flight-path terms do not need it."""
         aoa_deg = aoa_rad * _DEG_PER_RAD
-        if self._fast:
-            d = y = lift = 0.0
-            for axis, const, beta, tab in self._terms:
-                if axis == 0 and not drag:
-                    continue
-                v = const * qbar_psf
-                if beta:
-                    v *= beta_rad
-                if tab is not None:
-                    v *= tab.at(mach, aoa_deg)
-                if axis == 0:
-                    d += v
-                elif axis == 1:
-                    y += v
-                else:
-                    lift += v
-        else:
-            d, y, lift = self._generic.at(qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0),
-                                       vt_fps)
+        d, y, lift = (self._clean if drag else self._lateral).at(
+            qbar_psf, mach, aoa_rad, beta_rad, (0.0, 0.0, 0.0), vt_fps)
         if self._shared:
             i, fr = _bracket(self._rows, mach)
             j, fc = _bracket(self._cols, aoa_deg)

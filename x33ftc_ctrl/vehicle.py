@@ -261,17 +261,21 @@ class EffectivenessLookup:
 class BasicMomentModel:
     """Fast :meth:`Vehicle.basic_moment` for the control loop (same terms, same numbers);
     with ``forces``, the clean configuration's (drag, side force, lift) [lbf] instead.
+    ``axes`` keeps the terms of those axes only (the others give 0).
 
     Each term's variables are read from native locals by index (:func:`_variable`), not
     from a tuple of boxed floats: terms of up to three variables (all of aircraft/x33's);
     a longer product takes the general loop. The products are formed in the file's order,
     so the numbers are the general loop's, bit for bit (tested)."""
 
-    def __init__(self, vehicle: Vehicle, forces: bool = False) -> None:
+    def __init__(self, vehicle: Vehicle, forces: bool = False,
+                 axes: tuple[int, ...] = (0, 1, 2)) -> None:
         index = {name: n for n, name in enumerate(BASIC_MOMENT_VARIABLES)}
         self._span, self._chord = vehicle.span_ft, vehicle.chord_ft
         self._terms: list[tuple[int, float, tuple[int, ...], Table | None, int, int]] = []
         for axis, terms in enumerate(vehicle.force_terms if forces else vehicle.basic_terms):
+            if axis not in axes:
+                continue
             for t in terms:
                 tab = t.table
                 r = index[tab.row_var] if tab is not None else -1
