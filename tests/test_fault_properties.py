@@ -19,7 +19,7 @@ from bridge.campaign.runner import execute
 from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.plants.faults import KINDS, Fault, FaultInjector, ScenarioError
 from bridge.plants.jsbsim import JSBSimPlant
-from bridge.scenarios import scenario_from_dict
+from bridge.scenarios import Scenario, scenario_from_dict
 from x33ftc_ctrl.aircraft import load_vehicle
 
 VEHICLE = load_vehicle()
@@ -80,16 +80,21 @@ def scenarios(draw: st.DrawFn) -> tuple[dict[str, Any], float, int]:
     return {"name": "generated", "duration_s": duration, "fault": faults}, rate, ratio
 
 
+def _validated(data: dict[str, Any]) -> Scenario:
+    """The scenario of a generated file; a file that does not validate is no example."""
+    try:
+        return scenario_from_dict(data, "generated")
+    except ScenarioError:
+        assume(False)
+        raise
+
+
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenarios())
 def test_no_validated_fault_file_raises_inside_a_jsbsim_run(
         case: tuple[dict[str, Any], float, int]) -> None:
     data, rate, ratio = case
-    try:
-        sc = scenario_from_dict(data, "generated")
-    except ScenarioError:
-        assume(False)
-        return
+    sc = _validated(data)
     plant = JSBSimPlant(physics_hz=rate * ratio)
     inj = FaultInjector(sc.faults, SURFACES)
     cmd = [2.0, 2.0, 5.0, 5.0, 1.0, 1.0, 2.0, 2.0]
@@ -167,11 +172,7 @@ def test_the_injectors_quiet_frames_change_nothing(case: tuple[dict[str, Any], f
     (most frames of a run). Against the same injector made to look at every frame, on two
     JSBSim plants: the same effectiveness, positions and events, frame by frame."""
     data, rate, ratio = case
-    try:
-        sc = scenario_from_dict(data, "generated")
-    except ScenarioError:
-        assume(False)
-        return
+    sc = _validated(data)
     plants = [JSBSimPlant(physics_hz=rate * ratio) for _ in range(2)]
     injectors = [FaultInjector(sc.faults, SURFACES) for _ in range(2)]
     cmd = [2.0, -2.0, 5.0, 5.0, 1.0, -1.0, 2.0, 2.0]

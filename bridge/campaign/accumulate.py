@@ -84,6 +84,11 @@ def _accumulate(sq: list[float], peak: list[float], e0: float, e1: float, e2: fl
     sq[0] += e0 * e0
     sq[1] += e1 * e1
     sq[2] += e2 * e2
+    _raise(peak, a0, a1, a2)
+
+
+def _raise(peak: list[float], a0: float, a1: float, a2: float) -> None:
+    """Each axis' peak raised to ``a`` where ``a`` is greater (max(peak, a) exactly)."""
     if a0 > peak[0]:
         peak[0] = a0
     if a1 > peak[1]:
@@ -204,13 +209,7 @@ class RunMetrics:
             self.after += 1
             _accumulate(self.sq, self.peak, e0, e1, e2, a0, a1, a2)
             if t >= self.settle_at - 1e-9:
-                sp = self.settled_peak
-                if a0 > sp[0]:
-                    sp[0] = a0
-                if a1 > sp[1]:
-                    sp[1] = a1
-                if a2 > sp[2]:
-                    sp[2] = a2
+                _raise(self.settled_peak, a0, a1, a2)
         if not (e0 - e0 == 0.0 and e1 - e1 == 0.0 and e2 - e2 == 0.0) or (
                 a0 > self.divergence or a1 > self.divergence or a2 > self.divergence):
             worst = max(a0, a1, a2)

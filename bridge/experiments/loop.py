@@ -161,15 +161,26 @@ def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics
         injector.apply(plant, t, plant.applied_deg)
         log = ctrl.step(*ex.measure(t))
         plant.set_commands(injector.commands(ex.command(log)))
-        go = True
+        if not _end_frame(k, log, plant, injector, observers, physics_ratio, progress):
+            return k + 1
+    return n
+
+
+def _end_frame(k: int, log: StepLog | None, plant: Plant, injector: FaultInjector,
+               observers: Sequence[FrameObserver], physics_ratio: int,
+               progress: Callable[[int], None] | None) -> bool:
+    """Frame ``k`` commanded: the observers (none before a first ``log``), then the plant's
+    steps; False when an observer stops the run (the plant does not step then)."""
+    go = True
+    if log is not None:
         for ob in observers:
             go = ob.frame(k, log, plant, injector) and go
-        if not go:
-            return k + 1
-        plant.advance(physics_ratio)
-        if progress is not None and k % 250 == 0:
-            progress(k)
-    return n
+    if not go:
+        return False
+    plant.advance(physics_ratio)
+    if progress is not None and k % 250 == 0:
+        progress(k)
+    return True
 
 
 def _fly_delayed(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int,
@@ -193,13 +204,7 @@ def _fly_delayed(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int
         if arrived is not None:
             held = arrived
         plant.set_commands(injector.commands(held))
-        go = True
-        if log is not None:  # the observers start with the first state that arrives
-            for ob in observers:
-                go = ob.frame(k, log, plant, injector) and go
-        if not go:
+        # the observers start with the first state that arrives
+        if not _end_frame(k, log, plant, injector, observers, physics_ratio, progress):
             return k + 1
-        plant.advance(physics_ratio)
-        if progress is not None and k % 250 == 0:
-            progress(k)
     return n
