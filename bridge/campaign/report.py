@@ -36,6 +36,7 @@ import numpy as np
 from scipy.stats import binomtest
 
 from bridge.campaign.accumulate import SCALES, detection_rates, false_alarm_rates, scale_key
+from bridge.campaign.plotting import roc_axes, save
 from bridge.campaign.report_manoeuvres import manoeuvre_blocks, manoeuvring
 from bridge.campaign.report_sensors import relabel, sensor_blocks, with_rig
 from bridge.campaign.store import Store
@@ -246,13 +247,6 @@ def _quantiles(xs: Sequence[float | None]) -> str:
     return f"{np.median(v):.4g} ({min(v):.4g}, {max(v):.4g}), n = {len(v)}"
 
 
-def _save(fig: Any, figs: Path, name: str) -> str:
-    fig.tight_layout()
-    fig.savefig(figs / name, dpi=90)
-    plt.close(fig)
-    return f"figures/{name}"
-
-
 def _detection_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> str:
     """Per kind, the detection rate of each surface against magnitude (surfaces dodged
     sideways so that equal rates stay visible), with 95 % intervals."""
@@ -309,7 +303,7 @@ def _delay_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> st
     ax.set_ylabel("fraction detected within")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    return _save(fig, figs, "delay_ecdf.png")
+    return save(fig, figs, "delay_ecdf.png")
 
 
 def _roc_figure(det: list[dict[str, Any]], healthy: list[dict[str, Any]], kinds: list[str],
@@ -324,13 +318,8 @@ def _roc_figure(det: list[dict[str, Any]], healthy: list[dict[str, Any]], kinds:
     for s, x, y in zip(SCALES, pfa, pd_all, strict=True):
         ax.annotate(f"s={s:g}", (x, y), xytext=(6, -10), textcoords="offset points",
                     fontsize=7)
-    ax.set_xlabel("P(false alarm), healthy runs")
-    ax.set_ylabel("P(detect), fault runs")
-    ax.set_xlim(-0.05, 1.05)
-    ax.set_ylim(-0.05, 1.05)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    return _save(fig, figs, "roc.png")
+    roc_axes(ax, "fault runs")
+    return save(fig, figs, "roc.png")
 
 
 def _recovered_figure(rows: list[dict[str, Any]], kinds: list[str], variants: list[str],
@@ -353,7 +342,7 @@ def _recovered_figure(rows: list[dict[str, Any]], kinds: list[str], variants: li
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("recovered fraction")
     ax.legend(fontsize=7)
-    return _save(fig, figs, "recovered.png")
+    return save(fig, figs, "recovered.png")
 
 
 def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -> str:
@@ -364,7 +353,7 @@ def _error_figure(rows: list[dict[str, Any]], variants: list[str], figs: Path) -
     ax.set_yscale("log")
     ax.set_ylabel("max |error| after onset [deg]")
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, figs, "errors.png")
+    return save(fig, figs, "errors.png")
 
 
 # -- rendering -----------------------------------------------------------------------------

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from bridge.campaign.accumulate import SCALES, detection_rates, false_alarm_rates
+from bridge.campaign.plotting import roc_axes, save
 from bridge.campaign.report_manoeuvres import median as _median
 from x33ftc_ctrl.sensorspec import SENSOR_TARGETS
 
@@ -44,13 +45,6 @@ def rig_of(r: dict[str, Any]) -> str:
 def with_rig(rows: Sequence[dict[str, Any]]) -> bool:
     return any((r.get("sensors") or "ideal") != "ideal" or (r.get("link_frames") or 0)
                or is_sensor_fault(r) for r in rows)
-
-
-def _save(fig: Any, figs: Path, name: str) -> str:
-    fig.tight_layout()
-    fig.savefig(figs / name, dpi=90)
-    plt.close(fig)
-    return f"figures/{name}"
 
 
 def sensor_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
@@ -102,14 +96,9 @@ def _roc(det: list[dict[str, Any]], healthy: list[dict[str, Any]], rigs: list[st
         if not d:
             continue
         ax.plot(false_alarm_rates(h), detection_rates(d), marker="o", ms=3, label=g)
-    ax.set_xlabel("P(false alarm), healthy runs")
-    ax.set_ylabel("P(detect), surface faults")
-    ax.set_xlim(-0.05, 1.05)
-    ax.set_ylim(-0.05, 1.05)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    roc_axes(ax, "surface faults")
     ax.set_title(f"threshold scales {', '.join(f'{s:g}' for s in SCALES)}", fontsize=8)
-    return _save(fig, figs, "roc_sensors.png")
+    return save(fig, figs, "roc_sensors.png")
 
 
 def _ecdf(det: list[dict[str, Any]], rigs: list[str], figs: Path) -> str:
@@ -124,7 +113,7 @@ def _ecdf(det: list[dict[str, Any]], rigs: list[str], figs: Path) -> str:
     ax.set_ylabel("fraction of faults detected within")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    return _save(fig, figs, "delay_ecdf_sensors.png")
+    return save(fig, figs, "delay_ecdf_sensors.png")
 
 
 def _confusion(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
