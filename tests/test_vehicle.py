@@ -103,10 +103,10 @@ def test_vehicle_module_does_not_import_jsbsim() -> None:
 
 def test_vehicle_data_from_an_installed_wheel(tmp_path: Path) -> None:
     """The wheel carries aircraft/ as package data and the API finds it there."""
+    # the project's own build backend (hatchling, from the lock), as any installer calls it
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-         "-w", str(tmp_path / "dist"), str(REPO)],
-        check=True, capture_output=True, timeout=300,
+        [sys.executable, "-m", "hatchling", "build", "-t", "wheel", "-d", str(tmp_path / "dist")],
+        check=True, capture_output=True, timeout=300, cwd=REPO,
     )
     (wheel,) = (tmp_path / "dist").glob("x33ftc-*.whl")
     site = tmp_path / "site"

@@ -6,13 +6,15 @@ precedence on import. ``x33ftc_ctrl/__init__.py`` refuses stale ones (a source n
 its extension) with a message naming this script, and ``X33FTC_PURE=1`` makes the package
 import its sources instead.
 
-Usage: ``python tools/build_native.py`` (build), ``--clean`` (remove the extensions) or
-``--sources`` (list the compiled sources, for make).
+Usage: ``python tools/build_native.py`` (build), ``--clean`` (remove the extensions),
+``--sources`` (list the compiled sources, for make) or ``--explain LOG`` (say what a failed
+build's log means: its first error, the cause in one line, and the way on).
 """
 
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -63,9 +65,50 @@ def build() -> None:
     print(f"compiled {len(MODULES)} modules of {PACKAGE} with mypyc")
 
 
+# what a failed build's first error means, most specific first: (pattern, cause, way on)
+_CAUSES = (
+    (re.compile(r"^(?P<loc>[\w./-]+\.py):\d+: error: "),
+     "mypy, which mypyc compiles with, rejects the typed source; a mypy release other than "
+     "the lock's (uv.lock) is the usual reason",
+     "reinstall from the lock (`make clean`, then the command again)"),
+    (re.compile(r"Python\.h: No such file"),
+     "the C compiler finds no Python headers for this interpreter",
+     "install the headers (Debian: python3-dev)"),
+    (re.compile(r"(command '.*' failed|error: command|unable to execute|gcc: not found)"),
+     "no working C compiler",
+     "install one (Debian: build-essential)"),
+    (re.compile(r"\.c:\d+:\d+: error: "),
+     "the C compiler rejects the code mypyc generated",
+     "report it with build-native.log"),
+    (re.compile(r"No module named '?(mypyc|setuptools)"),
+     "mypyc or setuptools is not installed in the environment",
+     "reinstall from the lock (`make clean`, then the command again)"),
+)
+
+
+def explain(log_text: str, log_name: str = "build-native.log") -> str:
+    """The message for a failed build: its first error, the cause, and the way on."""
+    lines = log_text.splitlines()
+    found = next(((first, cause, way) for pattern, cause, way in _CAUSES
+                  for first in (ln.strip() for ln in lines) if pattern.search(first)), None)
+    if found is None:
+        errors = [ln.strip() for ln in lines if re.search(r"\berror\b", ln, re.I)]
+        found = (errors[0] if errors else (lines[-1].strip() if lines else "(empty log)"),
+                 "the build stopped (see the log)", "read the log")
+    first, cause, way = found
+    return (f"native build failed: {first}\n"
+            f"  cause: {cause}\n"
+            f"  way on: {way}; or run the same sources interpreted, without the build: "
+            f"X33FTC_PURE=1 make run (or make test)\n"
+            f"  the whole log: {log_name}")
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["--clean"]:
         clean()
+    elif sys.argv[1:2] == ["--explain"] and len(sys.argv) == 3:
+        log = Path(sys.argv[2])
+        sys.exit(explain(log.read_text(errors="replace") if log.exists() else "", str(log)))
     elif sys.argv[1:] == ["--sources"]:
         print(" ".join(f"{PACKAGE}/{m}.py" for m in MODULES))
     elif sys.argv[1:]:

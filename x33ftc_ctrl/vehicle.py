@@ -188,7 +188,9 @@ class Vehicle:
         effectiveness 1; this is the B of the paper's u = B*delta.
         """
         ref = np.array([self.span_ft, self.chord_ft, self.span_ft]) * self.wing_area_ft2
-        return self.coefficients_per_deg(mach, aoa_deg) * (qbar_psf * ref)[:, None]
+        per_axis: FloatArray = (qbar_psf * ref)[:, None]
+        out: FloatArray = self.coefficients_per_deg(mach, aoa_deg) * per_axis
+        return out
 
     def basic_moment(
         self,
