@@ -9,9 +9,20 @@ from pathlib import Path
 
 import numpy as np
 
+from bridge.files import writable_dir
 from bridge.plants.jsbsim import JSBSimPlant
 from bridge.plants.sensors import PSF_TO_PA
-from x33ftc_ctrl.process import nice_arg, rt_priority_arg
+from x33ftc_ctrl.process import (
+    SEED_ARG,
+    SPIN_ARG,
+    SYSID_ARG,
+    Parser,
+    count_arg,
+    nice_arg,
+    positive_arg,
+    rt_priority_arg,
+)
+from x33ftc_ctrl.sensorspec import profiles
 from x33ftc_ctrl.wait import STRATEGIES
 
 
@@ -60,6 +71,10 @@ def _experiment(args: argparse.Namespace) -> int:
         if args.sensors != "ideal" and args.plant != "jsbsim":
             raise ValueError(f"--sensors {args.sensors} needs --plant jsbsim (the rigid plant"
                              " has no sensors)")
+        if args.name == "faults" and args.plant != "jsbsim":
+            raise ValueError("experiment faults flies JSBSim only (--plant jsbsim): the fault"
+                             " kinds are JSBSim's")
+        writable_dir(Path(args.out), "--out")
     except (ConfigError, ValueError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2
@@ -70,10 +85,6 @@ def _experiment(args: argparse.Namespace) -> int:
         print(margin_table(delay_margin(cfg, Path(args.out), args.duration, args.sensors)))
         return 0
     if args.name == "faults":
-        if args.plant != "jsbsim":
-            print("x33-sitl: experiment faults flies JSBSim only (--plant jsbsim): the fault"
-                  " kinds are JSBSim's", file=sys.stderr)
-            return 2
         from bridge.experiments.faults import run_fault_experiment, table
 
         rows = run_fault_experiment(cfg, Path(args.out), args.duration,
@@ -99,7 +110,7 @@ def _given(args: argparse.Namespace, *names: str) -> list[str]:
 
 def _run(args: argparse.Namespace) -> int:
     from bridge.plants.faults import ScenarioError
-    from bridge.sitl.orchestrator import run
+    from bridge.sitl.orchestrator import RunError, run
     from x33ftc_ctrl.config import ConfigError
 
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
@@ -113,6 +124,9 @@ def _run(args: argparse.Namespace) -> int:
                     config=Path(args.config) if args.config else None, extra_bridge=extra,
                     figures=not args.no_figures, rate_hz=getattr(args, "rate", None),
                     extra_ctrl=extra_ctrl)
+    except RunError as exc:
+        print(f"x33-sitl: {exc}", file=sys.stderr)
+        return exc.status
     except (ScenarioError, ConfigError, ValueError, RuntimeError) as exc:
         print(f"x33-sitl: {exc}", file=sys.stderr)
         return 2
@@ -127,9 +141,49 @@ def _main(args: argparse.Namespace) -> int:
     return _run(args)
 
 
+def _list(_: argparse.Namespace) -> int:
+    """Print what can be named: scenarios, campaigns, sensor profiles, initial conditions."""
+    import tomllib
+    from importlib import resources
+
+    from bridge.campaign.spec import shipped_campaigns
+    from bridge.scenarios import initial_conditions, shipped_scenarios
+
+    for title, package, names in (("scenarios (run --scenario NAME)", "bridge.scenarios",
+                                   shipped_scenarios()),
+                                  ("campaigns (campaign run NAME)", "bridge.campaigns",
+                                   shipped_campaigns())):
+        print(title + ":")
+        for n in names:
+            raw = tomllib.loads((resources.files(package) / f"{n}.toml").read_text())
+            text = " ".join(str(raw.get("description", "")).split())
+            print(f"  {n:20s} {text[:76] + '...' if len(text) > 79 else text}")
+    print("sensor profiles (--sensors NAME, sensors = NAME): " + ", ".join(profiles()))
+    print("initial conditions (initial_condition = NAME): " + ", ".join(initial_conditions()))
+    return 0
+
+
+def version_text() -> str:
+    import importlib.metadata
+
+    import jsbsim
+
+    from bridge.campaign.store import lock_hash
+
+    try:
+        pkg = importlib.metadata.version("x33ftc")
+    except importlib.metadata.PackageNotFoundError:
+        pkg = "unknown"
+    return f"x33-sitl {pkg} (JSBSim {jsbsim.__version__}, lock {lock_hash()})"
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="x33-sitl", description=__doc__)
+    ap = Parser(prog="x33-sitl", description=__doc__)
+    ap.add_argument("--version", action="version", version=version_text())
     sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("list", help="list the shipped scenarios and campaigns, the sensor"
+                                    " profiles and the initial conditions")
+    p.set_defaults(func=_list)
     p = sub.add_parser("info", help="print the vehicle data derived from aircraft/x33")
     p.set_defaults(func=_info)
     p = sub.add_parser("experiment", help="run an experiment in-process")
@@ -140,13 +194,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plant", choices=["rigid", "jsbsim", "both"], default="jsbsim")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--config", help="controller configuration (TOML)")
-    p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")
-    p.add_argument("--physics-ratio", type=int, default=4,
+    p.add_argument("--rate", type=positive_arg, help="control rate [Hz] (default 250)")
+    p.add_argument("--physics-ratio", type=count_arg, default=4,
                    help="physics steps per control frame (default 4)")
-    p.add_argument("--duration", type=float, default=30.0, help="seconds per case")
-    p.add_argument("--sensors", default="ideal",
+    p.add_argument("--duration", type=positive_arg, default=30.0, help="seconds per case")
+    p.add_argument("--sensors", default="ideal", choices=profiles(),
                    help="JSBSim's sensor profile (aircraft/x33/sensors/; default ideal)")
-    p.add_argument("--sensor-seed", type=int, default=0, help="the sensors' noise seed")
+    p.add_argument("--sensor-seed", type=SEED_ARG, default=0, help="the sensors' noise seed")
     p.add_argument("--no-actuator-limits", action="store_true",
                    help="rigid plant without position/rate limits (the paper's model)")
     p.add_argument("--no-figures", action="store_true")
@@ -161,8 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
                                  " controller is a vehicle to it")
     p.add_argument("--gcs-bind", help="local address of the controller's ground-station"
                                       " socket (default 127.0.0.1:0)")
-    p.add_argument("--sysid", type=int, help="the vehicle's MAVLink system id (default 1)")
-    p.add_argument("--telemetry-hz", type=float,
+    p.add_argument("--sysid", type=SYSID_ARG, help="the vehicle's MAVLink system id (default 1)")
+    p.add_argument("--telemetry-hz", type=positive_arg,
                    help="rate of the fast telemetry group [Hz] (default 10)")
     p.add_argument("--signing-passphrase-file",
                    help="MAVLink 2 signing on the ground-station link (key = SHA-256 of the"
@@ -170,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--signing-allow-unsigned-reads", action="store_true",
                    help="with signing: let in unsigned parameter and mission reads (anyone"
                         " on the link can read the parameters)")
-    p.add_argument("--spin-us", type=float,
+    p.add_argument("--spin-us", type=SPIN_ARG,
                    help="bridge: poll instead of blocking for up to N us of each wait"
                         " (default 2000; lockstep: the adaptive window's cap)")
     p.add_argument("--wait", choices=STRATEGIES,
@@ -178,17 +232,17 @@ def build_parser() -> argparse.ArgumentParser:
                         " default; poll; block; yield: docs/sitl.md)")
     p.add_argument("--config", help="controller configuration (TOML); the scenario's"
                                     " [controller] overrides apply on top")
-    p.add_argument("--rate", type=float, help="control rate [Hz] (default 250)")
-    p.add_argument("--physics-ratio", type=int, help="physics steps per frame (default 4)")
-    p.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
-    p.add_argument("--link-timeout", type=float,
+    p.add_argument("--rate", type=positive_arg, help="control rate [Hz] (default 250)")
+    p.add_argument("--physics-ratio", type=count_arg, help="physics steps per frame (default 4)")
+    p.add_argument("--duration", type=positive_arg, help="seconds (default: the scenario's)")
+    p.add_argument("--link-timeout", type=positive_arg,
                    help="realtime: failsafe after this many seconds without a command")
     p.add_argument("--nice", type=nice_arg,
                    help="both processes: run at this niceness where allowed (default -10)")
     p.add_argument("--rt-priority", type=rt_priority_arg,
                    help="realtime, both processes: SCHED_FIFO priority where allowed"
                         " (default 10; 0: the fair scheduler)")
-    p.add_argument("--resend-timeout", type=float,
+    p.add_argument("--resend-timeout", type=positive_arg,
                    help="lockstep: resend a frame after this many seconds without answer")
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=_run)

@@ -403,3 +403,78 @@ def test_a_worker_killed_holding_a_pool_lock_does_not_hang_the_exit(tmp_path: Pa
                          timeout=300, check=False)
     assert res.returncode == 0 and "exiting" in res.stdout, res.stderr
     assert (tmp_path / "held").read_text() == "held"
+
+
+def _cells(line: str) -> int:
+    """The cells of a Markdown table line as a GitHub-style renderer splits it."""
+    import re
+
+    return len(re.split(r"(?<!\\)\|", line.strip().strip("|")))
+
+
+def test_a_damaged_part_is_named_and_a_resume_flies_its_runs_again(reference: Path,
+                                                                   tmp_path: Path) -> None:
+    import shutil
+
+    out = tmp_path / "out"
+    shutil.copytree(reference, out)
+    part = next((out / "runs.parquet").glob("part-*.parquet"))
+    cut = part.read_bytes()[: part.stat().st_size // 2]
+    part.write_bytes(cut)  # a part truncated, as a full disk or a copy cut short leaves it
+    res = _cli("report", str(out))
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert f"damaged result part(s): runs.parquet/{part.name}" in res.stderr
+    res = _cli("run", str(_spec(tmp_path)), "--out", str(out), "--workers", "1", "--quiet")
+    assert res.returncode == 0, res.stderr
+    assert f"{part.name} cannot be read: set aside as {part.name}.damaged" in res.stderr
+    assert (part.parent / f"{part.name}.damaged").read_bytes() == cut  # kept, not lost
+    assert _comparable(out) == _comparable(reference)
+    # and the campaign reports again, its Markdown tables whole on a code host
+    res = _cli("report", str(out))
+    assert res.returncode == 0, res.stderr
+    lines = (out / "report.md").read_text().splitlines()
+    tables = 0
+    for i, line in enumerate(lines):
+        if line.startswith("|---"):
+            tables += 1
+            n = _cells(lines[i - 1])
+            assert _cells(line) == n, (lines[i - 1], line)
+            for row in lines[i + 1:]:
+                if not row.startswith("|"):
+                    break
+                assert _cells(row) == n, (lines[i - 1], row)
+    assert tables >= 5 and "max \\|error\\| [deg]" in "\n".join(lines)
+
+
+def test_the_delay_ecdf_starts_at_zero(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from bridge.campaign import report
+
+    figs: list[Any] = []
+    monkeypatch.setattr(report, "save", lambda fig, d, name: figs.append(fig) or name)
+    det = [{"kind": "loe", "delay_s": d} for d in (0.3, 0.1, 0.2, 0.4)]
+    report._delay_figure(det, ["loe"], tmp_path)
+    (line,) = figs[0].axes[0].get_lines()
+    x, y = line.get_data()
+    assert (x[0], y[0]) == (0.0, 0.0) and y[-1] == 1.0 and list(x[1:]) == [0.1, 0.2, 0.3, 0.4]
+    assert figs[0].axes[0].get_xlim()[0] == 0.0
+
+
+def test_the_roc_labels_never_print_over_each_other(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """Scales whose points coincide or nearly do (every fault detected at every scale, no
+    false alarm: the usual case) share one label."""
+    from bridge.campaign import report
+    from bridge.campaign.accumulate import SCALES, scale_key
+
+    figs: list[Any] = []
+    monkeypatch.setattr(report, "save", lambda fig, d, name: figs.append(fig) or name)
+    det = [{"kind": "loe", **{scale_key(s): 0.1 for s in SCALES}} for _ in range(10)]
+    det[0][scale_key(2.0)] = None  # one fault missed at the largest scale only: 0.9
+    healthy = [{"peak_ratio_before": r} for r in (0.4, 0.6, 0.3, 0.2)]  # 1 of 4 over 0.5
+    report._roc_figure(det, healthy, ["loe"], tmp_path)
+    labels = [(t.get_text(), t.xy) for t in figs[0].axes[0].texts]
+    assert [t for t, _ in labels] == ["s=0.5", "s=0.75-1.5", "s=2"], labels
+    for i, (_, a) in enumerate(labels):
+        for _, b in labels[i + 1:]:
+            assert abs(a[0] - b[0]) >= 0.06 or abs(a[1] - b[1]) >= 0.06

@@ -188,19 +188,35 @@ def test_mavproxy_set_streamrate(tmp_path: Path) -> None:
             return [m._timestamp for m in msgs if m.get_type() == "HEARTBEAT"
                     and m.get_srcSystem() == 1 and m._timestamp > t]
 
-        msgs = _wait_tlog(mp.tlog, lambda ms: len(heartbeats_after(ms, t0)) >= 3)
-        hb = heartbeats_after(msgs, t0)
-        assert len(hb) >= 3  # HEARTBEAT stays at 1 Hz
-        # once the request was handled (by the second heartbeat after it): no stream of any
-        # group from the vehicle (MAVProxy's own requests and their answers may still pass)
-        late = {m.get_type() for m in msgs if hb[1] < m._timestamp <= hb[2]
-                and (m.get_srcSystem(), m.get_srcComponent()) == (1, 1)}
         streamed = {"ATTITUDE", "ATTITUDE_QUATERNION", "SYS_STATUS", "VFR_HUD", "ALTITUDE",
                     "LOCAL_POSITION_NED", "ACTUATOR_OUTPUT_STATUS", "SERVO_OUTPUT_RAW",
                     "NAMED_VALUE_FLOAT", "NAMED_VALUE_INT", "SCALED_PRESSURE"}
+
+        def vehicle_types(msgs: list[Any], a: float, b: float) -> set[str]:
+            return {m.get_type() for m in msgs if a < m._timestamp <= b
+                    and (m.get_srcSystem(), m.get_srcComponent()) == (1, 1)}
+
+        def stopped_at(msgs: list[Any]) -> int | None:
+            """The first heartbeat after the request from which one whole heartbeat
+            interval held no stream, once two more intervals have been logged after it
+            (the request is handled when it arrives, however late a busy machine makes
+            that; what follows must stay quiet)."""
+            hb = heartbeats_after(msgs, t0)
+            for k in range(len(hb) - 1):
+                if not vehicle_types(msgs, hb[k], hb[k + 1]) & streamed:
+                    return k if len(hb) >= k + 4 else None
+            return None
+
+        msgs = _wait_tlog(mp.tlog, lambda ms: stopped_at(ms) is not None, timeout=120)
+        k = stopped_at(msgs)
+        assert k is not None, "the streams never stopped"
+        hb = heartbeats_after(msgs, t0)
+        # HEARTBEAT stays at 1 Hz, and no stream of any group comes back (MAVProxy's own
+        # requests and their answers may still pass)
+        late = vehicle_types(msgs, hb[k], hb[k + 3])
         assert "HEARTBEAT" in late and not late & streamed, late
         run.send_signal(signal.SIGINT)
-        assert run.wait(timeout=60) == 0
+        assert run.wait(timeout=60) == 130  # interrupted, and says so
     finally:
         run.kill() if run.poll() is None else None
         mp.close()
@@ -242,7 +258,7 @@ def test_mavproxy_needs_the_signing_key(tmp_path: Path) -> None:
             n = len(mp.lines)
             mp.send("param show DSC_K2")
         run.send_signal(signal.SIGINT)  # done: stop the run here
-        assert run.wait(timeout=60) == 0
+        assert run.wait(timeout=60) == 130  # interrupted, and says so
     finally:
         run.kill() if run.poll() is None else None
         mp.close()
@@ -304,7 +320,7 @@ def test_mavproxy_bank_and_aoa_steps_raise_no_alarm_and_are_tracked(tmp_path: Pa
             t_next = _sim_s(msgs) + hold
         _wait_tlog(mp.tlog, lambda ms: _sim_s(ms) >= t_next, timeout=120)
         run.send_signal(signal.SIGINT)
-        assert run.wait(timeout=120) == 0
+        assert run.wait(timeout=120) == 130  # interrupted, and says so
     finally:
         run.kill() if run.poll() is None else None
         mp.close()

@@ -34,9 +34,9 @@ def _csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 def _sitl(tmp: Path, name: str, mode: str = "lockstep", extra: list[str] | None = None,
-          **kw) -> tuple[int, dict, Path]:
+          scenario: str = "paper-fault-ftc", **kw) -> tuple[int, dict, Path]:
     out = tmp / name
-    rc, summary = run("paper-fault-ftc", mode, out, extra_bridge=["--duration", DURATION,
+    rc, summary = run(scenario, mode, out, extra_bridge=["--duration", DURATION,
                                                                   *(extra or [])],
                       figures=False, quiet=True, timeout_s=600, **kw)
     return rc, summary, out
@@ -140,6 +140,7 @@ def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path
     res = subprocess.run(
         [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl",
          f"127.0.0.1:{sink.getsockname()[1]}", "--out", str(tmp_path), "--duration", "2",
+         "--scenario", "paper-healthy",
          "--resend-timeout", "0.02", "--max-resends", "10"],
         capture_output=True, text=True, timeout=120, check=False)
     sink.close()
@@ -151,7 +152,8 @@ def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path
 
 
 def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
-    rc, summary, _ = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"])
+    rc, summary, _ = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"],
+                           scenario="paper-healthy")
     loop = summary["loop"]
     assert rc == 0 and loop["control_cycles"] == 2500
     # the bridge raised its priority where this system allows it (as a child process can)
@@ -202,6 +204,7 @@ def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
     bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--mode", "realtime", "--out", str(tmp_path), "--duration", "6",
+                               "--scenario", "paper-healthy",
                                "--link-timeout", "0.2"])
     time.sleep(3.0)
     ctrl.send_signal(signal.SIGKILL)
@@ -225,7 +228,8 @@ def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
 def test_sigterm_to_the_controller_stops_both(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
     bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
-                               "--mode", "realtime", "--out", str(tmp_path), "--duration", "60"])
+                               "--mode", "realtime", "--out", str(tmp_path), "--duration", "60",
+                               "--scenario", "paper-healthy"])
     time.sleep(3.0)
     ctrl.send_signal(signal.SIGTERM)
     assert ctrl.wait(timeout=30) == 0
@@ -240,19 +244,25 @@ def test_sigterm_to_the_controller_stops_both(tmp_path: Path) -> None:
 def test_ctrl_c_to_the_orchestrator_stops_both_with_complete_logs(tmp_path: Path) -> None:
     out = tmp_path / "cc"
     p = subprocess.Popen([sys.executable, "-m", "bridge.cli", "run", "--mode", "realtime",
-                          "--out", str(out), "--no-figures"], start_new_session=True)
+                          "--out", str(out), "--no-figures"], start_new_session=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not (out / "truth.csv.f64").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     time.sleep(2.0)
     os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
-    assert p.wait(timeout=60) == 0
+    stdout, stderr = p.communicate(timeout=60)
+    # an interrupted run says so and exits non-zero, with no results table
+    assert p.returncode == 130, stderr
+    assert "x33-sitl: interrupted (SIGINT) at t = " in stderr and "completed false" in stderr
+    assert "loop: mode" not in stdout and "RMS" not in stdout
     loop = json.loads((out / "loop.json").read_text())
     assert loop["stopped_by"] in ("signal", "controller") and not loop["completed"]
     _, t = _csv(out / "truth.csv")
     _, c = _csv(out / "controller.csv")
     assert len(t) == loop["control_cycles"] > 100 and len(c) > 100
-    assert json.loads((out / "summary.json").read_text())["loop"]["control_cycles"] == len(t)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["loop"]["control_cycles"] == len(t) and summary["interrupted_by"] == "SIGINT"
 
 
 def test_malformed_datagrams_are_counted_and_ignored(tmp_path: Path) -> None:
@@ -279,7 +289,7 @@ def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     port = _free_port()
     bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
                                "--listen", f"127.0.0.1:{port}", "--out", str(tmp_path),
-                               "--duration", "8"])
+                               "--duration", "8", "--scenario", "paper-healthy"])
     deadline = time.monotonic() + 60
     while not (tmp_path / "truth.csv.f64").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -373,7 +383,9 @@ def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
     if module == "bridge.sitl.bridge":
         args += ["--out", str(tmp_path)]
     res = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
-    assert res.returncode == 2 and "--spin-us must be in [0, 100000], got -5.0" in res.stderr
+    assert res.returncode == 2
+    assert "argument --spin-us: '-5'; allowed: a finite number >= 0 and <= 100000" in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1  # one line, no usage, no traceback
 
 
 @pytest.mark.parametrize("strategy", ["block", "poll", "yield"])

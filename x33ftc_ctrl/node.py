@@ -65,10 +65,14 @@ from x33ftc_ctrl.mavcmd import (
     shutdown_command,
 )
 from x33ftc_ctrl.process import (
+    SPIN_ARG,
+    SYSID_ARG,
+    Parser,
     ignore_stop_signals,
     nice_arg,
     parse_gcs,
     parse_hostport,
+    positive_arg,
     rt_priority_arg,
     set_niceness,
     set_rt_priority,
@@ -358,7 +362,7 @@ class ControllerNode:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="x33ftc-ctrl", description=__doc__.split("\n")[0])
+    ap = Parser(prog="x33ftc-ctrl", description=__doc__.split("\n")[0])
     ap.add_argument("--listen", default="127.0.0.1:14581",
                     help="UDP address to bind (default 127.0.0.1:14581; port 0 = any free)")
     ap.add_argument("--config", help="controller configuration (TOML)")
@@ -367,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
                     f" {DEFAULT_GCS_PORT} if omitted): telemetry, parameters, commands")
     ap.add_argument("--gcs-bind", default="127.0.0.1:0",
                     help="local address of the ground-station socket (default 127.0.0.1:0)")
-    ap.add_argument("--telemetry-hz", type=float, default=10.0,
+    ap.add_argument("--telemetry-hz", type=positive_arg, default=10.0,
                     help="rate of the fast telemetry group [Hz] (default 10)")
     ap.add_argument("--signing-passphrase-file",
                     help="MAVLink 2 signing on the ground-station link, key = SHA-256 of the"
@@ -377,17 +381,17 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with signing: also let in unsigned HEARTBEAT, PARAM_REQUEST_LIST/READ"
                          " and MISSION_REQUEST_LIST (anyone on the link can read the"
                          " parameters; off by default)")
-    ap.add_argument("--link-timeout", type=float, default=0.5,
+    ap.add_argument("--link-timeout", type=positive_arg, default=0.5,
                     help="report the flight-model link lost after this many seconds without"
                          " a state frame (default 0.5)")
-    ap.add_argument("--sysid", type=int, default=1, help="MAVLink system id (default 1)")
+    ap.add_argument("--sysid", type=SYSID_ARG, default=1, help="MAVLink system id (default 1)")
     ap.add_argument("--nice", type=nice_arg,
                     help="run at this niceness where the system allows it (root or"
                          " CAP_SYS_NICE); default: unchanged")
     ap.add_argument("--rt-priority", type=rt_priority_arg, default=0,
                     help="run under SCHED_FIFO at this priority where the system allows it"
                          " (real time; default 0: the fair scheduler)")
-    ap.add_argument("--spin-us", type=float, default=0.0,
+    ap.add_argument("--spin-us", type=SPIN_ARG, default=0.0,
                     help="after each answer, poll for the next frame for up to this long"
                          " before blocking (lockstep: faster hand-over, costs CPU; the"
                          " adaptive window's cap; default 0: block)")

@@ -1,16 +1,72 @@
 """What both processes do alike as processes: their addresses, their ``--spin-us``,
-``--nice`` and ``--rt-priority`` options, scheduling, and how SIGINT and SIGTERM end them."""
+``--nice`` and ``--rt-priority`` options, scheduling, how SIGINT and SIGTERM end them, and
+how a command line is read (:class:`Parser`, the number types)."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import ctypes
+import math
 import os
 import signal
+import sys
+from collections.abc import Callable
 from types import FrameType
-from typing import Any
+from typing import Any, NoReturn
 
 from x33ftc_ctrl.gcs import DEFAULT_GCS_PORT
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose refusal is one line on stderr, naming the option, the value
+    and what is allowed, and exit status 2 (argparse's own prints its usage first)."""
+
+    def error(self, message: str) -> NoReturn:
+        # one line whatever was typed: control characters and line breaks as escapes
+        text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+        self.exit(2, f"{self.prog}: {text} (see {self.prog.split()[0]} --help)\n")
+
+
+def number_arg(lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
+               integer: bool = False) -> Callable[[str], Any]:
+    """An argparse type: a finite number in [lo, hi] (``lo_open``: (lo, hi]), or an integer."""
+    bounds = ([f"{'>' if lo_open else '>='} {lo:g}"] if lo > -math.inf else []) + (
+        [f"<= {hi:g}"] if hi < math.inf else [])
+    allowed = " ".join(["an integer" if integer else "a finite number", " and ".join(bounds)])
+
+    def parse(text: str) -> Any:
+        try:
+            v: Any = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}; allowed: {allowed}") from None
+        if not (math.isfinite(v) and (lo < v if lo_open else lo <= v) and v <= hi):
+            raise argparse.ArgumentTypeError(f"{text!r}; allowed: {allowed}")
+        return v
+
+    parse.__name__ = "integer" if integer else "number"  # argparse names it in errors
+    return parse
+
+
+positive_arg = number_arg(0.0, lo_open=True)
+"""A finite number > 0 (a duration, a rate, a timeout)."""
+count_arg = number_arg(1, integer=True)
+"""An integer >= 1 (a ratio, a count)."""
+SEED_ARG = number_arg(0, 2**21 - 1, integer=True)
+"""A sensor noise seed (JSBSim's seeds are below 2^21)."""
+SYSID_ARG = number_arg(1, 255, integer=True)
+"""A MAVLink system id."""
+SPIN_ARG = number_arg(0.0, 100000.0)
+"""``--spin-us``, microseconds."""
+
+
+def die_with_parent() -> None:
+    """In a child process (``preexec_fn``): be sent SIGTERM when the process that started
+    it ends, however it ends (Linux's PR_SET_PDEATHSIG; a no-op elsewhere), so that neither
+    process of a run flies on as an orphan of a killed orchestrator."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
 
 
 def parse_hostport(text: str, what: str) -> tuple[str, int]:

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from bridge.campaign.spec import CampaignError, campaign_from_dict, load_campaign
+from bridge.files import writable_dir
 
 
 def add_parser(sub: Any) -> None:
@@ -63,9 +64,14 @@ def _run(args: argparse.Namespace) -> int:
         return _fail(f"--run-timeout must be > 0 seconds, got {args.run_timeout}")
     if args.retries < 0:
         return _fail(f"--retries must be >= 0, got {args.retries}")
+    def announce(planned: int) -> None:
+        if not args.quiet:
+            print(f"x33-sitl campaign: {args.spec}: {planned:,} runs planned", flush=True)
+
     try:
-        campaign = load_campaign(args.spec)
-    except CampaignError as exc:
+        campaign = load_campaign(args.spec, announce=announce)
+        writable_dir(Path(args.out), "--out")
+    except (CampaignError, ValueError) as exc:
         return _fail(str(exc))
     workers = args.workers or os.cpu_count() or 1
     try:

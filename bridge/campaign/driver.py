@@ -210,6 +210,9 @@ def run_campaign(campaign: Campaign, out: Path, engine: Engine, run_timeout: flo
         raise CampaignSetupError("two runs of the campaign resolve to the same parameters")
     store = Store(out)
     store.open()
+    for moved in store.set_aside_damaged():
+        print(f"x33-sitl campaign: {moved.with_suffix('').relative_to(out)} cannot be read:"
+              f" set aside as {moved.name}; its runs are flown again", file=sys.stderr)
     done = {row["run_id"] for row in store.rows()}
     meta = {"name": campaign.name, "description": campaign.description,
             "spec": campaign.raw, "spec_hash": campaign.spec_hash(), "versions": vers,

@@ -297,8 +297,11 @@ def _delay_figure(det: list[dict[str, Any]], kinds: list[str], figs: Path) -> st
     fig, ax = plt.subplots(figsize=(5, 3.2))
     for kind in kinds:
         d = np.sort([r["delay_s"] for r in det if r["kind"] == kind and r["delay_s"] is not None])
-        if len(d):
-            ax.step(d, np.arange(1, len(d) + 1) / len(d), where="post", label=kind)
+        if len(d):  # from (0, 0): nothing is detected before the onset
+            ax.step(np.r_[0.0, d], np.r_[0.0, np.arange(1, len(d) + 1) / len(d)],
+                    where="post", label=kind)
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(0.0, 1.05)
     ax.set_xlabel("detection delay [s]")
     ax.set_ylabel("fraction detected within")
     ax.grid(alpha=0.3)
@@ -315,8 +318,17 @@ def _roc_figure(det: list[dict[str, Any]], healthy: list[dict[str, Any]], kinds:
         ax.plot(pfa, detection_rates(rk), marker="o", ms=3, label=kind)
     pd_all = detection_rates(det)
     ax.plot(pfa, pd_all, "k--", marker="s", ms=4, lw=1, label="all faults")
+    # one label per place: scales whose points lie within 0.06 of the first of a group's
+    # share its label ("s=0.5-2"), so that no two labels print over each other
+    groups: list[tuple[float, float, list[float]]] = []
     for s, x, y in zip(SCALES, pfa, pd_all, strict=True):
-        ax.annotate(f"s={s:g}", (x, y), xytext=(6, -10), textcoords="offset points",
+        if groups and abs(groups[-1][0] - x) < 0.06 and abs(groups[-1][1] - y) < 0.06:
+            groups[-1][2].append(s)
+        else:
+            groups.append((x, y, [s]))
+    for j, (x, y, ss) in enumerate(groups):
+        text = f"s={ss[0]:g}" if len(ss) == 1 else f"s={ss[0]:g}-{ss[-1]:g}"
+        ax.annotate(text, (x, y), xytext=(6, -10 - 9 * (j % 2)), textcoords="offset points",
                     fontsize=7)
     roc_axes(ax, "fault runs")
     return save(fig, figs, "roc.png")
@@ -447,7 +459,7 @@ def to_markdown(blocks: list[Block]) -> str:
         elif kind == "img":
             out.append(f"![{b[2]}]({b[1]})\n")
         elif kind == "table":
-            out.append("| " + " | ".join(b[1]) + " |")
+            out.append("| " + " | ".join(h.replace("|", "\\|") for h in b[1]) + " |")
             out.append("|" + "---|" * len(b[1]))
             out += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |"
                     for row in b[2]]

@@ -13,6 +13,7 @@ from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.campaign.store import METRIC_NAMES, Store, clean, versions
 from bridge.experiments.metrics import CaseResult
 from bridge.experiments.paper import write_csv
+from bridge.files import write_json
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -49,10 +50,10 @@ def rerun(d: Path, run_id: str, out: Path) -> int:
     plot_case(res, out, load_vehicle().surface_names, None if r.kind == "none" else r.onset_s)
     diff = {k: {"recorded": recorded.get(k), "rerun": clean(row.get(k))} for k in METRIC_NAMES
             if not _same(recorded.get(k), clean(row.get(k)))}
-    (out / "summary.json").write_text(json.dumps(
-        {"run_id": run_id, "run": {k: recorded[k] for k in recorded if k not in METRIC_NAMES},
-         "metrics": {k: clean(row.get(k)) for k in METRIC_NAMES}, "differs": diff},
-        indent=2) + "\n")
+    run = {k: recorded[k] for k in recorded if k not in METRIC_NAMES}
+    write_json(out / "summary.json",
+               {"run_id": run_id, "run": run,
+                "metrics": {k: clean(row.get(k)) for k in METRIC_NAMES}, "differs": diff})
     if recorded["status"] != "ok":
         print(f"run {run_id} was recorded as {recorded['status']}: {recorded['error']}")
         return 1

@@ -65,6 +65,7 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
@@ -93,7 +94,7 @@ from bridge.campaign.manoeuvre import (
     parse_profile,
 )
 from bridge.campaign.rig import RIG_KEYS, rig_axes, rig_name, sensor_fault_cases
-from bridge.plants.faults import Fault, ScenarioError
+from bridge.plants.faults import BIAS_LIMIT_DEG, Fault, ScenarioError
 from bridge.scenarios import initial_conditions
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, ConfigError
@@ -205,28 +206,52 @@ def shipped_campaigns() -> list[str]:
                   if p.name.endswith(".toml"))
 
 
-def load_campaign(name_or_path: str, vehicle: Vehicle | None = None) -> Campaign:
-    """A shipped campaign by name, or a TOML file by path, checked and expanded."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise CampaignError(f"campaign file not found: {path}")
-        text, where = path.read_text(), str(path)
-    else:
+def load_campaign(name_or_path: str, vehicle: Vehicle | None = None,
+                  announce: Callable[[int], None] | None = None) -> Campaign:
+    """A shipped campaign by name, or a TOML file by path, checked and expanded. A shipped
+    name always means the shipped campaign, whatever the working folder holds."""
+    if name_or_path in shipped_campaigns():
         res = resources.files("bridge.campaigns") / f"{name_or_path}.toml"
-        if not res.is_file():
-            raise CampaignError(f"unknown campaign {name_or_path!r}; shipped:"
-                                f" {', '.join(shipped_campaigns())}, or give a .toml path")
         text, where = res.read_text(), name_or_path
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise CampaignError(f"unknown campaign {name_or_path!r}"
+                                f"{' (a folder)' if path.is_dir() else ''}; shipped:"
+                                f" {', '.join(shipped_campaigns())}, or give a .toml file"
+                                " that exists")
+        try:
+            text, where = path.read_text(), str(path)
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CampaignError(f"campaign file {path}: cannot be read ({exc})") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CampaignError(f"{where}: not valid TOML ({exc})") from None
-    return campaign_from_dict(raw, where, vehicle)
+    return campaign_from_dict(raw, where, vehicle, announce)
+
+
+MAX_RUNS = 200_000
+"""The most runs one campaign may plan: about 6 hours at the 10 runs/s of two workers
+(docs/benchmarks.md), and some 0.5 GB of run records; a larger study is several campaigns."""
+
+
+def _check_size(planned: int, fault_cases: int, healthy: int, per_case: int,
+                where: str) -> None:
+    if planned > MAX_RUNS:
+        raise CampaignError(
+            f"{where}: the campaign plans {planned:,} runs ({fault_cases:,} fault cases and"
+            f" {healthy:,} healthy runs, each under {per_case:,} variant and rig"
+            f" combinations); allowed: at most {MAX_RUNS:,} in one campaign (shrink an axis,"
+            " use mode = \"sample\" with a `count`, or split the study)")
 
 
 def campaign_from_dict(raw: dict[str, Any], where: str,
-                       vehicle: Vehicle | None = None) -> Campaign:
+                       vehicle: Vehicle | None = None,
+                       announce: Callable[[int], None] | None = None) -> Campaign:
+    """The campaign ``raw`` describes, checked and expanded into its runs. ``announce`` is
+    told the number of runs planned before any is built (and a size past :data:`MAX_RUNS`
+    is refused before anything is built)."""
     v = vehicle or load_vehicle()
     _keys(raw, TOP_KEYS, where)
     for sec, keys in SECTION_KEYS.items():
@@ -274,7 +299,7 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         if kind == "loe":
             mags[kind] = _axis(spec, mode, w, lo=0.0, hi=1.0, lo_open=True)
         elif kind == "bias":
-            mags[kind] = _axis(spec, mode, w, lo=-30.0, hi=30.0)
+            mags[kind] = _axis(spec, mode, w, lo=-BIAS_LIMIT_DEG, hi=BIAS_LIMIT_DEG)
         else:
             lim = min(min(abs(s.min_deg), abs(s.max_deg)) for s in v.surfaces
                       if s.name in surfaces)
@@ -324,9 +349,23 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         raise CampaignError(f"{where}: [profile], [condition] and `initial_condition` need"
                             " plant = \"jsbsim\" (the rigid plant has one frozen flight point)")
 
-    faults = _fault_cases(mode, count, surfaces, kinds, onsets, ramps, mags, seed)
-    faults += sensor_fault_cases(raw.get("sensor_faults"), mode, duration, plant, where)
     rigs, jitter, loss = rig_axes(raw, plant, where)
+    if mode == "grid":
+        n_faults = sum((1 if k == "none" else len(surfaces))
+                       * (len(mags[k].values) if k in mags else 1)
+                       * len(onsets.values) * (len(ramps.values) if k == "loe" else 1)
+                       for k in kinds)
+    else:
+        n_faults = int(count or 0)
+    per_case = len(variants) * len(rigs)
+    _check_size((n_faults + healthy_runs) * per_case, n_faults, healthy_runs, per_case, where)
+    sensor_cases = sensor_fault_cases(raw.get("sensor_faults"), mode, duration, plant, where)
+    planned = (n_faults + len(sensor_cases) + healthy_runs) * per_case
+    _check_size(planned, n_faults + len(sensor_cases), healthy_runs, per_case, where)
+    if announce is not None:
+        announce(planned)
+    faults = _fault_cases(mode, count, surfaces, kinds, onsets, ramps, mags, seed)
+    faults += sensor_cases
     if not faults and healthy_runs == 0:
         raise CampaignError(f"{where}: the campaign has no run (no fault case and"
                             " [healthy] runs = 0)")

@@ -24,11 +24,10 @@ from pathlib import Path
 from typing import Any
 
 import pyarrow as pa
-import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 
 from bridge.campaign.accumulate import SCALES, scale_key
-from bridge.campaign.spec import RunSpec
+from bridge.campaign.spec import CampaignError, RunSpec
 
 PART_ROWS = 200
 
@@ -106,12 +105,32 @@ def versions() -> dict[str, str]:
     except importlib.metadata.PackageNotFoundError:
         pkg = "unknown"
     return {"code": h.hexdigest()[:16], "aircraft": a.hexdigest()[:16],
-            "jsbsim": str(jsbsim.__version__), "x33ftc": pkg}
+            "jsbsim": str(jsbsim.__version__), "x33ftc": pkg, "lock": lock_hash()}
+
+
+def lock_hash() -> str:
+    """The hash of the lock the environment was installed from (uv.lock beside the sources;
+    "none" for an installation without one): every package version a result rests on."""
+    import bridge
+
+    lock = Path(bridge.__file__).resolve().parent.parent / "uv.lock"
+    return hashlib.sha256(lock.read_bytes()).hexdigest()[:16] if lock.is_file() else "none"
 
 
 def clean(v: Any) -> Any:
     """JSON has no NaN: a non-finite float is recorded as null."""
     return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+class DamagedPartError(CampaignError):
+    """A part of ``runs.parquet`` cannot be read."""
+
+    def __init__(self, out: Path, damaged: list[tuple[Path, str]]) -> None:
+        self.damaged = damaged
+        names = ", ".join(f"{p.relative_to(out)} ({why})" for p, why in damaged)
+        super().__init__(f"{out}: damaged result part(s): {names}; `x33-sitl campaign run"
+                         f" SPEC --out {out}` (a resume) sets them aside as *.damaged and"
+                         " flies their runs again")
 
 
 class Store:
@@ -124,13 +143,42 @@ class Store:
         self._pending = 0
 
     # -- reading -------------------------------------------------------------------------------
+    def part_files(self) -> list[Path]:
+        return sorted(self.parts.glob("part-*.parquet")) if self.parts.is_dir() else []
+
+    def _read_parts(self) -> tuple[list[dict[str, Any]], list[tuple[Path, str]]]:
+        """Every row of the readable parts, and the damaged parts with what is wrong."""
+        rows: list[dict[str, Any]] = []
+        damaged: list[tuple[Path, str]] = []
+        for part in self.part_files():
+            try:
+                rows += pq.read_table(part, schema=SCHEMA).to_pylist()
+            except (pa.ArrowException, OSError, ValueError) as exc:
+                damaged.append((part, str(exc).splitlines()[0] if str(exc) else repr(exc)))
+        return rows, damaged
+
+    def damaged_parts(self) -> list[tuple[Path, str]]:
+        return self._read_parts()[1]
+
+    def set_aside_damaged(self) -> list[Path]:
+        """Move each unreadable part to ``<part>.damaged`` beside it (its bytes are kept);
+        its runs are then no longer recorded, so a resume flies them again."""
+        moved = []
+        for part, _ in self.damaged_parts():
+            target = part.with_name(part.name + ".damaged")
+            os.replace(part, target)
+            moved.append(target)
+        return moved
+
     def rows(self) -> list[dict[str, Any]]:
-        """Every recorded run once (parts first, then the journal), in campaign order."""
+        """Every recorded run once (parts first, then the journal), in campaign order. A
+        damaged part is refused by name (:class:`DamagedPartError`)."""
         seen: dict[str, dict[str, Any]] = {}
-        if self.parts.is_dir() and any(self.parts.glob("part-*.parquet")):
-            for row in ds.dataset(self.parts, schema=SCHEMA, format="parquet").to_table(
-            ).to_pylist():
-                seen.setdefault(row["run_id"], row)
+        part_rows, damaged = self._read_parts()
+        if damaged:
+            raise DamagedPartError(self.out, damaged)
+        for row in part_rows:
+            seen.setdefault(row["run_id"], row)
         if self.journal_path.exists():
             for line in self.journal_path.read_text().splitlines():
                 try:
@@ -163,10 +211,7 @@ class Store:
         """Journal rows not yet in a part become a new part file; the journal empties."""
         if self._journal is not None:
             self._journal.flush()
-        recorded: set[str] = set()
-        if any(self.parts.glob("part-*.parquet")):
-            recorded = set(ds.dataset(self.parts, format="parquet").to_table(
-                columns=["run_id"]).column("run_id").to_pylist())
+        recorded = {row["run_id"] for row in self._read_parts()[0]}
         fresh: dict[str, dict[str, Any]] = {}
         if self.journal_path.exists():
             for line in self.journal_path.read_text().splitlines():
@@ -177,7 +222,9 @@ class Store:
                 if row["run_id"] not in recorded:
                     fresh.setdefault(row["run_id"], row)
         if fresh:
-            n = len(list(self.parts.glob("part-*.parquet")))
+            # past every part's number, set-aside ones included: a name is never reused
+            n = 1 + max((int(q.name[5:10]) for q in self.parts.glob("part-*")
+                         if q.name[5:10].isdigit()), default=-1)
             tmp = self.parts / f".part-{n:05d}.tmp"
             pq.write_table(pa.Table.from_pylist(list(fresh.values()), schema=SCHEMA), tmp)
             os.replace(tmp, self.parts / f"part-{n:05d}.parquet")

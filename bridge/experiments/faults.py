@@ -25,7 +25,6 @@ go to ``--out``.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,6 +34,7 @@ import numpy as np
 from bridge.experiments.metrics import CaseResult
 from bridge.experiments.paper import run_case
 from bridge.experiments.spec import ExperimentSpec
+from bridge.files import write_json
 from bridge.plants.faults import CLASS_OF_KIND, Fault
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
@@ -139,8 +139,7 @@ def run_fault_experiment(cfg: Config, out: Path, duration_s: float = 30.0,
                 kept[(case.name, ctrl)] = res
             print(f"{case.name:22s} {ctrl:9s} rms {rows[-1]['rms_error_deg']:.4f} deg,"
                   f" isolated {rows[-1]['isolated']}", flush=True)
-    (out / "results.json").write_text(json.dumps({"healthy_rms_deg": healthy, "runs": rows},
-                                                 indent=2) + "\n")
+    write_json(out / "results.json", {"healthy_rms_deg": healthy, "runs": rows})
     (out / "results.md").write_text(table(rows) + "\n")
     if figures:
         from bridge.experiments.fault_figures import plot_deflections, plot_estimates

@@ -13,13 +13,13 @@ non-monotone case would show). Written to ``margin.json`` and printed.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from bridge.campaign.accumulate import RunMetrics
 from bridge.experiments.loop import build_case, fly
 from bridge.experiments.spec import ExperimentSpec
+from bridge.files import write_json
 from bridge.sitl.delay import LinkSpec
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
@@ -89,7 +89,7 @@ def delay_margin(base: Config, out: Path, duration_s: float = 30.0, sensors: str
                        "alarm_s": td} for d, (e, td) in sorted(flown.items())],
         }
     out.mkdir(parents=True, exist_ok=True)
-    (out / "margin.json").write_text(json.dumps(result, indent=2) + "\n")
+    write_json(out / "margin.json", result)
     return result
 
 

@@ -10,7 +10,6 @@ full resolved configuration, the experiment settings and the per-case figures.
 from __future__ import annotations
 
 import csv
-import json
 import math
 import sys
 import time
@@ -22,6 +21,7 @@ from typing import Any
 from bridge.experiments.loop import History, build_case, columns, fly
 from bridge.experiments.metrics import CaseResult, summarise
 from bridge.experiments.spec import CASES, ExperimentSpec
+from bridge.files import write_json
 from bridge.plants.adapters import PLANTS
 from bridge.plants.faults import Fault
 from x33ftc_ctrl.aircraft import load_vehicle
@@ -127,7 +127,7 @@ def run_experiment(plant_name: str, cfg: Config, spec: ExperimentSpec, out: Path
                                                  if not (k == "end_s" and v == math.inf)}},
         "cases": {r.name: r.summary for r in results},
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_json(out / "summary.json", summary)
     if not quiet:
         print(results_table(summary["cases"], f"paper experiment on the {plant_name} plant"
                             f" ({out / 'summary.json'})"))

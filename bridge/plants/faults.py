@@ -36,6 +36,7 @@ from typing import Protocol
 
 from bridge.plants.sensors import SENSOR_KINDS
 from x33ftc_ctrl.sensorspec import SENSOR_TARGETS
+from x33ftc_ctrl.vehicle import Surface
 
 KINDS = ("loe", "stuck", "floating", "hardover", "bias")
 """Surface fault kinds."""
@@ -57,6 +58,11 @@ def fault_class(target: str, kind: str) -> str:
 
 class ScenarioError(ValueError):
     """A scenario file or fault specification is invalid."""
+
+
+BIAS_LIMIT_DEG = 30.0
+"""The largest surface bias a fault may name [deg]: past the travel of every X-33 surface
+(a bias beyond it is a hard-over, kind ``hardover``); the campaigns' axis has the same."""
 
 
 @dataclass(frozen=True)
@@ -88,8 +94,9 @@ class Fault:
         if self.kind == "loe" and (m is None or not 0.0 <= m <= 1.0):
             raise ScenarioError(
                 f"{where}: `magnitude` (fraction lost) must be in [0, 1], got {m!r}")
-        if self.kind == "bias" and m is None:
-            raise ScenarioError(f"{where}: `magnitude` (bias in degrees) is required")
+        if self.kind == "bias" and (m is None or not abs(m) <= BIAS_LIMIT_DEG):
+            raise ScenarioError(f"{where}: `magnitude` (bias in degrees) must be in"
+                                f" [-{BIAS_LIMIT_DEG:g}, {BIAS_LIMIT_DEG:g}], got {m!r}")
         if self.ramp_s and self.kind != "loe":
             raise ScenarioError(f"{where}: `ramp_s` applies to kind 'loe' only")
 
@@ -280,3 +287,27 @@ def _check_target(f: Fault, surfaces: Sequence[str]) -> None:
     if f.surface not in surfaces and not is_sensor(f.surface):
         raise ScenarioError(f"fault on unknown surface {f.surface!r}; surfaces are"
                             f" {', '.join(surfaces)}, sensors {', '.join(SENSOR_TARGETS)}")
+
+
+def check_flight(faults: Sequence[Fault], surfaces: Sequence[Surface],
+                 duration_s: float, where: str = "") -> None:
+    """Refuse what the fault table alone cannot judge: a surface the aircraft lacks, a stuck
+    position outside the surface's travel, an onset at or after the end of the flight
+    (a fault that would never be flown)."""
+    pre = f"{where}: " if where else ""
+    names = [s.name for s in surfaces]
+    for i, f in enumerate(faults):
+        w = f"{pre}fault {i + 1} on {f.surface!r} ({f.kind})"
+        try:
+            _check_target(f, names)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{pre}fault {i + 1}: {exc}") from None
+        if not f.onset_s < duration_s:
+            raise ScenarioError(f"{w}: `onset_s` = {f.onset_s:g} is not before the end of the"
+                                f" {duration_s:g} s flight; allowed: [0, {duration_s:g})")
+        if f.kind == "stuck" and f.magnitude is not None and not is_sensor(f.surface):
+            s = surfaces[names.index(f.surface)]
+            if not s.min_deg <= f.magnitude <= s.max_deg:
+                raise ScenarioError(f"{w}: `magnitude` (stuck position) = {f.magnitude:g} deg"
+                                    f" is outside the surface's travel; allowed:"
+                                    f" [{s.min_deg:g}, {s.max_deg:g}] deg")

@@ -39,7 +39,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from bridge.plants.faults import Fault, ScenarioError
+from bridge.plants.faults import Fault, ScenarioError, check_flight
 from bridge.sitl.delay import LinkSpec
 
 
@@ -75,16 +75,24 @@ def _fault_from_table(raw: Any, where: str) -> Fault:
     for key in ("surface", "kind", "onset_s"):
         if key not in raw:
             raise ScenarioError(f"{where}: missing `{key}`")
+    def number(key: str, default: float | None = None) -> float | None:
+        v = raw.get(key, default)
+        if v is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ScenarioError(f"{where}: `{key}` must be a number, got {v!r}")
+        return float(v)
+
+    surface, kind = raw["surface"], raw["kind"]
+    for key, v in (("surface", surface), ("kind", kind)):
+        if not isinstance(v, str):
+            raise ScenarioError(f"{where}: `{key}` must be a string, got {v!r}")
+    onset, end, ramp = number("onset_s"), number("end_s", math.inf), number("ramp_s", 0.0)
+    assert onset is not None and end is not None and ramp is not None
     try:
-        return Fault(
-            surface=str(raw["surface"]), kind=str(raw["kind"]), onset_s=float(raw["onset_s"]),
-            end_s=float(raw.get("end_s", math.inf)),
-            magnitude=None if raw.get("magnitude") is None else float(raw["magnitude"]),
-            ramp_s=float(raw.get("ramp_s", 0.0)),
-        )
-    except (TypeError, ValueError) as exc:
-        if isinstance(exc, ScenarioError):
-            raise ScenarioError(f"{where}: {exc}") from None
+        return Fault(surface=surface, kind=kind, onset_s=onset, end_s=end,
+                     magnitude=number("magnitude"), ramp_s=ramp)
+    except ScenarioError as exc:
         raise ScenarioError(f"{where}: {exc}") from None
 
 
@@ -95,8 +103,10 @@ def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
     if unknown:
         raise ScenarioError(f"{where}: unknown key(s) {', '.join(unknown)}")
     duration = data.get("duration_s", 30.0)
-    if isinstance(duration, bool) or not isinstance(duration, int | float) or not duration > 0:
-        raise ScenarioError(f"{where}: `duration_s` must be a number > 0, got {duration!r}")
+    if (isinstance(duration, bool) or not isinstance(duration, int | float)
+            or not (math.isfinite(duration) and duration > 0)):
+        raise ScenarioError(f"{where}: `duration_s` must be a finite number > 0, got"
+                            f" {duration!r}")
     ctrl = data.get("controller", {})
     if not isinstance(ctrl, dict) or not all(isinstance(v, dict) for v in ctrl.values()):
         raise ScenarioError(f"{where}: [controller] must hold tables of overrides by section")
@@ -120,6 +130,9 @@ def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
         link = LinkSpec.from_dict(data.get("link", {}), where)
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
+    from x33ftc_ctrl.aircraft import load_vehicle
+
+    check_flight(faults, load_vehicle().surfaces, float(duration), where)
     return Scenario(str(data.get("name", where)), str(data.get("description", "")),
                     float(duration), ctrl, faults, ic, sensors, seed, link)
 
@@ -130,22 +143,29 @@ def shipped_scenarios() -> list[str]:
 
 
 def load_scenario(name_or_path: str) -> tuple[Scenario, Path | None]:
-    """A shipped scenario by name, or a TOML file by path."""
-    path: Path | None = Path(name_or_path)
-    assert path is not None
-    if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise ScenarioError(f"scenario file not found: {path}")
-        text = path.read_text()
-        where = str(path)
-    else:
+    """A shipped scenario by name, or a TOML file by path. A shipped name always means the
+    shipped scenario, whatever the working folder holds (a folder ``entry`` never shadows
+    scenario ``entry``); a file of that name is given as ``./entry``, or with ``.toml``."""
+    path: Path | None = None
+    if name_or_path in shipped_scenarios():
         res = resources.files("bridge.scenarios") / f"{name_or_path}.toml"
-        if not res.is_file():
-            raise ScenarioError(f"unknown scenario {name_or_path!r}; shipped:"
-                                f" {', '.join(shipped_scenarios())}, or give a .toml path")
         text = res.read_text()
         where = name_or_path
-        path = None
+    else:
+        path = Path(name_or_path)
+        if path.is_dir():
+            raise ScenarioError(f"scenario {name_or_path!r} is a folder, not a scenario file;"
+                                f" shipped: {', '.join(shipped_scenarios())}, or give a"
+                                " .toml file")
+        if not path.is_file():
+            raise ScenarioError(f"unknown scenario {name_or_path!r}; shipped:"
+                                f" {', '.join(shipped_scenarios())}, or give a .toml file"
+                                " that exists")
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScenarioError(f"scenario file {path}: cannot be read ({exc})") from None
+        where = str(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -45,8 +45,9 @@ from pathlib import Path
 from typing import Any
 
 from bridge.experiments.spec import ExperimentSpec
+from bridge.files import write_json
 from bridge.plants.adapters import JSBSimAdapter
-from bridge.plants.faults import FaultInjector, ScenarioError
+from bridge.plants.faults import FaultInjector, ScenarioError, check_flight
 from bridge.scenarios import Scenario, load_scenario
 from bridge.sitl.delay import LinkModel, LinkSpec
 from bridge.sitl.histogram import Histogram
@@ -58,14 +59,21 @@ from bridge.sitl.truth import truth_log
 from x33ftc_ctrl.cycletrace import BRIDGE_MARKS, CycleTrace
 from x33ftc_ctrl.mavcmd import COMP_AUTOPILOT, shutdown_command
 from x33ftc_ctrl.process import (
+    SEED_ARG,
+    SPIN_ARG,
+    Parser,
+    count_arg,
     ignore_stop_signals,
     nice_arg,
+    number_arg,
+    positive_arg,
     rt_priority_arg,
     set_niceness,
     set_rt_priority,
     spin_seconds,
     stop_on_signals,
 )
+from x33ftc_ctrl.sensorspec import profiles
 from x33ftc_ctrl.wait import STRATEGIES, Waiter, wait_arg
 
 
@@ -89,6 +97,9 @@ class Bridge:
         self.plant.send_positions = self.positions
         self.vehicle = self.plant.vehicle
         self.names = self.vehicle.surface_names
+        if args.duration:  # the scenario's faults checked against the flight as flown
+            check_flight(self.scenario.faults, self.vehicle.surfaces, self.duration,
+                         f"{self.scenario.name} flown for --duration {self.duration:g} s")
         self.scale = [s.max_abs_deg for s in self.vehicle.surfaces]
         self.injector = FaultInjector(self.scenario.faults, self.names)
         spec = self.scenario.link
@@ -188,9 +199,9 @@ class Bridge:
             "stopped_by": ("controller" if self.stopped_by_peer else
                            "signal" if self.stop else "error" if rc else "end"),
         }
-        (self.out / "loop.json").write_text(json.dumps(loop, indent=2) + "\n")
+        write_json(self.out / "loop.json", loop)
         events = [{"t_s": t, "event": e} for t, e in self.injector.events] + self.events
-        (self.out / "events.json").write_text(json.dumps(events, indent=2) + "\n")
+        write_json(self.out / "events.json", events)
 
     def _cycle_split(self, frames: int, wall: float) -> dict[str, Any]:
         """Lockstep: the mean cycle, split into JSBSim's steps, the wait for the command
@@ -219,32 +230,32 @@ def _spec(args: argparse.Namespace, scenario: Scenario) -> ExperimentSpec:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="x33-bridge", description=__doc__.split("\n")[0])
+    ap = Parser(prog="x33-bridge", description=__doc__.split("\n")[0])
     ap.add_argument("--ctrl", default="127.0.0.1:14581", help="controller address HOST:PORT")
     ap.add_argument("--listen", default="127.0.0.1:0", help="UDP address to bind")
     ap.add_argument("--scenario", default="paper-fault-ftc", help="scenario name or TOML file")
     ap.add_argument("--mode", choices=["lockstep", "realtime"], default="lockstep")
     ap.add_argument("--out", required=True, help="output directory")
-    ap.add_argument("--rate", type=float, default=250.0, help="control rate [Hz]")
-    ap.add_argument("--physics-ratio", type=int, default=4, help="physics steps per frame")
-    ap.add_argument("--duration", type=float, help="seconds (default: the scenario's)")
+    ap.add_argument("--rate", type=positive_arg, default=250.0, help="control rate [Hz]")
+    ap.add_argument("--physics-ratio", type=count_arg, default=4, help="physics steps per frame")
+    ap.add_argument("--duration", type=positive_arg, help="seconds (default: the scenario's)")
     ap.add_argument("--surface-positions", action="store_true",
                     help="send the measured surface positions with each state"
                          " (ACTUATOR_OUTPUT_STATUS), as actuator position sensors would")
-    ap.add_argument("--sensors", help="sensor profile (aircraft/x33/sensors/; default: the"
-                    " scenario's)")
-    ap.add_argument("--sensor-seed", type=int, help="the sensors' noise seed (default: the"
+    ap.add_argument("--sensors", choices=profiles(),
+                    help="sensor profile (aircraft/x33/sensors/; default: the scenario's)")
+    ap.add_argument("--sensor-seed", type=SEED_ARG, help="the sensors' noise seed (default: the"
                     " scenario's)")
     ap.add_argument("--link", help="the link model as JSON, e.g. '{\"down_frames\": 2,"
                     " \"jitter_frames\": 1, \"loss_down\": 0.01, \"seed\": 3}'"
                     " (bridge.sitl.delay; default: the scenario's [link], none)")
-    ap.add_argument("--eta-amplitude", type=float, default=1.0e3,
+    ap.add_argument("--eta-amplitude", type=number_arg(0.0), default=1.0e3,
                     help="amplitude of the paper's disturbance [ft*lbf] (0 = off)")
-    ap.add_argument("--resend-timeout", type=float, default=0.05,
+    ap.add_argument("--resend-timeout", type=positive_arg, default=0.05,
                     help="lockstep: resend a frame after this many seconds without answer")
-    ap.add_argument("--max-resends", type=int, default=40,
+    ap.add_argument("--max-resends", type=count_arg, default=40,
                     help="lockstep: give up after this many resends of one frame")
-    ap.add_argument("--spin-us", type=float, default=2000.0,
+    ap.add_argument("--spin-us", type=SPIN_ARG, default=2000.0,
                     help="poll instead of blocking for up to N microseconds of each wait:"
                          " after the state is sent (lockstep; the adaptive window's cap),"
                          " before each deadline (realtime; at least 200). Default 2000")
@@ -253,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
                          " default adaptive)")
     ap.add_argument("--trace", help="lockstep: write when each frame reached each point of"
                     " the cycle here (x33ftc_ctrl.cycletrace)")
-    ap.add_argument("--link-timeout", type=float, default=0.2,
+    ap.add_argument("--link-timeout", type=positive_arg, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
     ap.add_argument("--rt-priority", type=rt_priority_arg, default=10,
                     help="realtime: run under SCHED_FIFO at this priority where the system"

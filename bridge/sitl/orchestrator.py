@@ -24,11 +24,22 @@ import numpy as np
 
 from bridge.experiments.metrics import CaseResult, summarise
 from bridge.experiments.paper import results_table
+from bridge.files import writable_dir, write_json
+from bridge.plants.faults import check_flight
 from bridge.plants.sensors import controller_sensors
 from bridge.scenarios import Scenario, load_scenario
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config, load_config
 from x33ftc_ctrl.controller import check_profile
+from x33ftc_ctrl.process import die_with_parent
+
+
+class RunError(RuntimeError):
+    """A process of the run failed after it started; ``status`` is the exit status to give."""
+
+    def __init__(self, message: str, status: int) -> None:
+        super().__init__(message)
+        self.status = status
 
 
 def _toml_value(v: Any) -> str:
@@ -103,7 +114,7 @@ def summarise_run(out: Path, scenario: Scenario, cfg: Config,
                       onset)
     summary = {"plant": "jsbsim", "scenario": scenario.name, "config": cfg.to_dict(),
                "faults": [f.__dict__ for f in scenario.faults], **run}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    write_json(out / "summary.json", summary)
     return summary
 
 
@@ -131,6 +142,10 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     extra_bridge = list(extra_bridge or [])
     if "--rate" in extra_bridge:
         raise ValueError("give the control rate as rate_hz, so that both processes use it")
+    if "--duration" in extra_bridge:  # the faults must fall inside the flight flown
+        duration = float(extra_bridge[extra_bridge.index("--duration") + 1])
+        check_flight(scenario.faults, load_vehicle().surfaces, duration,
+                     f"{scenario.name} flown for --duration {duration:g} s")
     if rate_hz is not None:
         cfg = cfg.with_overrides(controller={"rate_hz": float(rate_hz)})
     extra_bridge += ["--rate", repr(cfg.controller.rate_hz)]
@@ -140,7 +155,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
         from x33ftc_ctrl.process import parse_gcs
 
         parse_gcs(gcs)
-    out.mkdir(parents=True, exist_ok=True)
+    writable_dir(out, "--out")
     (out / "controller.toml").write_text(config_toml(cfg))
     ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
                 "--config", str(out / "controller.toml"), "--log", str(out / "controller.csv")]
@@ -153,22 +168,28 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     # wake in time on a busy machine too, as the bridge does (docs/benchmarks.md)
     ctrl_cmd += ["--nice", "-10"]
     ctrl_cmd += list(extra_ctrl or [])
-    ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True)
+    # neither child outlives this process, however it ends (a SIGKILL included)
+    ctrl = subprocess.Popen(ctrl_cmd, stdout=subprocess.PIPE, text=True,
+                            preexec_fn=die_with_parent)
     assert ctrl.stdout is not None
     first = ctrl.stdout.readline().strip()
     if not first.startswith("x33ftc-ctrl listening on "):
         ctrl.kill()
-        raise RuntimeError(f"controller did not start: {first!r}")
+        ctrl.wait()
+        raise RuntimeError(f"the controller did not start (exit status {ctrl.returncode};"
+                           " its message above)")
     ctrl_addr = first.rsplit(" ", 1)[1]
     if ctrl_via is not None:
         ctrl_addr = ctrl_via(ctrl_addr)
     bridge_cmd = [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", ctrl_addr,
                   "--scenario", str(path) if path else scenario_arg, "--mode", mode,
                   "--out", str(out), *extra_bridge]
-    bridge = subprocess.Popen(bridge_cmd)
+    bridge = subprocess.Popen(bridge_cmd, preexec_fn=die_with_parent)
     procs = (bridge, ctrl)
+    interrupted: list[int] = []
 
     def forward(signum: int, frame: FrameType | None) -> None:
+        interrupted.append(signum)
         for p in procs:
             if p.poll() is None:
                 p.send_signal(signal.SIGTERM)
@@ -190,22 +211,37 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+    if rc != 0 and not interrupted:
+        # the bridge said why on stderr, in one line; nothing here is a flight to summarise
+        raise RunError(f"the bridge stopped with exit status {rc} (its message above);"
+                        f" what it wrote is in {out}", rc if rc > 0 else 1)
     ctrl_stats: dict[str, Any] = {}
     ctrl_exit: dict[str, Any] = {}
     for line in (tail or "").splitlines():
         if line.startswith("{"):
             ctrl_exit = json.loads(line)
             ctrl_stats = ctrl_exit.get("controller", {})
-    (out / "controller_stats.json").write_text(json.dumps(ctrl_stats, indent=2) + "\n")
+    write_json(out / "controller_stats.json", ctrl_stats)
     summary = summarise_run(out, scenario, cfg, figures)
     summary["controller_stats"] = ctrl_stats
     if "gcs" in ctrl_exit:
         summary["gcs_stats"] = ctrl_exit["gcs"]
         summary["final_params"] = ctrl_exit.get("params", {})
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    write_json(out / "summary.json", summary)
+    if interrupted:
+        summary["interrupted_by"] = signal.Signals(interrupted[0]).name
+        write_json(out / "summary.json", summary)
     if not quiet:
-        if "rms_error_deg_after_fault" in summary:
-            print(results_table({scenario.name: summary},
-                                f"SITL {mode}: {scenario.name} ({out / 'summary.json'})"))
-        print(loop_table(summary["loop"]))
+        if interrupted:
+            t_end = summary["loop"].get("simulated_s")
+            print(f"x33-sitl: interrupted ({summary['interrupted_by']}) at"
+                  f" t = {t_end} s of {scenario.duration_s:g} s; {out} holds what was flown"
+                  " (loop.json: completed false); no results table", file=sys.stderr)
+        else:
+            if "rms_error_deg_after_fault" in summary:
+                print(results_table({scenario.name: summary},
+                                    f"SITL {mode}: {scenario.name} ({out / 'summary.json'})"))
+            print(loop_table(summary["loop"]))
+    if interrupted:
+        return 128 + interrupted[0], summary
     return rc, summary
