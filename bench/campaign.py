@@ -41,7 +41,7 @@ from bridge.campaign.driver import Engine, dask_engine, pool_engine, run_campaig
 from bridge.campaign.spec import Campaign, campaign_from_dict
 from bridge.campaign.store import Store
 from bridge.experiments.loop import build_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.jsbsim import JSBSimPlant
 from x33ftc_ctrl.config import Config
@@ -105,8 +105,8 @@ def alternating_us(ratio: int) -> float:
 def in_loop_us(campaign: Campaign) -> dict[str, float]:
     """Where a run's frame goes, timed inside the loop of one run (the steps of
     :func:`bridge.experiments.loop.fly`, each timed): us per frame."""
-    from bridge.campaign.accumulate import RunMetrics
     from bridge.campaign.runner import preload, run_config
+    from bridge.flight.run_metrics import RunMetrics
 
     r = next(x for x in campaign.runs if x.kind == "loe")
     spec = ExperimentSpec(duration_s=r.duration_s, physics_ratio=r.physics_ratio,

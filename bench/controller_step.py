@@ -35,7 +35,7 @@ from _calibration import calibration_us
 
 import x33ftc_ctrl
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import CASES, ExperimentSpec
+from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config

@@ -54,7 +54,7 @@ def _info(_: argparse.Namespace) -> int:
 
 def _experiment(args: argparse.Namespace) -> int:
     from bridge.experiments.paper import run_experiment
-    from bridge.experiments.spec import ExperimentSpec
+    from bridge.flight.spec import ExperimentSpec
     from x33ftc_ctrl.config import ConfigError, load_config
 
     try:

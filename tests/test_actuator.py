@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.jsbsim import JSBSimPlant
 from x33ftc_ctrl.actuator import actuator_init, actuator_params, actuator_step

@@ -465,7 +465,7 @@ def test_the_roc_labels_never_print_over_each_other(tmp_path: Path,
     """Scales whose points coincide or nearly do (every fault detected at every scale, no
     false alarm: the usual case) share one label."""
     from bridge.campaign import report
-    from bridge.campaign.accumulate import SCALES, scale_key
+    from bridge.flight.run_metrics import SCALES, scale_key
 
     figs: list[Any] = []
     monkeypatch.setattr(report, "save", lambda fig, d, name: figs.append(fig) or name)

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from bridge.cli import build_parser
@@ -138,6 +138,9 @@ FAULT = st.fixed_dictionaries(
 @settings(max_examples=300, deadline=None)
 @given(faults=st.lists(FAULT, max_size=3),
        duration=st.one_of(st.floats(-1.0, 60.0), st.just(math.inf), ANY))
+@example(faults=[{"surface": "rei", "kind": "loe", "onset_s": None}], duration=1.0)
+@example(faults=[{"surface": "rei", "kind": "bias", "onset_s": 0.5, "magnitude": None}],
+         duration=1.0)
 def test_a_scenario_reads_into_flyable_faults_or_is_refused_by_name(faults: list[dict[str, Any]],
                                                                     duration: Any) -> None:
     where = "my.toml"

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import CASES, ExperimentSpec
+from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import reentry_condition
 from bridge.plants.rigid import RigidBodyPlant
 from x33ftc_ctrl.config import Config

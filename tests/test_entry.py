@@ -15,7 +15,7 @@ import pytest
 
 from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_gcs import read_columns

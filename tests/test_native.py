@@ -18,7 +18,7 @@ _PROBE = """
 import hashlib, sys
 import x33ftc_ctrl, x33ftc_ctrl.controller as c
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from x33ftc_ctrl.config import Config
 spec = ExperimentSpec(duration_s=12.0, physics_ratio=2)
 cfg = Config().with_overrides(controller={"allocation": sys.argv[2]})

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.jsbsim import FT_TO_M, JSBSimPlant
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.forces import ForceModel

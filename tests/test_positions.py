@@ -14,7 +14,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import Fault
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run

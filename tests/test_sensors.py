@@ -21,12 +21,12 @@ from scipy import stats
 
 from bridge.experiments.loop import History, build_case, fly
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.link import LinkModel, LinkSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.faults import Fault, FaultInjector, ScenarioError, fault_class
 from bridge.plants.jsbsim import JSBSimPlant, PlantError
 from bridge.scenarios import load_scenario, scenario_from_dict
-from bridge.sitl.delay import LinkModel, LinkSpec
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
 from x33ftc_ctrl.aircraft import load_vehicle

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.impair import ImpairedLink, via_impaired_link

@@ -3,7 +3,7 @@ local process pool or a Dask cluster, with detection statistics and a report.
 
 - :mod:`~bridge.campaign.spec`: the campaign file, checked, and the runs it stands for;
 - :mod:`~bridge.campaign.runner`: one run on a worker;
-- :mod:`~bridge.campaign.accumulate`: a run's figures, frame by frame;
+- :mod:`~bridge.flight.run_metrics`: a run's figures, frame by frame;
 - :mod:`~bridge.campaign.driver`: engines, retries, resume;
 - :mod:`~bridge.campaign.store`: the campaign directory (journal, Parquet parts, series);
 - :mod:`~bridge.campaign.report`: report.md / report.html and their figures;

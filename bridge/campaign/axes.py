@@ -48,7 +48,7 @@ class Draw:
         return self.lo if self.lo == self.hi else float(rng.uniform(self.lo, self.hi))
 
 
-def _keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
+def check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
     unknown = sorted(set(table) - allowed)
     if unknown:
         raise CampaignError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed:"
@@ -59,7 +59,7 @@ def _is_num(x: Any) -> bool:
     return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def _number(table: dict[str, Any], key: str, default: float, where: str, lo: float = -math.inf,
+def number(table: dict[str, Any], key: str, default: float, where: str, lo: float = -math.inf,
             hi: float = math.inf, lo_open: bool = False) -> float:
     x = table.get(key, default)
     ok = _is_num(x) and (x > lo if lo_open else x >= lo) and x <= hi
@@ -79,7 +79,7 @@ def _check_range(x: float, where: str, lo: float, hi: float, lo_open: bool,
                             f"{right}")
 
 
-def _axis(spec: Any, mode: str, where: str, lo: float = -math.inf, hi: float = math.inf,
+def axis(spec: Any, mode: str, where: str, lo: float = -math.inf, hi: float = math.inf,
           lo_open: bool = False, hi_open: bool = False) -> Axis:
     if isinstance(spec, list):
         if not spec:
@@ -90,7 +90,7 @@ def _axis(spec: Any, mode: str, where: str, lo: float = -math.inf, hi: float = m
             _check_range(float(x), where, lo, hi, lo_open, hi_open)
         return Axis(tuple(float(x) for x in spec))
     if isinstance(spec, dict):
-        _keys(spec, {"min", "max", "count"}, where)
+        check_keys(spec, {"min", "max", "count"}, where)
         a: Any = spec.get("min")
         b: Any = spec.get("max")
         n: Any = spec.get("count")
@@ -111,12 +111,12 @@ def _axis(spec: Any, mode: str, where: str, lo: float = -math.inf, hi: float = m
                         " {min, max, count}")
 
 
-def _draw(spec: Any, where: str, lim: float = math.inf) -> Draw:
+def draw(spec: Any, where: str, lim: float = math.inf) -> Draw:
     if _is_num(spec):
         _check_range(float(spec), where, -lim, lim, False, False)
         return Draw(float(spec), float(spec))
     if isinstance(spec, dict):
-        _keys(spec, {"min", "max"}, where)
+        check_keys(spec, {"min", "max"}, where)
         a: Any = spec.get("min")
         b: Any = spec.get("max")
         if _is_num(a) and _is_num(b) and a <= b:
@@ -126,7 +126,7 @@ def _draw(spec: Any, where: str, lim: float = math.inf) -> Draw:
     raise CampaignError(f"{where}: {spec!r}; allowed: a number or {{min, max}} (min <= max)")
 
 
-def _surfaces(spec: Any, v: Vehicle, where: str) -> tuple[str, ...]:
+def fault_surfaces(spec: Any, v: Vehicle, where: str) -> tuple[str, ...]:
     names = v.surface_names
     if spec == "all":
         return names
@@ -140,7 +140,7 @@ def _surfaces(spec: Any, v: Vehicle, where: str) -> tuple[str, ...]:
     return tuple(spec)
 
 
-def _kinds(spec: Any, plant: str, where: str) -> tuple[str, ...]:
+def fault_kinds(spec: Any, plant: str, where: str) -> tuple[str, ...]:
     allowed = (*PLANT_KINDS[plant], "none")
     if not isinstance(spec, list) or not spec:
         raise CampaignError(f"{where}: {spec!r}; allowed: a non-empty list of"
@@ -156,7 +156,7 @@ FaultCase = tuple[str, str, float | None, float, float]
 """(surface, kind, magnitude, onset_s, ramp_s)."""
 
 
-def _fault_cases(mode: str, count: int | None, surfaces: tuple[str, ...],
+def fault_cases(mode: str, count: int | None, surfaces: tuple[str, ...],
                  kinds: tuple[str, ...], onsets: Axis, ramps: Axis, mags: dict[str, Axis],
                  seed: int) -> list[FaultCase]:
     def one(surf: str, kind: str, mag: float | None, onset: float, ramp: float) -> FaultCase:
@@ -190,7 +190,7 @@ def _fault_cases(mode: str, count: int | None, surfaces: tuple[str, ...],
     return out
 
 
-def _variants(spec: Any, where: str) -> dict[str, dict[str, dict[str, Any]]]:
+def variants_table(spec: Any, where: str) -> dict[str, dict[str, dict[str, Any]]]:
     if not isinstance(spec, dict) or not spec:
         raise CampaignError(f"{where}: [variants] must name at least one variant, each a"
                             " table of configuration overlays by section")

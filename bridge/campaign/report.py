@@ -35,11 +35,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.stats import binomtest
 
-from bridge.campaign.accumulate import SCALES, detection_rates, false_alarm_rates, scale_key
 from bridge.campaign.plotting import roc_axes, save
 from bridge.campaign.report_manoeuvres import manoeuvre_blocks, manoeuvring
 from bridge.campaign.report_sensors import relabel, sensor_blocks, with_rig
 from bridge.campaign.store import Store
+from bridge.flight.run_metrics import SCALES, detection_rates, false_alarm_rates, scale_key
 from bridge.plants.faults import CLASS_OF_KIND
 
 Block = tuple[Any, ...]

@@ -2,7 +2,7 @@
 faults.
 
     sensors = ["ideal", "navigation", "mems"]   # aircraft/x33/sensors/ profiles
-    [link]                        # the link model (bridge.sitl.delay), both ways
+    [link]                        # the link model (bridge.flight.link), both ways
     delay_frames = [0, 2]         # whole frames each way
     jitter_frames = 0             # seeded, uniform 0..jitter_frames more
     loss = 0.0                    # probability a state or a command is lost
@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from bridge.campaign.axes import Axis, CampaignError, FaultCase, _axis, _keys, _number
+from bridge.campaign.axes import Axis, CampaignError, FaultCase, axis, check_keys, number
 from bridge.plants.sensors import SENSOR_KINDS
 from x33ftc_ctrl.sensorspec import SENSOR_TARGETS, profiles
 
@@ -52,7 +52,7 @@ def rig_axes(raw: dict[str, Any], plant: str, where: str) -> tuple[list[Rig], in
     link = raw.get("link", {})
     if not isinstance(link, dict):
         raise CampaignError(f"{where}: [link] must be a table, got {link!r}")
-    _keys(link, LINK_KEYS, f"{where}: [link]")
+    check_keys(link, LINK_KEYS, f"{where}: [link]")
     delays = link.get("delay_frames", [0])
     if not isinstance(delays, list) or not delays or not all(
             isinstance(d, int) and not isinstance(d, bool) and 0 <= d <= 1000 for d in delays):
@@ -62,7 +62,7 @@ def rig_axes(raw: dict[str, Any], plant: str, where: str) -> tuple[list[Rig], in
     if isinstance(jitter, bool) or not isinstance(jitter, int) or not 0 <= jitter <= 1000:
         raise CampaignError(f"{where}: [link] jitter_frames = {jitter!r}; allowed: an integer"
                             " in [0, 1000]")
-    loss = _number(link, "loss", 0.0, f"{where}: [link]", lo=0.0, hi=0.99)
+    loss = number(link, "loss", 0.0, f"{where}: [link]", lo=0.0, hi=0.99)
     if plant != "jsbsim" and (names != ["ideal"] or delays != [0] or jitter or loss):
         raise CampaignError(f"{where}: `sensors` and [link] need plant = \"jsbsim\" (the"
                             " rigid plant has no sensors and flies in process without a link)")
@@ -89,7 +89,7 @@ def sensor_fault_cases(raw: Any, mode: str, duration: float, plant: str, where: 
         raise CampaignError(f"{w} must be a table, got {raw!r}")
     if plant != "jsbsim":
         raise CampaignError(f"{w} needs plant = \"jsbsim\" (the rigid plant has no sensors)")
-    _keys(raw, SENSOR_FAULT_KEYS, w)
+    check_keys(raw, SENSOR_FAULT_KEYS, w)
     targets = raw.get("sensors", ["gyro_x", "gyro_y", "gyro_z"])
     if not isinstance(targets, list) or not targets or any(
             t not in SENSOR_TARGETS for t in targets):
@@ -100,16 +100,16 @@ def sensor_fault_cases(raw: Any, mode: str, duration: float, plant: str, where: 
     if not isinstance(kinds, list) or not kinds or any(k not in every for k in kinds):
         raise CampaignError(f"{w} kinds = {kinds!r}; allowed: a non-empty list of"
                             f" {', '.join(every)}")
-    onsets = _axis(raw.get("onset_s", [10.0]), "grid", f"{w} onset_s", lo=0.0, hi=duration,
+    onsets = axis(raw.get("onset_s", [10.0]), "grid", f"{w} onset_s", lo=0.0, hi=duration,
                    hi_open=True)
     mraw = raw.get("magnitude", {})
     if not isinstance(mraw, dict):
         raise CampaignError(f"{w} magnitude must be a table by kind")
-    _keys(mraw, {"bias", "drift", "noise"}, f"{w}.magnitude")
+    check_keys(mraw, {"bias", "drift", "noise"}, f"{w}.magnitude")
     mags: dict[str, Axis] = {}
     for k, spec in mraw.items():
         lo = 0.0 if k == "noise" else -1e3
-        mags[k] = _axis(spec, "grid", f"{w}.magnitude {k}", lo=lo, hi=1e3,
+        mags[k] = axis(spec, "grid", f"{w}.magnitude {k}", lo=lo, hi=1e3,
                         lo_open=k == "noise")
     for k in kinds:
         if k != "stuck" and k not in mags:

@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 
-from bridge.campaign.accumulate import RunMetrics
 from bridge.campaign.spec import RunSpec
 from bridge.experiments.loop import History, build_case, columns, fly
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.link import LinkSpec
+from bridge.flight.run_metrics import RunMetrics
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import FaultInjector
-from bridge.sitl.delay import LinkSpec
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import NonFiniteMeasurementError

@@ -77,14 +77,14 @@ from bridge.campaign.axes import (
     PLANT_KINDS,
     Axis,
     CampaignError,
-    _axis,
-    _draw,
-    _fault_cases,
-    _keys,
-    _kinds,
-    _number,
-    _surfaces,
-    _variants,
+    axis,
+    check_keys,
+    draw,
+    fault_cases,
+    fault_kinds,
+    fault_surfaces,
+    number,
+    variants_table,
 )
 from bridge.campaign.manoeuvre import (
     ManoeuvreError,
@@ -236,11 +236,11 @@ MAX_RUNS = 200_000
 (docs/benchmarks.md), and some 0.5 GB of run records; a larger study is several campaigns."""
 
 
-def _check_size(planned: int, fault_cases: int, healthy: int, per_case: int,
+def _check_size(planned: int, n_cases: int, healthy: int, per_case: int,
                 where: str) -> None:
     if planned > MAX_RUNS:
         raise CampaignError(
-            f"{where}: the campaign plans {planned:,} runs ({fault_cases:,} fault cases and"
+            f"{where}: the campaign plans {planned:,} runs ({n_cases:,} fault cases and"
             f" {healthy:,} healthy runs, each under {per_case:,} variant and rig"
             f" combinations); allowed: at most {MAX_RUNS:,} in one campaign (shrink an axis,"
             " use mode = \"sample\" with a `count`, or split the study)")
@@ -253,18 +253,18 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
     told the number of runs planned before any is built (and a size past :data:`MAX_RUNS`
     is refused before anything is built)."""
     v = vehicle or load_vehicle()
-    _keys(raw, TOP_KEYS, where)
+    check_keys(raw, TOP_KEYS, where)
     for sec, keys in SECTION_KEYS.items():
         if sec in raw:
             if not isinstance(raw[sec], dict):
                 raise CampaignError(f"{where}: [{sec}] must be a table, got {raw[sec]!r}")
-            _keys(raw[sec], keys, f"{where}: [{sec}]")
+            check_keys(raw[sec], keys, f"{where}: [{sec}]")
     name = str(raw.get("name", Path(where).stem))
     plant = raw.get("plant", "jsbsim")
     if plant not in PLANT_KINDS:
         raise CampaignError(f"{where}: `plant` = {plant!r}; allowed: jsbsim, rigid")
-    duration = _number(raw, "duration_s", 30.0, where, lo=0.0, lo_open=True)
-    rate = _number(raw, "rate_hz", 250.0, where, lo=0.0, lo_open=True, hi=10000.0)
+    duration = number(raw, "duration_s", 30.0, where, lo=0.0, lo_open=True)
+    rate = number(raw, "rate_hz", 250.0, where, lo=0.0, lo_open=True, hi=10000.0)
     ratio = raw.get("physics_ratio", 4)
     if isinstance(ratio, bool) or not isinstance(ratio, int) or ratio < 1:
         raise CampaignError(f"{where}: `physics_ratio` = {ratio!r}; allowed: an integer >= 1")
@@ -281,29 +281,29 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
                                 " (mode = \"sample\" needs it)")
     elif count is not None:
         raise CampaignError(f"{where}: `count` applies to mode = \"sample\" only")
-    variants = _variants(raw.get("variants", {"normal": {"ftc": {"enabled": False}}}), where)
+    variants = variants_table(raw.get("variants", {"normal": {"ftc": {"enabled": False}}}), where)
 
     fsec = raw.get("faults", {})
-    surfaces = _surfaces(fsec.get("surfaces", "all"), v, f"{where}: [faults] surfaces")
-    kinds = _kinds(fsec.get("kinds", ["loe"]), plant, f"{where}: [faults] kinds")
-    onsets = _axis(fsec.get("onset_s", [10.0]), mode, f"{where}: [faults] onset_s",
+    surfaces = fault_surfaces(fsec.get("surfaces", "all"), v, f"{where}: [faults] surfaces")
+    kinds = fault_kinds(fsec.get("kinds", ["loe"]), plant, f"{where}: [faults] kinds")
+    onsets = axis(fsec.get("onset_s", [10.0]), mode, f"{where}: [faults] onset_s",
                    lo=0.0, hi=duration, hi_open=True)
-    ramps = _axis(fsec.get("ramp_s", [0.0]), mode, f"{where}: [faults] ramp_s", lo=0.0)
+    ramps = axis(fsec.get("ramp_s", [0.0]), mode, f"{where}: [faults] ramp_s", lo=0.0)
     mags_raw = fsec.get("magnitude", {})
     if not isinstance(mags_raw, dict):
         raise CampaignError(f"{where}: [faults.magnitude] must be a table by kind")
-    _keys(mags_raw, set(MAGNITUDE_KINDS), f"{where}: [faults.magnitude]")
+    check_keys(mags_raw, set(MAGNITUDE_KINDS), f"{where}: [faults.magnitude]")
     mags: dict[str, Axis] = {}
     for kind, spec in mags_raw.items():
         w = f"{where}: [faults.magnitude] {kind}"
         if kind == "loe":
-            mags[kind] = _axis(spec, mode, w, lo=0.0, hi=1.0, lo_open=True)
+            mags[kind] = axis(spec, mode, w, lo=0.0, hi=1.0, lo_open=True)
         elif kind == "bias":
-            mags[kind] = _axis(spec, mode, w, lo=-BIAS_LIMIT_DEG, hi=BIAS_LIMIT_DEG)
+            mags[kind] = axis(spec, mode, w, lo=-BIAS_LIMIT_DEG, hi=BIAS_LIMIT_DEG)
         else:
             lim = min(min(abs(s.min_deg), abs(s.max_deg)) for s in v.surfaces
                       if s.name in surfaces)
-            mags[kind] = _axis(spec, mode, w, lo=-lim, hi=lim)
+            mags[kind] = axis(spec, mode, w, lo=-lim, hi=lim)
     if "loe" in kinds and "loe" not in mags:
         raise CampaignError(f"{where}: [faults.magnitude] loe is required when kinds has"
                             " \"loe\" (the fraction lost)")
@@ -312,10 +312,10 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
                             " \"bias\" (degrees)")
 
     dsec = raw.get("disturbance", {})
-    amplitude = _number(dsec, "amplitude", 1.0e3, f"{where}: [disturbance]", lo=0.0)
-    phase = _draw(dsec.get("phase_rad", 0.0), f"{where}: [disturbance] phase_rad")
+    amplitude = number(dsec, "amplitude", 1.0e3, f"{where}: [disturbance]", lo=0.0)
+    phase = draw(dsec.get("phase_rad", 0.0), f"{where}: [disturbance] phase_rad")
     asec = raw.get("initial_attitude", {})
-    attitude = [_draw(asec.get(k, 0.0), f"{where}: [initial_attitude] {k}", lim=20.0)
+    attitude = [draw(asec.get(k, 0.0), f"{where}: [initial_attitude] {k}", lim=20.0)
                 for k in ("bank_deg", "aoa_deg", "beta_deg")]
     hsec = raw.get("healthy", {})
     healthy_runs = hsec.get("runs", 0)
@@ -323,9 +323,9 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
         raise CampaignError(f"{where}: [healthy] runs = {healthy_runs!r}; allowed: an integer"
                             " >= 0")
     rsec = raw.get("recovery", {})
-    settle = _number(rsec, "settle_s", 5.0, f"{where}: [recovery]", lo=0.0)
-    max_err = _number(rsec, "max_error_deg", 1.0, f"{where}: [recovery]", lo=0.0, lo_open=True)
-    diverge = _number(rsec, "divergence_deg", 30.0, f"{where}: [recovery]", lo=max_err,
+    settle = number(rsec, "settle_s", 5.0, f"{where}: [recovery]", lo=0.0)
+    max_err = number(rsec, "max_error_deg", 1.0, f"{where}: [recovery]", lo=0.0, lo_open=True)
+    diverge = number(rsec, "divergence_deg", 30.0, f"{where}: [recovery]", lo=max_err,
                       lo_open=True)
     ssec = raw.get("series", {})
     failed = ssec.get("failed", True)
@@ -364,7 +364,7 @@ def campaign_from_dict(raw: dict[str, Any], where: str,
     _check_size(planned, n_faults + len(sensor_cases), healthy_runs, per_case, where)
     if announce is not None:
         announce(planned)
-    faults = _fault_cases(mode, count, surfaces, kinds, onsets, ramps, mags, seed)
+    faults = fault_cases(mode, count, surfaces, kinds, onsets, ramps, mags, seed)
     faults += sensor_cases
     if not faults and healthy_runs == 0:
         raise CampaignError(f"{where}: the campaign has no run (no fault case and"

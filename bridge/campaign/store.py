@@ -26,8 +26,8 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from bridge.campaign.accumulate import SCALES, scale_key
 from bridge.campaign.spec import CampaignError, RunSpec
+from bridge.flight.run_metrics import SCALES, scale_key
 
 PART_ROWS = 200
 
@@ -88,9 +88,11 @@ def versions() -> dict[str, str]:
 
     ctrl_dir, bridge_dir = Path(x33ftc_ctrl.__file__).parent, Path(bridge.__file__).parent
     h = hashlib.sha256()
-    code = sorted(ctrl_dir.glob("*.py")) + sorted((bridge_dir / "plants").glob("*.py")) + [
-        bridge_dir / "experiments" / n for n in ("spec.py", "loop.py")
-    ] + [bridge_dir / "campaign" / n for n in ("accumulate.py", "runner.py")]
+    # the flight software, the ground floor (plants, faults, the flight record, the link
+    # model, the run metrics), the closed loop and the campaign's runner
+    code = (sorted(ctrl_dir.glob("*.py")) + sorted((bridge_dir / "plants").glob("*.py"))
+            + sorted((bridge_dir / "flight").glob("*.py"))
+            + [bridge_dir / "experiments" / "loop.py", bridge_dir / "campaign" / "runner.py"])
     for p in code:
         name = p.relative_to(bridge_dir.parent).as_posix()
         h.update(name.encode() + b"\0" + p.read_bytes())

@@ -1,6 +1,6 @@
 """In-process experiments and what they report.
 
-- :mod:`~bridge.experiments.spec`: what a flight is set up with, the paper's cases;
+- :mod:`~bridge.flight.spec`: what a flight is set up with, the paper's cases;
 - :mod:`~bridge.experiments.loop`: the closed loop (shared with the campaign runs);
 - :mod:`~bridge.experiments.paper`: the paper's Section 4 experiment;
 - :mod:`~bridge.experiments.faults`: isolation and reconfiguration, fault by fault;

@@ -33,8 +33,8 @@ import numpy as np
 
 from bridge.experiments.metrics import CaseResult
 from bridge.experiments.paper import run_case
-from bridge.experiments.spec import ExperimentSpec
 from bridge.files import write_json
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import CLASS_OF_KIND, Fault
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config

@@ -9,11 +9,11 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.link import LinkModel, LinkSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
 from bridge.plants.faults import Fault, FaultInjector
 from bridge.plants.sensors import controller_sensors
-from bridge.sitl.delay import LinkModel, LinkSpec
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import Controller, Measurement
 from x33ftc_ctrl.kinematics import Kinematics
@@ -150,7 +150,7 @@ def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics
     steps. ``wire`` passes state and commands through the MAVLink codec in memory (float32
     quantisation and all), exactly as the SITL bridge and controller exchange them over
     UDP: the in-process twin of a lockstep run (JSBSim only). ``link``: the delay, jitter
-    and loss of :mod:`bridge.sitl.delay` each way (a frame without a new state leaves the
+    and loss of :mod:`bridge.flight.link` each way (a frame without a new state leaves the
     controller idle and the observers see its last log). Returns the frames flown."""
     if link is not None and not link.identity:
         return _fly_delayed(ctrl, plant, injector, n, physics_ratio, observers, wire,

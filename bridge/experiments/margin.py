@@ -2,7 +2,7 @@
 
 For each controller (delta_N, the paper's delta_F, the reconfiguring one) the healthy
 paper case (30 s, the paper's disturbance, the reentry condition, ideal sensors unless
-``--sensors``) is flown in process through the link model of :mod:`bridge.sitl.delay`
+``--sensors``) is flown in process through the link model of :mod:`bridge.flight.link`
 with the same delay each way, d whole frames, no jitter or loss. The run holds at d when
 the true attitude stays within ``max_error_deg`` (1 deg) of the command on every axis
 after ``settle_s`` (5 s) and nothing diverges. The margin is the largest d that holds,
@@ -16,11 +16,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from bridge.campaign.accumulate import RunMetrics
 from bridge.experiments.loop import build_case, fly
-from bridge.experiments.spec import ExperimentSpec
 from bridge.files import write_json
-from bridge.sitl.delay import LinkSpec
+from bridge.flight.link import LinkSpec
+from bridge.flight.run_metrics import RunMetrics
+from bridge.flight.spec import ExperimentSpec
 from x33ftc_ctrl.aircraft import load_vehicle
 from x33ftc_ctrl.config import Config
 from x33ftc_ctrl.controller import NonFiniteMeasurementError

@@ -20,8 +20,8 @@ from typing import Any
 
 from bridge.experiments.loop import History, build_case, columns, fly
 from bridge.experiments.metrics import CaseResult, summarise
-from bridge.experiments.spec import CASES, ExperimentSpec
 from bridge.files import write_json
+from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import PLANTS
 from bridge.plants.faults import Fault
 from x33ftc_ctrl.aircraft import load_vehicle

@@ -9,7 +9,7 @@ import math
 from collections.abc import Sequence
 from typing import Protocol
 
-from bridge.experiments.spec import ExperimentSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import Fault
 from bridge.plants.jsbsim import JSBSimPlant, PlantState
 from bridge.plants.rigid import RigidBodyPlant

@@ -11,7 +11,7 @@ fault table of :mod:`bridge.plants.faults`, shared with the experiments and camp
                             # tactical, mems; the controller's fdo.sensors follows it
                             # unless [controller.fdo] names another than ideal
     sensor_seed = 0         # the sensors' noise seed
-    [link]                  # the link's delay, jitter and loss, each way (bridge.sitl.delay)
+    [link]                  # the link's delay, jitter and loss, each way (bridge.flight.link)
     down_frames = 0         # state to controller, whole frames; up_frames the other way
     jitter_frames = 0       # seeded, uniform 0..jitter_frames more
     loss_down = 0.0         # probability a state is lost; loss_up a command
@@ -39,8 +39,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from bridge.flight.link import LinkSpec
 from bridge.plants.faults import Fault, ScenarioError, check_flight
-from bridge.sitl.delay import LinkSpec
 
 
 @dataclass(frozen=True)
@@ -75,10 +75,11 @@ def _fault_from_table(raw: Any, where: str) -> Fault:
     for key in ("surface", "kind", "onset_s"):
         if key not in raw:
             raise ScenarioError(f"{where}: missing `{key}`")
-    def number(key: str, default: float | None = None) -> float | None:
-        v = raw.get(key, default)
-        if v is None:
-            return None
+
+    def number(key: str, default: float) -> float:
+        if key not in raw:
+            return default
+        v = raw[key]
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise ScenarioError(f"{where}: `{key}` must be a number, got {v!r}")
         return float(v)
@@ -87,11 +88,11 @@ def _fault_from_table(raw: Any, where: str) -> Fault:
     for key, v in (("surface", surface), ("kind", kind)):
         if not isinstance(v, str):
             raise ScenarioError(f"{where}: `{key}` must be a string, got {v!r}")
-    onset, end, ramp = number("onset_s"), number("end_s", math.inf), number("ramp_s", 0.0)
-    assert onset is not None and end is not None and ramp is not None
+    magnitude = number("magnitude", 0.0) if "magnitude" in raw else None
     try:
-        return Fault(surface=surface, kind=kind, onset_s=onset, end_s=end,
-                     magnitude=number("magnitude"), ramp_s=ramp)
+        return Fault(surface=surface, kind=kind, onset_s=number("onset_s", 0.0),
+                     end_s=number("end_s", math.inf), magnitude=magnitude,
+                     ramp_s=number("ramp_s", 0.0))
     except ScenarioError as exc:
         raise ScenarioError(f"{where}: {exc}") from None
 

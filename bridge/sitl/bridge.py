@@ -44,12 +44,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bridge.experiments.spec import ExperimentSpec
 from bridge.files import write_json
+from bridge.flight.link import LinkModel, LinkSpec
+from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.faults import FaultInjector, ScenarioError, check_flight
 from bridge.scenarios import Scenario, load_scenario
-from bridge.sitl.delay import LinkModel, LinkSpec
 from bridge.sitl.histogram import Histogram
 from bridge.sitl.injection import GroundStationFaults
 from bridge.sitl.link import ControllerLink
@@ -248,7 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
                     " scenario's)")
     ap.add_argument("--link", help="the link model as JSON, e.g. '{\"down_frames\": 2,"
                     " \"jitter_frames\": 1, \"loss_down\": 0.01, \"seed\": 3}'"
-                    " (bridge.sitl.delay; default: the scenario's [link], none)")
+                    " (bridge.flight.link; default: the scenario's [link], none)")
     ap.add_argument("--eta-amplitude", type=number_arg(0.0), default=1.0e3,
                     help="amplitude of the paper's disturbance [ft*lbf] (0 = off)")
     ap.add_argument("--resend-timeout", type=positive_arg, default=0.05,

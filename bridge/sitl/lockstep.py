@@ -8,7 +8,7 @@ is the :class:`x33ftc_ctrl.wait.Waiter`'s (by default it polls for a window lear
 observed waits and blocks when polling stops paying). Frame k's truth row is built and
 written after frame k+1's state has gone out, while the controller computes.
 
-With the link model on (``--link``, :mod:`bridge.sitl.delay`), each frame sends the state
+With the link model on (``--link``, :mod:`bridge.flight.link`), each frame sends the state
 that the model delivers then (none: the frame waits for nothing, the held command stays),
 and applies the newest command the model has let arrive: the controller process sees the
 very sequence of states its in-process twin sees.

@@ -6,7 +6,7 @@ busy CPU starts the frame on time, a halted one may wake a millisecond late. If 
 command arrives for ``--link-timeout`` seconds the link-loss failsafe engages: every
 surface is commanded to 0 deg (neutral), until commands return.
 
-With the link model (:mod:`bridge.sitl.delay`) each frame sends the state the model
+With the link model (:mod:`bridge.flight.link`) each frame sends the state the model
 delivers then, and a command the controller sends is applied at the frame the model lets
 it arrive; the latency in loop.json (``command_latency_ms_*``) then runs from the making of
 the state to the frame its command is applied, the model's delays and the network's own.

@@ -6,8 +6,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from bridge.flight.link import LinkSpec
 from bridge.plants.faults import Fault
-from bridge.sitl.delay import LinkSpec
 
 CASES: tuple[tuple[str, bool, bool], ...] = (
     ("healthy_normal", False, False),
@@ -50,7 +50,7 @@ class ExperimentSpec:
     sensor_seed: int = 0
     """JSBSim: the sensors' noise seed (and that of any sensor-fault noise burst)."""
     link: LinkSpec | None = None
-    """The link's delay, jitter and loss each way (bridge.sitl.delay); None: none."""
+    """The link's delay, jitter and loss each way (bridge.flight.link); None: none."""
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration_s) and self.duration_s > 0):

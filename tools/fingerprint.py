@@ -1,0 +1,129 @@
+"""A fingerprint of what the rig flies, for changes that must not change it (a refactor).
+
+Prints one JSON object: a SHA-256 (first 16 hex digits) of
+- the in-process history (every StepLog term, the plant's positions and condition) of five
+  configurations on JSBSim, 20 s, the paper's fault at 10 s: the paper's δ_F, reconfiguring
+  with WLS, WLS alone, isolation on, and reconfiguring on navigation sensors;
+- the rows (all but run_id, wall time, worker and retries) of the first 20 runs of three
+  campaigns (smoke, sensors-reconfig, manoeuvres), flown in this process;
+- with ``--sitl``, the controller log and the truth log (without its wall-clock columns)
+  of a lockstep SITL run of ``paper-fault-ftc`` (14 s; two processes over UDP);
+- with ``--experiments``, the results of ``experiment paper`` (both plants) and
+  ``experiment faults``.
+
+Run it before and after the change and compare the two lines:
+
+    .venv/bin/python tools/fingerprint.py [--sitl] [--experiments] > before.json
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+CONFIGS: dict[str, tuple[dict[str, dict[str, Any]], str]] = {
+    "paper_ftc": ({"ftc": {"enabled": True}}, "ideal"),
+    "reconfig_wls": ({"controller": {"allocation": "wls", "reconfigure": True}}, "ideal"),
+    "wls": ({"controller": {"allocation": "wls"}}, "ideal"),
+    "isolation": ({"fdi": {"enabled": True}}, "ideal"),
+    "navigation_reconfig": ({"controller": {"allocation": "wls", "reconfigure": True}},
+                            "navigation"),
+}
+
+
+def _h(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def in_process() -> dict[str, str]:
+    from bridge.experiments.loop import History, build_case, fly
+    from bridge.flight.spec import PAPER_FAULT, ExperimentSpec
+    from x33ftc_ctrl.aircraft import load_vehicle
+    from x33ftc_ctrl.config import Config
+
+    vehicle = load_vehicle()
+    out = {}
+    for name, (overlay, sensors) in CONFIGS.items():
+        cfg = Config().with_overrides(**overlay)
+        spec = ExperimentSpec(duration_s=20.0, sensors=sensors, sensor_seed=5)
+        ccfg, ctrl, plant, injector = build_case("jsbsim", cfg, spec, [PAPER_FAULT], vehicle)
+        hist = History("rft")
+        n = round(spec.duration_s * ccfg.controller.rate_hz)
+        fly(ctrl, plant, injector, n, spec.physics_ratio, [hist])
+        out[name] = _h(np.ascontiguousarray(hist.table(vehicle.surface_names)).tobytes())
+    return out
+
+
+def campaigns(n: int = 20) -> dict[str, str]:
+    from bridge.campaign.runner import fly_run
+    from bridge.campaign.spec import load_campaign
+    from bridge.campaign.store import VOLATILE
+
+    out = {}
+    for name in ("smoke", "sensors-reconfig", "manoeuvres"):
+        camp = load_campaign(name)
+        rows = []
+        for r in camp.runs[:n]:
+            row, _, _ = fly_run(r)
+            rows.append({k: v for k, v in row.items() if k not in VOLATILE})
+        out[name] = _h(json.dumps(rows, sort_keys=True, default=repr).encode())
+    return out
+
+
+def sitl() -> dict[str, str]:
+    from bridge.sitl.orchestrator import run
+
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "s"
+        rc, _ = run("paper-fault-ftc", "lockstep", out, extra_bridge=["--duration", "14"],
+                    figures=False, quiet=True, timeout_s=600)
+        assert rc == 0
+        # the truth log without its two wall-clock columns (period error, latency)
+        truth = [",".join(line.split(",")[:-2])
+                 for line in (out / "truth.csv").read_text().splitlines()]
+        return {"controller_csv": _h((out / "controller.csv").read_bytes()),
+                "truth_csv": _h("\n".join(truth).encode())}
+
+
+def experiments() -> dict[str, str]:
+    from bridge.experiments.faults import run_fault_experiment
+    from bridge.experiments.paper import run_experiment
+    from bridge.flight.spec import ExperimentSpec
+    from x33ftc_ctrl.config import load_config
+
+    cfg = load_config(None)
+    res = {}
+    with tempfile.TemporaryDirectory() as d:
+        for plant in ("rigid", "jsbsim"):
+            out = Path(d) / plant
+            run_experiment(plant, cfg, ExperimentSpec(), out, figures=False, quiet=True)
+            summary = json.loads((out / "summary.json").read_text())
+            for case in summary["cases"].values():
+                case.pop("wall_s", None)
+                case.pop("real_time_factor", None)
+            res[f"paper_{plant}"] = _h(json.dumps(summary["cases"], sort_keys=True).encode())
+        rows = run_fault_experiment(cfg, Path(d) / "faults", 30.0, figures=False)
+        res["faults"] = _h(json.dumps(rows, sort_keys=True, default=repr).encode())
+    return res
+
+
+def main() -> None:
+    out: dict[str, Any] = {"in_process": in_process(), "campaigns": campaigns()}
+    if "--sitl" in sys.argv:
+        out["sitl"] = sitl()
+    if "--experiments" in sys.argv:
+        out["experiments"] = experiments()
+    print(json.dumps(out, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main()
