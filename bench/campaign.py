@@ -44,8 +44,8 @@ from bridge.experiments.loop import build_case
 from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.jsbsim import JSBSimPlant
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import Controller
 
 DURATION_S = 8.0
 BENCH = {

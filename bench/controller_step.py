@@ -37,9 +37,9 @@ import x33ftc_ctrl
 from bridge.experiments.paper import run_case
 from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, Measurement
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import Controller, Measurement
 
 
 def record(seconds: float = 30.0) -> list[tuple[Measurement, float]]:

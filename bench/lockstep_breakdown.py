@@ -1,7 +1,7 @@
 """Benchmark: where a lockstep cycle's time goes, by wait strategy, pinning and load.
 
 Each case runs the two SITL processes (paper-fault-ftc, 250 Hz control, 1 kHz physics) in
-lockstep for ``--seconds`` with ``--trace`` on both (x33ftc_ctrl.cycletrace): every frame's
+lockstep for ``--seconds`` with ``--trace`` on both (x33ftc_ctrl.link.cycletrace): every frame's
 marks on the one clock of the machine. The cycle (the bridge's frame start to the next)
 is split along its critical path into
 
@@ -50,7 +50,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from _load import Load, cores  # noqa: E402
 
-from x33ftc_ctrl.cycletrace import load  # noqa: E402
+from x33ftc_ctrl.link.cycletrace import load  # noqa: E402
 
 PARTS = ("bridge_encode", "to_ctrl", "ctrl_decode", "ctrl_step", "ctrl_encode", "to_bridge",
          "bridge_decode", "jsbsim", "bridge_rest")
@@ -65,7 +65,7 @@ def run_case(case: str, seconds: float, out: Path) -> dict[str, Any]:
     strategy, _, pin = name.partition("-pin-")
     out.mkdir(parents=True, exist_ok=True)
     ctrl = subprocess.Popen(
-        [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0", "--spin-us",
+        [sys.executable, "-m", "x33ftc_ctrl.process.node", "--listen", "127.0.0.1:0", "--spin-us",
          "1000", "--wait", strategy, "--trace", str(out / "ctrl.trace"), *nice],
         stdout=subprocess.PIPE, text=True, cwd=ROOT)
     assert ctrl.stdout is not None

@@ -16,7 +16,7 @@ In one run:
       ``lockstep_ratio_of_ceiling`` the share of it reached; ``lockstep_overhead_us`` is
       what each cycle spends beyond those (encoding, decoding, logging, the other system
       calls; ``bench/lockstep_breakdown.py`` splits it). ``lockstep_wait_*`` say how the
-      processes waited (x33ftc_ctrl.wait);
+      processes waited (x33ftc_ctrl.link.wait);
   (c) real time at 250 Hz (1 kHz physics) and at 1 kHz (1 kHz physics) for ``--rt-seconds``:
       p99 period error, deadline-miss fraction, real-time factor;
   (d) resident memory of each process over ``--rss-hours`` of simulated time in lockstep,
@@ -58,9 +58,9 @@ from controller_step import record, step_times_us  # noqa: E402
 import x33ftc_ctrl  # noqa: E402
 from bridge.plants.jsbsim import JSBSimPlant  # noqa: E402
 from bridge.sitl.orchestrator import run  # noqa: E402
-from x33ftc_ctrl.config import Config  # noqa: E402
-from x33ftc_ctrl.controller import Controller  # noqa: E402
-from x33ftc_ctrl.process import set_niceness  # noqa: E402
+from x33ftc_ctrl.data.config import Config  # noqa: E402
+from x33ftc_ctrl.law.controller import Controller  # noqa: E402
+from x33ftc_ctrl.process.common import set_niceness  # noqa: E402
 
 STATE_BYTES, COMMAND_BYTES = 319, 93
 
@@ -129,7 +129,8 @@ def rss_kb(pid: int) -> int:
 
 def memory_soak(hours: float, out: Path) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
-    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.process.node",
+                             "--listen", "127.0.0.1:0",
                              "--log", str(out / "controller.csv")], stdout=subprocess.PIPE,
                             text=True)
     assert ctrl.stdout is not None

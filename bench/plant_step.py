@@ -20,8 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _calibration import calibration_us
 
 from bridge.plants.jsbsim import JSBSimPlant
-from x33ftc_ctrl.aircraft import default_root
-from x33ftc_ctrl.sensorspec import profiles
+from x33ftc_ctrl.data.aircraft import default_root
+from x33ftc_ctrl.data.sensorspec import profiles
 
 
 def sensor_costs(rounds: int = 80, steps: int = 250) -> dict[str, float]:

@@ -12,7 +12,9 @@ import numpy as np
 from bridge.files import writable_dir
 from bridge.plants.jsbsim import JSBSimPlant
 from bridge.plants.sensors import PSF_TO_PA
-from x33ftc_ctrl.process import (
+from x33ftc_ctrl.data.sensorspec import profiles
+from x33ftc_ctrl.link.wait import STRATEGIES
+from x33ftc_ctrl.process.common import (
     SEED_ARG,
     SPIN_ARG,
     SYSID_ARG,
@@ -22,8 +24,6 @@ from x33ftc_ctrl.process import (
     positive_arg,
     rt_priority_arg,
 )
-from x33ftc_ctrl.sensorspec import profiles
-from x33ftc_ctrl.wait import STRATEGIES
 
 
 def _info(_: argparse.Namespace) -> int:
@@ -55,14 +55,14 @@ def _info(_: argparse.Namespace) -> int:
 def _experiment(args: argparse.Namespace) -> int:
     from bridge.experiments.paper import run_experiment
     from bridge.flight.spec import ExperimentSpec
-    from x33ftc_ctrl.config import ConfigError, load_config
+    from x33ftc_ctrl.data.config import ConfigError, load_config
 
     try:
         cfg = load_config(args.config)
         if args.rate is not None:
             cfg = cfg.with_overrides(controller={"rate_hz": args.rate})
-        from x33ftc_ctrl.aircraft import load_vehicle
-        from x33ftc_ctrl.controller import check_profile
+        from x33ftc_ctrl.data.aircraft import load_vehicle
+        from x33ftc_ctrl.law.controller import check_profile
 
         check_profile(cfg, load_vehicle())
         spec = ExperimentSpec(duration_s=args.duration, physics_ratio=args.physics_ratio,
@@ -111,7 +111,7 @@ def _given(args: argparse.Namespace, *names: str) -> list[str]:
 def _run(args: argparse.Namespace) -> int:
     from bridge.plants.faults import ScenarioError
     from bridge.sitl.orchestrator import RunError, run
-    from x33ftc_ctrl.config import ConfigError
+    from x33ftc_ctrl.data.config import ConfigError
 
     extra = _given(args, "physics_ratio", "duration", "link_timeout", "resend_timeout",
                    "spin_us", "nice", "wait", "rt_priority")

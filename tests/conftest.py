@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 # The paper, Section 4: X-33 reentry inertia (slug*ft^2).
 J0_PAPER = np.array(

@@ -1,4 +1,4 @@
-"""The actuator model of the observer (x33ftc_ctrl.actuator) against JSBSim's actuators, and
+"""The actuator model of the observer (x33ftc_ctrl.law.actuator) against JSBSim's actuators, and
 what it changes: a commanded attitude change is no fault any more."""
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ import pytest
 from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter
 from bridge.plants.jsbsim import JSBSimPlant
-from x33ftc_ctrl.actuator import actuator_init, actuator_params, actuator_step
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.actuator import actuator_init, actuator_params, actuator_step
+from x33ftc_ctrl.law.controller import Controller
 
 
 def _steps(k: int, j: int) -> float:

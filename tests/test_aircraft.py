@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from x33ftc_ctrl.aircraft import default_root
+from x33ftc_ctrl.data.aircraft import default_root
 
 ROOT = default_root()
 BAD = re.compile(r"unknown|not found|could not|does not exist|error|warning", re.IGNORECASE)

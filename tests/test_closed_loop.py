@@ -11,13 +11,13 @@ from bridge.experiments.paper import run_case
 from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import reentry_condition
 from bridge.plants.rigid import RigidBodyPlant
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, Measurement
-from x33ftc_ctrl.dsc import virtual_control
-from x33ftc_ctrl.fdo import fdo_check, fdo_init, fdo_propagate, threshold_bound
-from x33ftc_ctrl.kinematics import Kinematics, attitude_from_reentry
-from x33ftc_ctrl.vec import as_mat3, as_vec3, inv3, matvec
-from x33ftc_ctrl.vehicle import Vehicle, qbar_psf_from_pa
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import Controller, Measurement
+from x33ftc_ctrl.law.dsc import virtual_control
+from x33ftc_ctrl.law.fdo import fdo_check, fdo_init, fdo_propagate, threshold_bound
+from x33ftc_ctrl.law.kinematics import Kinematics, attitude_from_reentry
+from x33ftc_ctrl.law.vec import as_mat3, as_vec3, inv3, matvec
+from x33ftc_ctrl.law.vehicle import Vehicle, qbar_psf_from_pa
 
 CASE = {name: (fault, ftc) for name, fault, ftc in CASES}
 

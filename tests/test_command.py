@@ -1,4 +1,4 @@
-"""The command profile and its filter (x33ftc_ctrl.command C1-C6, x33ftc_ctrl.profile): the
+"""The command profile and its filter (x33ftc_ctrl.law.command C1-C6, x33ftc_ctrl.data.profile): the
 filter's limits and convergence, ramps, holds, reversals, a ground station's override, the
 angle-of-attack schedule, and every bad profile refused with the key, the value and what
 is allowed (exit 2 and nothing written from the command line)."""
@@ -15,17 +15,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.command import (
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, ConfigError, from_dict
+from x33ftc_ctrl.data.profile import CommandParams, command_from_raw
+from x33ftc_ctrl.law.command import (
     CommandState,
     command_init,
     command_override,
     command_step,
     schedule_value,
 )
-from x33ftc_ctrl.config import Config, ConfigError, from_dict
-from x33ftc_ctrl.controller import Controller, check_profile
-from x33ftc_ctrl.profile import CommandParams, command_from_raw
+from x33ftc_ctrl.law.controller import Controller, check_profile
 
 DT = 1.0 / 250.0
 R = math.radians

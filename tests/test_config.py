@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from x33ftc_ctrl.config import Config, ConfigError, load_config
-from x33ftc_ctrl.kinematics import Kinematics
+from x33ftc_ctrl.data.config import Config, ConfigError, load_config
+from x33ftc_ctrl.law.kinematics import Kinematics
 
 REPO = Path(__file__).resolve().parents[1]
 

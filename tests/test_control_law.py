@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from x33ftc_ctrl.allocation import allocate, pseudo_inverse_apply, torque
-from x33ftc_ctrl.dsc import DscParams, DscState, dsc_step
-from x33ftc_ctrl.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
-from x33ftc_ctrl.ftc import compensation_torque
-from x33ftc_ctrl.kinematics import Kinematics
-from x33ftc_ctrl.vec import finite, inv3
+from x33ftc_ctrl.law.allocation import allocate, pseudo_inverse_apply, torque
+from x33ftc_ctrl.law.dsc import DscParams, DscState, dsc_step
+from x33ftc_ctrl.law.fdo import FdoState, fdo_check, fdo_init, fdo_propagate, threshold_bound
+from x33ftc_ctrl.law.ftc import compensation_torque
+from x33ftc_ctrl.law.kinematics import Kinematics
+from x33ftc_ctrl.law.vec import finite, inv3
 
 J = ((1.0, 0.0, 0.0), (0.0, 2.0, 0.0), (0.0, 0.0, 3.0))
 

@@ -11,13 +11,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from x33ftc_ctrl.actuator import actuator_init, actuator_params, actuator_step
-from x33ftc_ctrl.allocation import torque
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, ControllerError, Measurement
-from x33ftc_ctrl.kinematics import attitude_from_reentry
-from x33ftc_ctrl.vec import add, as_mat3, cross, matvec, sub
-from x33ftc_ctrl.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.actuator import actuator_init, actuator_params, actuator_step
+from x33ftc_ctrl.law.allocation import torque
+from x33ftc_ctrl.law.controller import Controller, ControllerError, Measurement
+from x33ftc_ctrl.law.kinematics import attitude_from_reentry
+from x33ftc_ctrl.law.vec import add, as_mat3, cross, matvec, sub
+from x33ftc_ctrl.law.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
 
 
 def _meas(gamma: tuple[float, float, float] = (0.0, 0.0, 0.0),
@@ -61,7 +61,7 @@ def test_limits_are_respected_and_saturation_reported(vehicle: Vehicle) -> None:
 def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
     """Regression guard: with the paper's observer (fdo.actuators = 'command') the FDO model
     uses the deflection after limiting; with the actuator model, what the actuators reach
-    from it over the frame (x33ftc_ctrl.actuator), never the unlimited one."""
+    from it over the frame (x33ftc_ctrl.law.actuator), never the unlimited one."""
     c = Controller(Config().with_overrides(fdo={"actuators": "command"}))
     m = _meas(omega=(0.05, -0.05, 0.02))
     log = c.step(m, 0.0)

@@ -20,7 +20,7 @@ from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.plants.faults import KINDS, Fault, FaultInjector, ScenarioError
 from bridge.plants.jsbsim import JSBSimPlant
 from bridge.scenarios import Scenario, scenario_from_dict
-from x33ftc_ctrl.aircraft import load_vehicle
+from x33ftc_ctrl.data.aircraft import load_vehicle
 
 VEHICLE = load_vehicle()
 SURFACES = VEHICLE.surface_names

@@ -1,4 +1,4 @@
-"""Fault isolation and estimation (x33ftc_ctrl.fdi) on synthetic torque residuals, and on
+"""Fault isolation and estimation (x33ftc_ctrl.law.fdi) on synthetic torque residuals, and on
 JSBSim through the controller."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from x33ftc_ctrl.fdi import (
+from x33ftc_ctrl.law.fdi import (
     CLASS_BIAS,
     CLASS_HARDOVER,
     CLASS_LOE,

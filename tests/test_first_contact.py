@@ -209,7 +209,7 @@ def test_the_version_and_the_shipped_names_can_be_asked_for() -> None:
     assert res.returncode == 0, res.stderr
     from bridge.campaign.spec import shipped_campaigns
     from bridge.scenarios import shipped_scenarios
-    from x33ftc_ctrl.sensorspec import profiles
+    from x33ftc_ctrl.data.sensorspec import profiles
 
     for name in [*shipped_scenarios(), *shipped_campaigns(), *profiles()]:
         assert name in res.stdout

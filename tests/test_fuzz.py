@@ -16,7 +16,7 @@ from pathlib import Path
 from pymavlink.dialects.v20 import common as mavlink
 
 from tests.test_gcs import ROOT, free_port
-from x33ftc_ctrl.wire import CommandFrame, Packer, StateFrame
+from x33ftc_ctrl.codec.wire import CommandFrame, Packer, StateFrame
 
 N_PER_PORT = 100_000
 
@@ -63,7 +63,7 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
     gcs.settimeout(10)
     bridge_port = free_port()
     ctrl = subprocess.Popen(
-        [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0", "--gcs",
+        [sys.executable, "-m", "x33ftc_ctrl.process.node", "--listen", "127.0.0.1:0", "--gcs",
          f"127.0.0.1:{gcs.getsockname()[1]}", "--log", str(tmp_path / "controller.csv")],
         stdout=subprocess.PIPE, text=True, cwd=ROOT)
     assert ctrl.stdout is not None

@@ -26,8 +26,8 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.plants.faults import Fault, FaultInjector
 from tests.test_sitl import _csv
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.gcs import (
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.process.gcs import (
     PARAMS,
     FailureRefusedError,
     Verifier,
@@ -338,9 +338,9 @@ class _Station:
     and a clock the test moves; frames come from a real controller step."""
 
     def __init__(self, key: bytes | None = None, allow_unsigned_reads: bool = False) -> None:
-        from x33ftc_ctrl.controller import Controller
-        from x33ftc_ctrl.gcs import GroundStation
-        from x33ftc_ctrl.wire import StateFrame, measurement
+        from x33ftc_ctrl.codec.wire import StateFrame, measurement
+        from x33ftc_ctrl.law.controller import Controller
+        from x33ftc_ctrl.process.gcs import GroundStation
 
         self.now = 0.0
         self.vsock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -677,8 +677,8 @@ def test_the_ground_station_is_served_during_lockstep(tmp_path: Path) -> None:
 
 
 def test_isolation_statustext() -> None:
-    from x33ftc_ctrl.controller import Controller, Measurement
-    from x33ftc_ctrl.gcs.messages import fdi_text
+    from x33ftc_ctrl.law.controller import Controller, Measurement
+    from x33ftc_ctrl.process.gcs.messages import fdi_text
 
     log = Controller().step(Measurement((1.0, 0.0, 0.0, 0.0), (1000.0, 0.0, 50.0),
                                         (0.0, 0.0, 0.0), 5000.0, 2.0, 40000.0), 0.0)
@@ -701,10 +701,10 @@ def test_isolation_statustext() -> None:
 
 
 def test_each_isolation_is_announced_once_over_the_link() -> None:
-    from x33ftc_ctrl.controller import Controller, Measurement
-    from x33ftc_ctrl.gcs.outbox import Outbox
-    from x33ftc_ctrl.gcs.telemetry import Telemetry
-    from x33ftc_ctrl.wire import StateFrame
+    from x33ftc_ctrl.codec.wire import StateFrame
+    from x33ftc_ctrl.law.controller import Controller, Measurement
+    from x33ftc_ctrl.process.gcs.outbox import Outbox
+    from x33ftc_ctrl.process.gcs.telemetry import Telemetry
 
     gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     gcs.bind(("127.0.0.1", 0))

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bridge.plants.jsbsim import JSBSimPlant
-from x33ftc_ctrl.kinematics import (
+from x33ftc_ctrl.law.kinematics import (
     R1,
     R2,
     KinematicsSingularError,

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from tests.test_gcs import ROOT, free_port, read_columns
-from x33ftc_ctrl.gcs import PARAMS
+from x33ftc_ctrl.process.gcs import PARAMS
 
 MAVPROXY = shutil.which("mavproxy.py", path=str(Path(sys.executable).parent))
 MAVLOGDUMP = shutil.which("mavlogdump.py", path=str(Path(sys.executable).parent))

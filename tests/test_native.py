@@ -16,10 +16,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 _PROBE = """
 import hashlib, sys
-import x33ftc_ctrl, x33ftc_ctrl.controller as c
+import x33ftc_ctrl, x33ftc_ctrl.law.controller as c
 from bridge.experiments.paper import run_case
 from bridge.flight.spec import ExperimentSpec
-from x33ftc_ctrl.config import Config
+from x33ftc_ctrl.data.config import Config
 spec = ExperimentSpec(duration_s=12.0, physics_ratio=2)
 cfg = Config().with_overrides(controller={"allocation": sys.argv[2]})
 res = run_case(sys.argv[1], cfg, spec, "fault_ftc", True, True)
@@ -40,7 +40,7 @@ def _probe(plant: str, pure: bool, allocation: str) -> list[str]:
                                                    ("jsbsim", "pseudo-inverse"),
                                                    ("jsbsim", "wls")])
 def test_compiled_and_interpreted_runs_are_identical(plant: str, allocation: str) -> None:
-    if "controller" not in x33ftc_ctrl.COMPILED:
+    if "law.controller" not in x33ftc_ctrl.COMPILED:
         pytest.skip("x33ftc_ctrl is not compiled here (make native builds it)")
     compiled, pure = _probe(plant, False, allocation), _probe(plant, True, allocation)
     assert compiled[0].endswith(".so") and pure[0].endswith("controller.py")
@@ -52,21 +52,22 @@ def test_compiled_and_interpreted_runs_are_identical(plant: str, allocation: str
 def test_a_stale_extension_is_refused(tmp_path: Path) -> None:
     """A source newer than its compiled module: the package will not import it."""
     pkg = tmp_path / "x33ftc_ctrl"
-    pkg.mkdir()
+    (pkg / "law").mkdir(parents=True)
     (pkg / "__init__.py").write_text((ROOT / "x33ftc_ctrl" / "__init__.py").read_text())
-    ext = pkg / "dsc.cpython-311-x86_64-linux-gnu.so"
+    (pkg / "law" / "__init__.py").write_text("")
+    ext = pkg / "law" / "dsc.cpython-311-x86_64-linux-gnu.so"
     ext.write_bytes(b"")
-    src = pkg / "dsc.py"
+    src = pkg / "law" / "dsc.py"
     src.write_text("X = 1\n")
     os.utime(ext, (1_000_000, 1_000_000))
     env = {**os.environ, "X33FTC_PURE": "0", "PYTHONPATH": str(tmp_path)}
     r = subprocess.run([sys.executable, "-c", "import x33ftc_ctrl"], cwd=tmp_path, env=env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode != 0
-    assert "older than their sources: dsc" in r.stderr and "build_native" in r.stderr
+    assert "older than their sources: law.dsc" in r.stderr and "build_native" in r.stderr
     # with X33FTC_PURE=1 the source is imported instead
     env["X33FTC_PURE"] = "1"
-    r = subprocess.run([sys.executable, "-c", "import x33ftc_ctrl.dsc as d; print(d.X)"],
+    r = subprocess.run([sys.executable, "-c", "import x33ftc_ctrl.law.dsc as d; print(d.X)"],
                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "1"
@@ -78,7 +79,7 @@ def _records_built_whole() -> list[tuple[str, int, str, int]]:
     import ast
 
     out = []
-    for path in sorted([*(ROOT / "x33ftc_ctrl").glob("*.py"), *(ROOT / "bridge").rglob("*.py")]):
+    for path in sorted([*(ROOT / "x33ftc_ctrl").rglob("*.py"), *(ROOT / "bridge").rglob("*.py")]):
         for node in ast.walk(ast.parse(path.read_text())):
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
                     and node.func.attr == "__new__" and isinstance(node.func.value, ast.Name)

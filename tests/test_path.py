@@ -1,4 +1,4 @@
-"""The flight-path terms (x33ftc_ctrl.path) against JSBSim: the force model equals JSBSim's
+"""The flight-path terms (x33ftc_ctrl.law.path) against JSBSim: the force model equals JSBSim's
 aerodynamic forces, the predicted gamma_dot = R2 omega + f_path matches the derivative of
 the truth, and the healthy vehicle's steady angle-of-attack error goes with them (the
 paper's R2 kept selectable, and shown both ways)."""
@@ -13,10 +13,10 @@ import pytest
 from bridge.experiments.paper import run_case
 from bridge.flight.spec import ExperimentSpec
 from bridge.plants.jsbsim import FT_TO_M, JSBSimPlant
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.forces import ForceModel
-from x33ftc_ctrl.kinematics import R2
-from x33ftc_ctrl.path import path_params, path_rates
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.forces import ForceModel
+from x33ftc_ctrl.law.kinematics import R2
+from x33ftc_ctrl.law.path import path_params, path_rates
 
 LBF = 4.4482216152605
 PSF = LBF / FT_TO_M**2
@@ -94,7 +94,7 @@ def test_the_healthy_steady_aoa_error_with_and_without_the_path_terms(
 def test_the_drag_turns_nothing() -> None:
     """The drag acts along the velocity: f_path is the same with it or without it (the
     controller passes 0 and saves its lookup)."""
-    from x33ftc_ctrl.kinematics import euler_to_quat
+    from x33ftc_ctrl.law.kinematics import euler_to_quat
 
     pp = path_params(34019.0)
     for att, v in [((0.3, 0.5, 0.02), (2400.0, 40.0, 600.0)), ((-0.7, 0.1, -0.05),

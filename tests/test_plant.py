@@ -9,7 +9,7 @@ import pytest
 
 from bridge.plants.jsbsim import JSBSimPlant, PlantError
 from tests.conftest import J0_PAPER
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 MOMENTS = ("moments/l-total-lbsft", "moments/m-total-lbsft", "moments/n-total-lbsft")
 AERO_MOMENTS = ("moments/l-aero-lbsft", "moments/m-aero-lbsft", "moments/n-aero-lbsft")
@@ -143,7 +143,7 @@ def test_bad_inputs_are_clear_errors(tmp_path) -> None:
 def test_missing_property_is_named_at_load(tmp_path) -> None:
     import shutil
 
-    from x33ftc_ctrl.aircraft import default_root
+    from x33ftc_ctrl.data.aircraft import default_root
 
     shutil.copytree(default_root() / "aircraft", tmp_path / "aircraft")
     xml = tmp_path / "aircraft" / "x33" / "x33.xml"
@@ -233,7 +233,7 @@ def test_controller_model_of_the_clean_moment_equals_jsbsims(
 ) -> None:
     """The controller's nominal aerodynamic moment (read from the same aircraft functions)
     against the moment JSBSim flies, surfaces at zero, at several attitudes and rates."""
-    from x33ftc_ctrl.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.vehicle import BasicMomentModel
 
     p = JSBSimPlant(initial_attitude_deg=att)
     for a, w in zip("pqr", pqr, strict=True):
@@ -250,7 +250,7 @@ def test_controller_model_of_the_clean_moment_equals_jsbsims(
 
 
 def test_fast_B_lookup_equals_the_reference(vehicle: Vehicle) -> None:
-    from x33ftc_ctrl.vehicle import EffectivenessLookup
+    from x33ftc_ctrl.law.vehicle import EffectivenessLookup
 
     fast = EffectivenessLookup(vehicle)
     for qbar, mach, aoa in ((260.8, 7.88, 4.0), (100.0, 3.0, -5.0), (500.0, 13.0, 45.0),

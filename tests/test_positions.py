@@ -1,6 +1,6 @@
 """Measured surface positions (beyond the paper): the bridge sends them in
 ACTUATOR_OUTPUT_STATUS (375), and with ``fdo.position_monitor`` a position away from the
-actuator model's (x33ftc_ctrl.actuator A5) is a detection too. The wire encoding against
+actuator model's (x33ftc_ctrl.law.actuator A5) is a detection too. The wire encoding against
 pymavlink's, both parse paths, no alarm on a healthy run, a fault the residual cannot see
 caught at once, and the lockstep run bit for bit the in-process one."""
 
@@ -19,15 +19,15 @@ from bridge.plants.faults import Fault
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.controller import Controller, ControllerError
-from x33ftc_ctrl.wire import (
+from x33ftc_ctrl.codec.wire import (
     Packer,
     StateFrame,
     decode_state,
     iter_frames,
     parse_state_datagram,
 )
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.controller import Controller, ControllerError
 
 POS = (1.5, -2.25, 6.625, 6.375, 0.0, -0.125, 3.0, -30.0)  # exact in float32
 

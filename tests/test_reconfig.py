@@ -15,9 +15,9 @@ from bridge.plants.faults import Fault
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.controller import Controller
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.controller import Controller
 
 NAMES = load_vehicle().surface_names
 RECONF = {"controller": {"allocation": "wls", "reconfigure": True}, "ftc": {"enabled": False}}
@@ -159,7 +159,7 @@ def test_the_reconfiguring_controller_tells_the_class_with_its_probe(
         fault: Fault, cls: str, k: float | None, offset: float | None) -> None:
     """After the probe on the held surface, the class and the estimate are right: each kind
     on the paper's surface, its left twin stuck, an inboard elevon lost."""
-    from x33ftc_ctrl.fdi import CLASS_NAMES
+    from x33ftc_ctrl.law.fdi import CLASS_NAMES
 
     res = _fly(fault, Config().with_overrides(**RECONF), seconds=16.0)
     t, iso = res.col("t_s"), res.col("fdi_isolated")
@@ -176,7 +176,7 @@ def test_the_reconfiguring_controller_tells_the_class_with_its_probe(
 def test_the_reconfiguring_controller_tells_the_rudders_apart_with_its_probe() -> None:
     """The two rudders' columns are identical: without the probe a stuck rudder is only
     ever ambiguous; probed apart (fdi I9, I10), the stuck one is named, the other never."""
-    from x33ftc_ctrl.fdi import CLASS_NAMES
+    from x33ftc_ctrl.law.fdi import CLASS_NAMES
 
     fault = Fault("lvr", "stuck", 10.0, magnitude=5.0)
     plain = _fly(fault, Config().with_overrides(ftc={"enabled": False}, **ISOLATE),

@@ -29,11 +29,11 @@ from bridge.plants.jsbsim import JSBSimPlant, PlantError
 from bridge.scenarios import load_scenario, scenario_from_dict
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.gcs import parse_inject_failure
-from x33ftc_ctrl.gcs.failure import FailureRefusedError
-from x33ftc_ctrl.sensorspec import load_profile, profiles
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.data.sensorspec import load_profile, profiles
+from x33ftc_ctrl.process.gcs import parse_inject_failure
+from x33ftc_ctrl.process.gcs.failure import FailureRefusedError
 
 DEG = math.pi / 180.0
 

@@ -22,7 +22,7 @@ from bridge.flight.spec import ExperimentSpec
 from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.impair import ImpairedLink, via_impaired_link
-from x33ftc_ctrl.wire import CommandFrame, Packer, StateFrame
+from x33ftc_ctrl.codec.wire import CommandFrame, Packer, StateFrame
 
 DURATION = "14"  # seconds: past the fault at 10 s and its detection
 
@@ -157,7 +157,7 @@ def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
     loop = summary["loop"]
     assert rc == 0 and loop["control_cycles"] == 2500
     # the bridge raised its priority where this system allows it (as a child process can)
-    allowed = subprocess.run([sys.executable, "-c", "from x33ftc_ctrl.node import"
+    allowed = subprocess.run([sys.executable, "-c", "from x33ftc_ctrl.process.node import"
                               " set_niceness; print(set_niceness(-10))"],
                              capture_output=True, text=True, check=True, timeout=60)
     assert loop["nice"] == int(allowed.stdout)
@@ -194,7 +194,8 @@ def _free_port() -> int:
 
 
 def _start_ctrl(log: Path) -> tuple[subprocess.Popen, str]:
-    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+    ctrl = subprocess.Popen([sys.executable, "-m", "x33ftc_ctrl.process.node",
+                             "--listen", "127.0.0.1:0",
                              "--log", str(log)], stdout=subprocess.PIPE, text=True)
     assert ctrl.stdout is not None
     return ctrl, ctrl.stdout.readline().split()[-1]
@@ -377,7 +378,7 @@ def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
         run("paper-healthy", "lockstep", tmp_path / "x", extra_bridge=["--rate", "500"])
 
 
-@pytest.mark.parametrize("module", ["bridge.sitl.bridge", "x33ftc_ctrl.node"])
+@pytest.mark.parametrize("module", ["bridge.sitl.bridge", "x33ftc_ctrl.process.node"])
 def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
     args = [sys.executable, "-m", module, "--spin-us", "-5", "--listen", "127.0.0.1:0"]
     if module == "bridge.sitl.bridge":

@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tests.conftest import J0_PAPER, PAPER_SURFACE_ORDER
-from x33ftc_ctrl.aircraft import default_root, load_vehicle
-from x33ftc_ctrl.vehicle import BasicMomentModel, Vehicle, VehicleDataError
+from x33ftc_ctrl.data.aircraft import default_root, load_vehicle
+from x33ftc_ctrl.law.vehicle import BasicMomentModel, Vehicle, VehicleDataError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -92,8 +92,8 @@ def test_missing_table_is_named(tmp_path: Path) -> None:
 def test_vehicle_module_does_not_import_jsbsim() -> None:
     code = (
         "import sys\n"
-        "import x33ftc_ctrl.aircraft, x33ftc_ctrl.vehicle, x33ftc_ctrl.kinematics\n"
-        "x33ftc_ctrl.aircraft.load_vehicle()\n"
+        "import x33ftc_ctrl.data.aircraft, x33ftc_ctrl.law.vehicle, x33ftc_ctrl.law.kinematics\n"
+        "x33ftc_ctrl.data.aircraft.load_vehicle()\n"
         "bad = [m for m in sys.modules if m.split('.')[0] in ('jsbsim', 'bridge')]\n"
         "print(bad)\n"
     )
@@ -115,7 +115,7 @@ def test_vehicle_data_from_an_installed_wheel(tmp_path: Path) -> None:
         assert "x33ftc_ctrl/data/aircraft/x33/reentry.xml" in zf.namelist()
         zf.extractall(site)
     code = (
-        "import x33ftc_ctrl.aircraft as v\n"
+        "import x33ftc_ctrl.data.aircraft as v\n"
         "V = v.load_vehicle()\n"
         "print(v.__file__)\n"
         "print(V.root)\n"
@@ -140,8 +140,8 @@ def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) ->
     import re
     import shutil
 
-    from x33ftc_ctrl import vehicle as vehicle_mod
-    from x33ftc_ctrl.vehicle import EffectivenessLookup
+    from x33ftc_ctrl.law import vehicle as vehicle_mod
+    from x33ftc_ctrl.law.vehicle import EffectivenessLookup
 
     shutil.copytree(default_root() / "aircraft", tmp_path / "aircraft")
     xml = tmp_path / "aircraft" / "x33" / "x33.xml"

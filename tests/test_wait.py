@@ -1,4 +1,4 @@
-"""The lockstep wait strategies (x33ftc_ctrl.wait) on real loopback sockets.
+"""The lockstep wait strategies (x33ftc_ctrl.link.wait) on real loopback sockets.
 
 What a wait returns and when the adaptive rule switches depend only on whether the answer
 was already queued when the poll window closed, which these tests decide themselves: no
@@ -10,7 +10,7 @@ import socket
 
 import pytest
 
-from x33ftc_ctrl.wait import EPOCH, FALL_THROUGH, HOLD_MIN, STRATEGIES, Waiter, wait_arg
+from x33ftc_ctrl.link.wait import EPOCH, FALL_THROUGH, HOLD_MIN, STRATEGIES, Waiter, wait_arg
 
 
 @pytest.fixture()

@@ -13,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pymavlink.dialects.v20 import common as mavlink
 
-from x33ftc_ctrl.wire import (
+from x33ftc_ctrl.codec.wire import (
     HIL_SENSOR_FIELDS,
     CommandFrame,
     CrcError,
@@ -215,7 +215,7 @@ def test_binary_log_round_trips_exactly_and_in_chunks(tmp_path) -> None:
 
     import numpy as np
 
-    from x33ftc_ctrl.binlog import BinaryLog, convert
+    from x33ftc_ctrl.codec.binlog import BinaryLog, convert
 
     rng = np.random.default_rng(5)
     rows = rng.normal(size=(1234, 3)) * [1.0, 1e-7, 1e9]
@@ -258,7 +258,7 @@ def test_histogram_quantiles_within_a_tenth_of_a_percent() -> None:
 def test_kernel_drops_account_for_every_datagram_of_a_flood() -> None:
     """read + kernel_drops == sent on a socket that overflows (its queue holds few datagrams
     and nobody reads until the flood is over); a socket that never overflowed counts 0."""
-    from x33ftc_ctrl.udp import kernel_drops, udp_socket
+    from x33ftc_ctrl.link.udp import kernel_drops, udp_socket
 
     rx = udp_socket(("127.0.0.1", 0), rcvbuf=4096)
     tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.allocation import pseudo_inverse_apply
-from x33ftc_ctrl.vehicle import qbar_psf_from_pa
-from x33ftc_ctrl.wls import WlsError, wls_allocate
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.law.allocation import pseudo_inverse_apply
+from x33ftc_ctrl.law.vehicle import qbar_psf_from_pa
+from x33ftc_ctrl.law.wls import WlsError, wls_allocate
 
 
 def _problem(rng: np.random.Generator, m: int = 8) -> dict:
@@ -118,7 +118,7 @@ def test_bad_input_is_refused_by_name() -> None:
 def test_under_saturation_it_does_better_than_clipping_the_pseudo_inverse() -> None:
     """The clipped pseudo-inverse is a feasible point, so the optimum is never worse; on
     saturated problems it is mostly much better in torque."""
-    from x33ftc_ctrl.allocation import allocate
+    from x33ftc_ctrl.law.allocation import allocate
 
     rng = np.random.default_rng(11)
     better = 0

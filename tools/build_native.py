@@ -1,7 +1,9 @@
-"""Compile the controller's hot modules with mypyc, in place (``make`` runs this).
+"""Compile the controller's per-frame path with mypyc, in place (``make`` runs this).
 
-The same sources run interpreted or compiled; the compiled extension modules sit next to
-the ``.py`` files (``x33ftc_ctrl/<module>.cpython-*.so``, ignored by git) and take
+The build compiles every module of the wings in ``WINGS`` (``x33ftc_ctrl/law/``,
+``x33ftc_ctrl/codec/``): the folder is the list. The same sources run interpreted or
+compiled; the compiled extension modules sit next to the ``.py`` files
+(``x33ftc_ctrl/law/<module>.cpython-*.so``, ignored by git) and take
 precedence on import. ``x33ftc_ctrl/__init__.py`` refuses stale ones (a source newer than
 its extension) with a message naming this script, and ``X33FTC_PURE=1`` makes the package
 import its sources instead.
@@ -20,15 +22,19 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "x33ftc_ctrl"
-# the per-frame path: control law, tables, codec, log buffer
-MODULES = ("vec", "kinematics", "dsc", "fdo", "ftc", "allocation", "vehicle", "controller",
-           "wire", "binlog", "wls", "fdi", "steplog", "actuator", "path", "command", "forces",
-           "reallocation")
+# the wings of the per-frame path: the control law and the vehicle's tables; the frame codec
+# and the binary log
+WINGS = ("law", "codec")
+
+
+def sources() -> list[Path]:
+    """Every module of the compiled wings, ``__init__`` aside."""
+    return sorted(p for w in WINGS for p in (ROOT / PACKAGE / w).glob("*.py")
+                  if p.name != "__init__.py")
 
 
 def compiled_files() -> list[Path]:
-    pkg = ROOT / PACKAGE
-    out = [p for m in MODULES for p in pkg.glob(f"{m}.*.so")]
+    out = [p for w in WINGS for p in (ROOT / PACKAGE / w).glob("*.so")]
     return out + list(ROOT.glob(f"{PACKAGE}__mypyc.*.so"))
 
 
@@ -44,12 +50,13 @@ def build() -> None:
 
     os.chdir(ROOT)
     clean()
+    srcs = sources()
     setup(
         name="x33ftc-native",
         packages=[],
         py_modules=[],
         ext_modules=mypycify(
-            [f"{PACKAGE}/{m}.py" for m in MODULES], opt_level="3", group_name=PACKAGE,
+            [str(p.relative_to(ROOT)) for p in srcs], opt_level="3", group_name=PACKAGE,
         ),
         script_args=["build_ext", "--inplace", "--build-temp", "build/native",
                      "--build-lib", "build/native-lib"],
@@ -59,10 +66,10 @@ def build() -> None:
     # from the sources just read, so stamp them now for the package's staleness check
     for p in built:
         os.utime(p)
-    if len(built) != len(MODULES) + 1:
-        sys.exit(f"build_native: expected {len(MODULES) + 1} extension files, found "
+    if len(built) != len(srcs) + 1:
+        sys.exit(f"build_native: expected {len(srcs) + 1} extension files, found "
                  f"{[p.name for p in built]}")
-    print(f"compiled {len(MODULES)} modules of {PACKAGE} with mypyc")
+    print(f"compiled {len(srcs)} modules of {PACKAGE} ({', '.join(WINGS)}) with mypyc")
 
 
 # what a failed build's first error means, most specific first: (pattern, cause, way on)
@@ -110,7 +117,7 @@ if __name__ == "__main__":
         log = Path(sys.argv[2])
         sys.exit(explain(log.read_text(errors="replace") if log.exists() else "", str(log)))
     elif sys.argv[1:] == ["--sources"]:
-        print(" ".join(f"{PACKAGE}/{m}.py" for m in MODULES))
+        print(" ".join(str(p.relative_to(ROOT)) for p in sources()))
     elif sys.argv[1:]:
         sys.exit(f"usage: {sys.argv[0]} [--clean] (got {sys.argv[1:]})")
     else:

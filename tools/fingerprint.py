@@ -47,8 +47,8 @@ def _h(data: bytes) -> str:
 def in_process() -> dict[str, str]:
     from bridge.experiments.loop import History, build_case, fly
     from bridge.flight.spec import PAPER_FAULT, ExperimentSpec
-    from x33ftc_ctrl.aircraft import load_vehicle
-    from x33ftc_ctrl.config import Config
+    from x33ftc_ctrl.data.aircraft import load_vehicle
+    from x33ftc_ctrl.data.config import Config
 
     vehicle = load_vehicle()
     out = {}
@@ -98,7 +98,7 @@ def experiments() -> dict[str, str]:
     from bridge.experiments.faults import run_fault_experiment
     from bridge.experiments.paper import run_experiment
     from bridge.flight.spec import ExperimentSpec
-    from x33ftc_ctrl.config import load_config
+    from x33ftc_ctrl.data.config import load_config
 
     cfg = load_config(None)
     res = {}

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from bridge.plants.faults import KINDS
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 PLANT_KINDS = {"jsbsim": KINDS, "rigid": ("loe",)}
 """Fault kinds each plant applies (the rigid plant has effectiveness only)."""

@@ -19,7 +19,7 @@ import numpy as np
 from bridge.campaign.plotting import roc_axes, save
 from bridge.campaign.report_manoeuvres import median as _median
 from bridge.flight.run_metrics import SCALES, detection_rates, false_alarm_rates
-from x33ftc_ctrl.sensorspec import SENSOR_TARGETS
+from x33ftc_ctrl.data.sensorspec import SENSOR_TARGETS
 
 Block = tuple[Any, ...]
 Rate = Callable[[int, int], str]

@@ -45,7 +45,7 @@ def rerun(d: Path, run_id: str, out: Path) -> int:
     res = CaseResult(run_id, cols, table, row, 0.0)
     write_csv(res, out / f"{run_id}.csv")
     from bridge.experiments.figures import plot_case
-    from x33ftc_ctrl.aircraft import load_vehicle
+    from x33ftc_ctrl.data.aircraft import load_vehicle
 
     plot_case(res, out, load_vehicle().surface_names, None if r.kind == "none" else r.onset_s)
     diff = {k: {"recorded": recorded.get(k), "rerun": clean(row.get(k))} for k in METRIC_NAMES

@@ -28,7 +28,7 @@ from typing import Any
 
 from bridge.campaign.axes import Axis, CampaignError, FaultCase, axis, check_keys, number
 from bridge.plants.sensors import SENSOR_KINDS
-from x33ftc_ctrl.sensorspec import SENSOR_TARGETS, profiles
+from x33ftc_ctrl.data.sensorspec import SENSOR_TARGETS, profiles
 
 RIG_KEYS = {"sensors", "link", "sensor_faults"}
 LINK_KEYS = {"delay_frames", "jitter_frames", "loss"}

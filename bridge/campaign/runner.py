@@ -25,12 +25,12 @@ from bridge.flight.link import LinkSpec
 from bridge.flight.run_metrics import RunMetrics
 from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import FaultInjector
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import NonFiniteMeasurementError
-from x33ftc_ctrl.kinematics import KinematicsSingularError
-from x33ftc_ctrl.steplog import StepLog
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import NonFiniteMeasurementError
+from x33ftc_ctrl.law.kinematics import KinematicsSingularError
+from x33ftc_ctrl.law.steplog import StepLog
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 _VEHICLE: list[Vehicle] = []
 

@@ -96,10 +96,10 @@ from bridge.campaign.manoeuvre import (
 from bridge.campaign.rig import RIG_KEYS, rig_axes, rig_name, sensor_fault_cases
 from bridge.plants.faults import BIAS_LIMIT_DEG, Fault, ScenarioError
 from bridge.scenarios import initial_conditions
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config, ConfigError
-from x33ftc_ctrl.controller import check_profile
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.controller import check_profile
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 MAGNITUDE_KINDS = ("loe", "bias", "stuck")
 TOP_KEYS = {"name", "description", "plant", "duration_s", "rate_hz", "physics_ratio", "seed",

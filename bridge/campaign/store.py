@@ -84,13 +84,13 @@ def versions() -> dict[str, str]:
     aircraft data and JSBSim."""
     import bridge
     import x33ftc_ctrl
-    from x33ftc_ctrl.aircraft import load_vehicle
+    from x33ftc_ctrl.data.aircraft import load_vehicle
 
     ctrl_dir, bridge_dir = Path(x33ftc_ctrl.__file__).parent, Path(bridge.__file__).parent
     h = hashlib.sha256()
-    # the flight software, the ground floor (plants, faults, the flight record, the link
-    # model, the run metrics), the closed loop and the campaign's runner
-    code = (sorted(ctrl_dir.glob("*.py")) + sorted((bridge_dir / "plants").glob("*.py"))
+    # the flight software (all five wings), the ground floor (plants, faults, the flight
+    # record, the link model, the run metrics), the closed loop and the campaign's runner
+    code = (sorted(ctrl_dir.rglob("*.py")) + sorted((bridge_dir / "plants").glob("*.py"))
             + sorted((bridge_dir / "flight").glob("*.py"))
             + [bridge_dir / "experiments" / "loop.py", bridge_dir / "campaign" / "runner.py"])
     for p in code:

@@ -8,7 +8,7 @@ apart). Each fault is flown by
 
 - ``delta_N``: the paper's normal controller (no compensation), pseudo-inverse allocation;
 - ``delta_F``: the paper's scheme, delta_N + delta_C from Td;
-- ``reconfig``: detection, then isolation and estimation (x33ftc_ctrl.fdi), then the
+- ``reconfig``: detection, then isolation and estimation (x33ftc_ctrl.law.fdi), then the
   held surface and its estimated fault torque in the WLS allocation (no delta_C).
 
 For each run: Td, the isolation time and whether it named the right surface (or the
@@ -36,10 +36,10 @@ from bridge.experiments.paper import run_case
 from bridge.files import write_json
 from bridge.flight.spec import ExperimentSpec
 from bridge.plants.faults import CLASS_OF_KIND, Fault
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
-from x33ftc_ctrl.steplog import surfaces_of
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.fdi import CLASS_NAMES, ISOLATED_AMBIGUOUS
+from x33ftc_ctrl.law.steplog import surfaces_of
 
 ONSET_S = 10.0
 READ_AFTER_S = 2.5

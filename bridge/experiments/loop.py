@@ -14,12 +14,7 @@ from bridge.flight.spec import ExperimentSpec
 from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
 from bridge.plants.faults import Fault, FaultInjector
 from bridge.plants.sensors import controller_sensors
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Controller, Measurement
-from x33ftc_ctrl.kinematics import Kinematics
-from x33ftc_ctrl.steplog import StepLog, log_columns, log_scales, log_values
-from x33ftc_ctrl.vehicle import Vehicle
-from x33ftc_ctrl.wire import (
+from x33ftc_ctrl.codec.wire import (
     CommandFrame,
     Packer,
     controls_from_deflections,
@@ -28,7 +23,12 @@ from x33ftc_ctrl.wire import (
     round_trip_state,
     time_usec,
 )
-from x33ftc_ctrl.wire import measurement as wire_measurement
+from x33ftc_ctrl.codec.wire import measurement as wire_measurement
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import Controller, Measurement
+from x33ftc_ctrl.law.kinematics import Kinematics
+from x33ftc_ctrl.law.steplog import StepLog, log_columns, log_scales, log_values
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 
 def case_config(cfg: Config, plant: str, ftc: bool, spec: ExperimentSpec) -> Config:

@@ -21,10 +21,10 @@ from bridge.files import write_json
 from bridge.flight.link import LinkSpec
 from bridge.flight.run_metrics import RunMetrics
 from bridge.flight.spec import ExperimentSpec
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import NonFiniteMeasurementError
-from x33ftc_ctrl.kinematics import KinematicsSingularError
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import NonFiniteMeasurementError
+from x33ftc_ctrl.law.kinematics import KinematicsSingularError
 
 CONTROLLERS: dict[str, tuple[dict[str, dict[str, Any]], bool]] = {
     "delta_N": ({}, False),

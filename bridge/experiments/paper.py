@@ -24,9 +24,9 @@ from bridge.files import write_json
 from bridge.flight.spec import CASES, ExperimentSpec
 from bridge.plants.adapters import PLANTS
 from bridge.plants.faults import Fault
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 
 def run_case(

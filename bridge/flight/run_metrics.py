@@ -20,10 +20,10 @@
 - ``recovered``: max \\|e_i\\| over t ≥ t_f + settle_s is <= max_error_deg on every axis,
   and the run did not diverge;
 - ``diverged``: \\|e_i\\| > divergence_deg or a non-finite state; the run stops there;
-- isolation (x33ftc_ctrl.fdi): ``isolated_surface`` the first surface named alone ("" if
+- isolation (x33ftc_ctrl.law.fdi): ``isolated_surface`` the first surface named alone ("" if
   none), ``isolation_right`` whether it is the failed one (None on healthy runs and
   without an isolation), ``isolation_s`` its time after t_f, ``isolated_class`` the class
-  given to it at the last frame naming it alone (``x33ftc_ctrl.fdi.CLASS_NAMES``; "" if
+  given to it at the last frame naming it alone (``x33ftc_ctrl.law.fdi.CLASS_NAMES``; "" if
   none), ``isolated_wrong_frames`` the frames naming any other surface (on a healthy run:
   any surface);
 - on a sensor profile other than ``ideal`` every error e_i is the true attitude's (the
@@ -42,8 +42,8 @@ import math
 from typing import Any
 
 from bridge.plants.faults import FaultInjector
-from x33ftc_ctrl.fdi import CLASS_NAMES
-from x33ftc_ctrl.steplog import StepLog
+from x33ftc_ctrl.law.fdi import CLASS_NAMES
+from x33ftc_ctrl.law.steplog import StepLog
 
 SCALES = (0.5, 0.75, 1.0, 1.5, 2.0)
 DEG = 180.0 / math.pi

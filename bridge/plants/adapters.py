@@ -14,11 +14,11 @@ from bridge.plants.faults import Fault
 from bridge.plants.jsbsim import JSBSimPlant, PlantState
 from bridge.plants.rigid import RigidBodyPlant
 from bridge.plants.sensors import Measured, SensorFaults
-from x33ftc_ctrl.config import Config
-from x33ftc_ctrl.controller import Measurement
-from x33ftc_ctrl.kinematics import attitude_from_reentry
-from x33ftc_ctrl.vehicle import Vehicle, qbar_psf_from_pa
-from x33ftc_ctrl.wire import StateFrame, air_data_mach, time_usec
+from x33ftc_ctrl.codec.wire import StateFrame, air_data_mach, time_usec
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.controller import Measurement
+from x33ftc_ctrl.law.kinematics import attitude_from_reentry
+from x33ftc_ctrl.law.vehicle import Vehicle, qbar_psf_from_pa
 
 DEG = 180.0 / math.pi
 PLANTS = ("rigid", "jsbsim")
@@ -26,7 +26,7 @@ PLANTS = ("rigid", "jsbsim")
 
 def state_frame(m: Measured, positions: tuple[float, ...] = ()) -> StateFrame:
     """What the bridge sends for what the sensors measured, ``m`` (the wire contract of
-    x33ftc_ctrl.wire), with the measured surface ``positions`` if any."""
+    x33ftc_ctrl.codec.wire), with the measured surface ``positions`` if any."""
     return tuple.__new__(StateFrame, (time_usec(m.t_s), m.q_nb, m.v_body_m_s, m.omega_rad_s,
                                       m.alt_m, m.qbar_pa, m.pressure_pa, m.temperature_k,
                                       positions, m.accel_m_s2))

@@ -35,14 +35,14 @@ from dataclasses import dataclass
 from typing import Protocol
 
 from bridge.plants.sensors import SENSOR_KINDS
-from x33ftc_ctrl.sensorspec import SENSOR_TARGETS
-from x33ftc_ctrl.vehicle import Surface
+from x33ftc_ctrl.data.sensorspec import SENSOR_TARGETS
+from x33ftc_ctrl.law.vehicle import Surface
 
 KINDS = ("loe", "stuck", "floating", "hardover", "bias")
 """Surface fault kinds."""
 CLASS_OF_KIND = {"loe": "loe", "stuck": "stuck", "floating": "loe", "hardover": "hardover",
                  "bias": "bias"}
-"""The class fault isolation should give each kind (x33ftc_ctrl.fdi.CLASS_NAMES): a
+"""The class fault isolation should give each kind (x33ftc_ctrl.law.fdi.CLASS_NAMES): a
 floating surface trails at 0 deg and gives no moment, which is a loss with k = 0."""
 
 

@@ -18,10 +18,10 @@ from typing import NamedTuple
 import jsbsim
 
 from bridge.plants.sensors import FT_TO_M, PSF_TO_PA, Measured, SensorReader
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.kinematics import euler_to_quat, reentry_attitude
-from x33ftc_ctrl.sensorspec import SensorProfile, load_profile, sensors_dir
-from x33ftc_ctrl.vehicle import Vehicle, VehicleDataError
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.sensorspec import SensorProfile, load_profile, sensors_dir
+from x33ftc_ctrl.law.kinematics import euler_to_quat, reentry_attitude
+from x33ftc_ctrl.law.vehicle import Vehicle, VehicleDataError
 
 _STATE_PROPERTIES = (
     "simulation/sim-time-sec",

@@ -14,10 +14,10 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from x33ftc_ctrl.allocation import BMatrix, torque
-from x33ftc_ctrl.kinematics import R2
-from x33ftc_ctrl.vec import Vec3, add, as_mat3, cross, inv3, matvec, scale, sub
-from x33ftc_ctrl.vehicle import Vehicle
+from x33ftc_ctrl.law.allocation import BMatrix, torque
+from x33ftc_ctrl.law.kinematics import R2
+from x33ftc_ctrl.law.vec import Vec3, add, as_mat3, cross, inv3, matvec, scale, sub
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 
 def paper_eta(omega: Sequence[float], t_s: float, amplitude: float = 1.0e3,

@@ -34,8 +34,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from x33ftc_ctrl.kinematics import euler_to_quat
-from x33ftc_ctrl.sensorspec import SENSOR_TARGETS, SensorProfile
+from x33ftc_ctrl.data.sensorspec import SENSOR_TARGETS, SensorProfile
+from x33ftc_ctrl.law.kinematics import euler_to_quat
 
 FT_TO_M = 0.3048
 PSF_TO_PA = 4.4482216152605 / FT_TO_M**2

@@ -17,7 +17,7 @@ fault table of :mod:`bridge.plants.faults`, shared with the experiments and camp
     loss_down = 0.0         # probability a state is lost; loss_up a command
     seed = 0
     [controller]            # overrides of the controller configuration, by section
-    command = { ... }       # the command profile (x33ftc_ctrl.profile), as any section
+    command = { ... }       # the command profile (x33ftc_ctrl.data.profile), as any section
     ftc = { enabled = true }
     [[fault]]
     surface = "rft"         # a surface of aircraft/x33, or a sensor: gyro_x|y|z, accel_x|y|z
@@ -58,7 +58,7 @@ class Scenario:
 
 def initial_conditions() -> list[str]:
     """The initial-condition files of aircraft/x33 (every XML there but the aircraft's)."""
-    from x33ftc_ctrl.aircraft import aircraft_file
+    from x33ftc_ctrl.data.aircraft import aircraft_file
 
     here = aircraft_file().parent
     return sorted(p.stem for p in here.glob("*.xml") if p.stem != here.name)
@@ -117,7 +117,7 @@ def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
     if ic not in initial_conditions():
         raise ScenarioError(f"{where}: `initial_condition` must be one of"
                             f" {', '.join(initial_conditions())}, got {ic!r}")
-    from x33ftc_ctrl.sensorspec import profiles
+    from x33ftc_ctrl.data.sensorspec import profiles
 
     sensors = data.get("sensors", "ideal")
     if sensors not in profiles():
@@ -131,7 +131,7 @@ def scenario_from_dict(data: dict[str, Any], where: str) -> Scenario:
         link = LinkSpec.from_dict(data.get("link", {}), where)
     except ValueError as exc:
         raise ScenarioError(str(exc)) from None
-    from x33ftc_ctrl.aircraft import load_vehicle
+    from x33ftc_ctrl.data.aircraft import load_vehicle
 
     check_flight(faults, load_vehicle().surfaces, float(duration), where)
     return Scenario(str(data.get("name", where)), str(data.get("description", "")),

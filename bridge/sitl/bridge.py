@@ -1,7 +1,7 @@
 """``x33-bridge``: JSBSim (X-33), the simulation clock and fault injection, as a process.
 
 Each control frame it sends the state datagram (ODOMETRY + HIL_SENSOR, see
-:mod:`x33ftc_ctrl.wire`) to the controller and applies the HIL_ACTUATOR_CONTROLS it gets
+:mod:`x33ftc_ctrl.codec.wire`) to the controller and applies the HIL_ACTUATOR_CONTROLS it gets
 back. Two timing modes:
 
 - ``lockstep``: JSBSim steps only when the bridge holds the command echoing the current
@@ -10,7 +10,7 @@ back. Two timing modes:
   with an error naming the frame. Commands for older frames (stale) are ignored and
   counted, never applied. The bridge waits for the command as ``--wait`` says (by default
   it polls for a window learnt from the observed waits, capped at ``--spin-us``, and blocks
-  when polling stops paying: see :mod:`x33ftc_ctrl.wait`), and writes each frame's truth
+  when polling stops paying: see :mod:`x33ftc_ctrl.link.wait`), and writes each frame's truth
   row while the controller computes the next one.
 - ``realtime``: frame k starts at t0 + k * period (absolute deadlines: no accumulated
   drift); the latest valid command is held (zero-order hold). Late frames count as deadline
@@ -56,9 +56,11 @@ from bridge.sitl.link import ControllerLink
 from bridge.sitl.lockstep import LinkError, run_lockstep
 from bridge.sitl.realtime import run_realtime
 from bridge.sitl.truth import truth_log
-from x33ftc_ctrl.cycletrace import BRIDGE_MARKS, CycleTrace
-from x33ftc_ctrl.mavcmd import COMP_AUTOPILOT, shutdown_command
-from x33ftc_ctrl.process import (
+from x33ftc_ctrl.data.sensorspec import profiles
+from x33ftc_ctrl.link.cycletrace import BRIDGE_MARKS, CycleTrace
+from x33ftc_ctrl.link.mavcmd import COMP_AUTOPILOT, shutdown_command
+from x33ftc_ctrl.link.wait import STRATEGIES, Waiter, wait_arg
+from x33ftc_ctrl.process.common import (
     SEED_ARG,
     SPIN_ARG,
     Parser,
@@ -73,8 +75,6 @@ from x33ftc_ctrl.process import (
     spin_seconds,
     stop_on_signals,
 )
-from x33ftc_ctrl.sensorspec import profiles
-from x33ftc_ctrl.wait import STRATEGIES, Waiter, wait_arg
 
 
 class Bridge:
@@ -260,10 +260,10 @@ def build_parser() -> argparse.ArgumentParser:
                          " after the state is sent (lockstep; the adaptive window's cap),"
                          " before each deadline (realtime; at least 200). Default 2000")
     ap.add_argument("--wait", choices=STRATEGIES, default="adaptive",
-                    help="lockstep: how to wait for the command (see x33ftc_ctrl.wait;"
+                    help="lockstep: how to wait for the command (see x33ftc_ctrl.link.wait;"
                          " default adaptive)")
     ap.add_argument("--trace", help="lockstep: write when each frame reached each point of"
-                    " the cycle here (x33ftc_ctrl.cycletrace)")
+                    " the cycle here (x33ftc_ctrl.link.cycletrace)")
     ap.add_argument("--link-timeout", type=positive_arg, default=0.2,
                     help="realtime: failsafe after this many seconds without a command")
     ap.add_argument("--rt-priority", type=rt_priority_arg, default=10,

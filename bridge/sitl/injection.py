@@ -1,6 +1,6 @@
 """Faults a ground station asks for, turned into faults of the flight model.
 
-The controller forwards each MAV_CMD_INJECT_FAILURE it gets (:mod:`x33ftc_ctrl.gcs`) to
+The controller forwards each MAV_CMD_INJECT_FAILURE it gets (:mod:`x33ftc_ctrl.process.gcs`) to
 the bridge. At the next frame boundary :meth:`GroundStationFaults.apply` turns the queued
 requests into faults starting then, the injector applies every fault to JSBSim, and only
 then is each request acknowledged (MAV_RESULT_ACCEPTED, or the refusal's result).
@@ -14,7 +14,7 @@ from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.plants.faults import Fault, FaultInjector
 from bridge.sitl.link import ControllerLink
-from x33ftc_ctrl.gcs import FailureRefusedError, parse_inject_failure
+from x33ftc_ctrl.process.gcs import FailureRefusedError, parse_inject_failure
 
 
 class GroundStationFaults:

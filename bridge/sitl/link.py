@@ -1,7 +1,7 @@
 """The bridge's end of the UDP link to the controller, and the MAVLink log of it.
 
 :class:`ControllerLink` owns the socket: it sends the state datagram (ODOMETRY +
-HIL_SENSOR, :mod:`x33ftc_ctrl.wire`) and the bridge's own messages, and reads what comes
+HIL_SENSOR, :mod:`x33ftc_ctrl.codec.wire`) and the bridge's own messages, and reads what comes
 back. Only the controller's address is heard; from it, valid HIL_ACTUATOR_CONTROLS are
 returned, MAV_CMD_INJECT_FAILURE requests are queued for the next frame, and a shutdown
 command stops the run. Everything else is counted (``counters``, loop.json's keys; see
@@ -21,10 +21,7 @@ from typing import Any, BinaryIO
 
 from pymavlink.dialects.v20 import common as mavlink
 
-from x33ftc_ctrl.mavcmd import COMP_BRIDGE, command_long, is_shutdown, packed
-from x33ftc_ctrl.process import parse_hostport
-from x33ftc_ctrl.udp import kernel_drops, udp_socket
-from x33ftc_ctrl.wire import (
+from x33ftc_ctrl.codec.wire import (
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_ID,
     Packer,
@@ -34,6 +31,9 @@ from x33ftc_ctrl.wire import (
     iter_frames,
     parse_command_datagram,
 )
+from x33ftc_ctrl.link.mavcmd import COMP_BRIDGE, command_long, is_shutdown, packed
+from x33ftc_ctrl.link.udp import kernel_drops, udp_socket
+from x33ftc_ctrl.process.common import parse_hostport
 
 
 class TLog:

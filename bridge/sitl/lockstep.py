@@ -4,7 +4,7 @@ frame's ``time_usec``; there are no wall-clock waits.
 A frame whose command does not arrive within ``--resend-timeout`` is resent; after
 ``--max-resends`` resends the run stops with :class:`LinkError` naming the frame. Commands
 for older frames (stale) are ignored and counted, never applied. The wait for the command
-is the :class:`x33ftc_ctrl.wait.Waiter`'s (by default it polls for a window learnt from the
+is the :class:`x33ftc_ctrl.link.wait.Waiter`'s (by default it polls for a window learnt from the
 observed waits and blocks when polling stops paying). Frame k's truth row is built and
 written after frame k+1's state has gone out, while the controller computes.
 
@@ -21,7 +21,7 @@ from array import array
 from typing import TYPE_CHECKING, Any
 
 from bridge.sitl.truth import truth_row
-from x33ftc_ctrl.wire import deflections_from_controls
+from x33ftc_ctrl.codec.wire import deflections_from_controls
 
 if TYPE_CHECKING:
     from bridge.sitl.bridge import Bridge

@@ -28,10 +28,10 @@ from bridge.files import writable_dir, write_json
 from bridge.plants.faults import check_flight
 from bridge.plants.sensors import controller_sensors
 from bridge.scenarios import Scenario, load_scenario
-from x33ftc_ctrl.aircraft import load_vehicle
-from x33ftc_ctrl.config import Config, load_config
-from x33ftc_ctrl.controller import check_profile
-from x33ftc_ctrl.process import die_with_parent
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, load_config
+from x33ftc_ctrl.law.controller import check_profile
+from x33ftc_ctrl.process.common import die_with_parent
 
 
 class RunError(RuntimeError):
@@ -152,12 +152,12 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     if cfg.fdo.position_monitor:  # the controller needs the measured surface positions
         extra_bridge.append("--surface-positions")
     if gcs:
-        from x33ftc_ctrl.process import parse_gcs
+        from x33ftc_ctrl.process.common import parse_gcs
 
         parse_gcs(gcs)
     writable_dir(out, "--out")
     (out / "controller.toml").write_text(config_toml(cfg))
-    ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.node", "--listen", "127.0.0.1:0",
+    ctrl_cmd = [sys.executable, "-m", "x33ftc_ctrl.process.node", "--listen", "127.0.0.1:0",
                 "--config", str(out / "controller.toml"), "--log", str(out / "controller.csv")]
     if gcs:
         ctrl_cmd += ["--gcs", gcs]

@@ -19,11 +19,11 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from bridge.sitl.truth import truth_row
-from x33ftc_ctrl.wire import deflections_from_controls
+from x33ftc_ctrl.codec.wire import deflections_from_controls
 
 if TYPE_CHECKING:
     from bridge.sitl.bridge import Bridge
-    from x33ftc_ctrl.wire import StateFrame
+    from x33ftc_ctrl.codec.wire import StateFrame
 
 
 def _send(b: Bridge, sf: StateFrame, k: int, sent_at: dict[int, tuple[int, float]],

@@ -1,6 +1,6 @@
 """``truth.csv``: one row per frame of what the flight model did (state, commands received
 and applied, surface positions, effectiveness, failsafe, timing), written through the
-binary log buffer of :mod:`x33ftc_ctrl.binlog`."""
+binary log buffer of :mod:`x33ftc_ctrl.codec.binlog`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from bridge.plants.jsbsim import PlantState
-from x33ftc_ctrl.binlog import BinaryLog
+from x33ftc_ctrl.codec.binlog import BinaryLog
 
 DEG = 180.0 / math.pi
 

@@ -1,0 +1,144 @@
+"""The sensor profiles of ``aircraft/<name>/sensors/<profile>/x33-sensors.xml``, as the
+flight software reads them (no ``jsbsim`` import).
+
+A profile is one JSBSim ``<system>`` of ``<gyro>``, ``<accelerometer>`` and ``<sensor>``
+components (aircraft/x33/README.md, "Sensors"); the flight model flies it (the plant puts
+the profile's folder on JSBSim's systems path) and the controller reads from the same
+file what its observer must allow for: each rate gyro's white-noise sigma, bias, drift
+rate and quantisation step (:class:`GyroSpec`). One description serves both.
+
+``ideal`` holds no gyro: its rates are the truth, and every term is 0.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from functools import lru_cache
+from pathlib import Path
+from typing import NamedTuple
+
+from x33ftc_ctrl.data.aircraft import aircraft_file
+from x33ftc_ctrl.law.vehicle import VehicleDataError
+
+SYSTEM_FILE = "x33-sensors.xml"
+GYRO_AXES = ("x", "y", "z")
+GYROS = ("gyro_x", "gyro_y", "gyro_z")
+ACCELS = ("accel_x", "accel_y", "accel_z")
+SENSOR_TARGETS = GYROS + ACCELS
+"""The sensors a fault can name: the rate gyros (roll, pitch, yaw rate) and the
+accelerometers, body axes."""
+
+
+class GyroSpec(NamedTuple):
+    """One rate gyro as the profile gives it [rad/s]; 0 where the profile has none."""
+
+    sigma: float
+    """Standard deviation of its white noise, per sample."""
+    bias: float
+    drift_rate: float
+    """[rad/s per s]"""
+    step: float
+    """Quantisation step (span / 2^bits); JSBSim truncates toward the minimum, so the
+    error lies in [-step, 0]."""
+    lag_rad_s: float
+    """Bandwidth of its first-order lag (0: none)."""
+
+
+IDEAL_GYRO = GyroSpec(0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+class SensorProfile(NamedTuple):
+    name: str
+    gyros: tuple[GyroSpec, GyroSpec, GyroSpec]
+    noisy: tuple[str, ...]
+    """The components with noise (each gets its own seed: ``<name>/randomseed``)."""
+    components: tuple[str, ...]
+    """Every component's output property, in file order."""
+
+
+def sensors_dir(root: Path | None = None, name: str = "x33") -> Path:
+    return aircraft_file(root, name).parent / "sensors"
+
+
+def profiles(root: Path | None = None, name: str = "x33") -> list[str]:
+    """The profiles shipped with the aircraft (folders holding an ``x33-sensors.xml``)."""
+    return list(_profiles(sensors_dir(root, name)))
+
+
+@lru_cache(maxsize=8)
+def _profiles(d: Path) -> tuple[str, ...]:
+    """Read once per folder: a configuration checks its profile at every validation (a
+    ground station's every PARAM_SET)."""
+    return tuple(sorted(p.parent.name for p in d.glob(f"*/{SYSTEM_FILE}")))
+
+
+def profile_file(profile: str, root: Path | None = None, name: str = "x33") -> Path:
+    path = sensors_dir(root, name) / profile / SYSTEM_FILE
+    if not path.is_file():
+        raise VehicleDataError(f"unknown sensor profile {profile!r}; profiles are"
+                               f" {', '.join(profiles(root, name))}")
+    return path
+
+
+def _number(el: ET.Element, tag: str, where: str) -> float:
+    sub = el.find(tag)
+    if sub is None:
+        return 0.0
+    try:
+        x = float((sub.text or "").strip())
+    except ValueError:
+        raise VehicleDataError(f"{where}: <{tag}> is not a number: {sub.text!r}") from None
+    if not math.isfinite(x):
+        raise VehicleDataError(f"{where}: <{tag}> is not finite: {x!r}")
+    return x
+
+
+def _gyro(el: ET.Element, where: str) -> GyroSpec:
+    noise = el.find("noise")
+    sigma = 0.0
+    if noise is not None:
+        if (noise.get("variation"), noise.get("distribution")) != ("ABSOLUTE", "GAUSSIAN"):
+            raise VehicleDataError(f"{where}: a gyro's noise must be ABSOLUTE and GAUSSIAN"
+                                   " (the observer bounds it in rad/s)")
+        sigma = _number(el, "noise", where)
+    step = 0.0
+    q = el.find("quantization")
+    if q is not None:
+        bits = _number(q, "bits", where)
+        step = (_number(q, "max", where) - _number(q, "min", where)) / 2.0 ** bits
+    return GyroSpec(abs(sigma), _number(el, "bias", where), _number(el, "drift_rate", where),
+                    step, _number(el, "lag", where))
+
+
+def load_profile(profile: str, root: Path | None = None, name: str = "x33") -> SensorProfile:
+    """Parse a profile; a missing or malformed element is a VehicleDataError naming it.
+    Parsed once per file (the controller derives its terms again at every
+    reconfiguration)."""
+    return _load(profile_file(profile, root, name), profile)
+
+
+@lru_cache(maxsize=16)
+def _load(path: Path, profile: str) -> SensorProfile:
+    try:
+        top = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise VehicleDataError(f"{path}: not valid XML ({exc})") from None
+    gyros = dict.fromkeys(GYRO_AXES, IDEAL_GYRO)
+    noisy: list[str] = []
+    comps: list[str] = []
+    for ch in top.findall("channel"):
+        for el in ch:
+            nm = el.get("name", "")
+            if not nm.startswith("sensors/"):
+                raise VehicleDataError(f"{path}: component {nm!r} must be named sensors/...")
+            comps.append(nm)
+            if el.find("noise") is not None:
+                noisy.append(nm)
+            if el.tag == "gyro":
+                ax = nm.removeprefix("sensors/gyro-")
+                if ax not in gyros:
+                    raise VehicleDataError(f"{path}: gyro {nm!r} is not sensors/gyro-x|y|z")
+                gyros[ax] = _gyro(el, f"{path}: {nm}")
+    g = tuple(gyros[a] for a in GYRO_AXES)
+    return SensorProfile(profile, (g[0], g[1], g[2]), tuple(noisy), tuple(comps))

@@ -1,0 +1,158 @@
+"""Nonlinear fault detection observer with adaptive thresholds (Eq. 6-8).
+
+| symbol      | eq. | meaning                                                   | unit    | shape |
+|-------------|-----|-----------------------------------------------------------|---------|-------|
+| omega_hat   | 6   | estimated body rates                                      | rad/s   | (3,)  |
+| omega_tilde | 7   | residual omega - omega_hat                                | rad/s   | (3,)  |
+| lam         | 6   | observer poles lambda_i                                   | 1/s     | (3,)  |
+| eps_bar     | 7   | adaptive threshold                                        | rad/s   | (3,)  |
+| bound       | 7   | input of the threshold filter (J^-1 eta_bar)_i            | rad/s^2 | (3,)  |
+| T0, Td      | 8   | arming time, detection time                               | s       | -     |
+| noise       | N1  | measurement-noise term of the threshold                   | rad/s   | (3,)  |
+| sigma, q, d | N1  | gyro noise sigma per sample, quantisation step, drift     | rad/s   | (3,)  |
+| tau         | N2  | gyro lag time constant (1 / bandwidth)                    | s       | (3,)  |
+
+Observer (Eq. 6): omega_hat_dot = -lam (omega_hat - omega) + f, with the model
+f = J^-1 (-omega x J omega + B delta + M_aero). delta (``fdo.actuators``): 'model', the
+deflection the surfaces reach over the frame by the actuator model of
+x33ftc_ctrl.law.actuator (A1-A4: aircraft/x33's lag, rate limit and position limits), the
+default; 'command', the paper's "deflection commanded after limiting", which leaves
+B (delta_commanded - delta_reached) in the residual whenever a command moves faster than
+its actuator (a 0.5 deg bank step raised an alarm). What the model leaves out (a command
+rounded to float32 on the link, below 1e-5 deg) is far inside the bound.
+Threshold (Eq. 7): eps_bar_i = exp(-lam_i t) |omega_tilde_i(0)| + the output of
+1/(s + lam_i) driven by bound_i, zero initial condition.
+
+bound: 'abs_bound' uses (|J^-1| eta_bar)_i, the largest |(J^-1 eta)_i| any |eta_j| <=
+eta_bar_j can produce, so it bounds the healthy residual. 'paper' uses (J^-1 eta_bar)_i as
+printed, which is smaller whenever a row of J^-1 has entries of both signs. For the paper's
+J0 (Ixz < 0) every entry of J0^-1 is >= 0 and the two coincide.
+
+Discretisation over dt (control period), zero-order hold on delta and omega: forward Euler
+for omega_hat and for the threshold filter, the same rule for both so that the discrete
+residual of a healthy plant stays inside the discrete threshold.
+Td (Eq. 8): the first step with t > T0 and |omega_tilde_i| > eps_bar_i for some i.
+
+Measurement noise (N1, beyond the paper, which assumes a perfect state): the observer is
+driven by the measured rates omega_m = omega + n. Then the residual obeys
+omega_tilde' = -lam omega_tilde + (f_true - f) + n', that is
+omega_tilde = 1/(s + lam) [model error] + s/(s + lam) n. The impulse response of
+s/(s + lam) is delta(t) - lam exp(-lam t), of L1 norm 2, so a noise |n_i| <= n_bar_i adds
+at most 2 n_bar_i; a drift d_i (a ramp in n) adds |d_i| / lam_i in steady state; a
+constant bias adds nothing (omega_hat(0) = omega_m(0), so there is no transient). With
+white Gaussian noise of sigma_i per sample and JSBSim's truncating quantiser (error in
+[-q_i, 0]), n_bar_i = k sigma_i + q_i, and
+    eps_bar_i += noise_i = 2 (k sigma_i + q_i) + |d_i| / lam_i.
+The sigma of the residual's noise is sigma_i sqrt(1 + lam dt / (2 - lam dt)) (1.005 sigma
+at lam = 5/s and 250 Hz), so the noise alone crosses 2 k sigma with probability
+2 Phi(-2k / 1.005) per axis and frame: 2e-9 at k = 3.
+
+Gyro lag (N2): a first-order lag of time constant tau reads omega - tau omega_dot (to first
+order), so the residual gains s/(s + lam) applied to tau omega_dot. With |omega_dot_i| <=
+|f_i| + bound_i (the model and the disturbance bound) and
+|s/(s + lam) x| <= |x| + lam 1/(s + lam) |x|, the threshold adds
+tau_i (|f_i| + bound_i) now, and the threshold's filter is driven by
+bound_i + lam_i tau_i (|f_i| + bound_i) (the controller passes both; f of the previous
+frame). A 1.6 ms lag (628 rad/s) read 9e-5 rad/s less than the truth while the initial
+command pitched the vehicle at 0.056 rad/s^2, above the navigation profile's N1 term.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from x33ftc_ctrl.law.vec import Mat3, Vec3, as_mat3, as_vec3, matvec
+
+
+class FdoState(NamedTuple):
+    omega_hat: Vec3
+    filt: Vec3
+    """Second term of Eq. 7 (the 1/(s + lam) filter state)."""
+    residual0: Vec3
+    """|omega_tilde(0)|, for the first term of Eq. 7."""
+    t0_s: float
+    """Time the observer started."""
+    td_s: float | None
+    """Detection time Td, latched (None before detection)."""
+
+
+class FdoTerms(NamedTuple):
+    residual: Vec3
+    threshold: Vec3
+    exceeded: bool
+    """|omega_tilde_i| > eps_bar_i for some i at this step, after T0."""
+    alarm: bool
+    """Latched: Td has been reached."""
+
+
+def threshold_bound(Jinv: Mat3, eta_bar: Sequence[float], use_abs: bool) -> Vec3:
+    """(|J^-1| eta_bar) when ``use_abs`` else (J^-1 eta_bar) as printed in Eq. 7."""
+    e = as_vec3(eta_bar)
+    if use_abs:
+        return matvec(as_mat3([[abs(x) for x in row] for row in Jinv]), e)
+    return matvec(Jinv, e)
+
+
+def noise_term(sigma: Sequence[float], step: Sequence[float], drift: Sequence[float],
+               lam: Sequence[float], k: float) -> Vec3:
+    """N1: 2 (k sigma_i + q_i) + |d_i| / lam_i per axis [rad/s]."""
+    out = [2.0 * (k * abs(sigma[i]) + abs(step[i])) + abs(drift[i]) / lam[i]
+           for i in range(3)]
+    return (out[0], out[1], out[2])
+
+
+def lag_times(lag_rad_s: Sequence[float]) -> Vec3:
+    """N2's tau_i = 1 / bandwidth (0 without a lag)."""
+    out = [1.0 / x if x > 0.0 else 0.0 for x in lag_rad_s]
+    return (out[0], out[1], out[2])
+
+
+def fdo_init(omega: Sequence[float], t_s: float) -> FdoState:
+    """omega_hat(0) = omega(0), so omega_tilde(0) = 0."""
+    return FdoState((omega[0], omega[1], omega[2]), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), t_s, None)
+
+
+def fdo_check(
+    state: FdoState, omega: Vec3, t_s: float, lam: Vec3, arm_time_s: float,
+    noise: Vec3 = (0.0, 0.0, 0.0),
+) -> tuple[FdoState, FdoTerms]:
+    """Residual and threshold at t_s (Eq. 7, with N1's ``noise``) and the detection
+    decision (Eq. 8)."""
+    r = (omega[0] - state.omega_hat[0], omega[1] - state.omega_hat[1],
+         omega[2] - state.omega_hat[2])
+    el = t_s - state.t0_s
+    f, r0 = state.filt, state.residual0
+    thr = (
+        math.exp(-lam[0] * el) * r0[0] + f[0] + noise[0],
+        math.exp(-lam[1] * el) * r0[1] + f[1] + noise[1],
+        math.exp(-lam[2] * el) * r0[2] + f[2] + noise[2],
+    )
+    exceeded = t_s > arm_time_s and (
+        abs(r[0]) > thr[0] or abs(r[1]) > thr[1] or abs(r[2]) > thr[2]
+    )
+    td = state.td_s
+    if td is None and exceeded:
+        td = t_s
+        state = state._replace(td_s=td)
+    return state, tuple.__new__(FdoTerms, (r, thr, exceeded, td is not None))
+
+
+def fdo_propagate(
+    state: FdoState, omega: Vec3, f_model: Vec3, lam: Vec3, bound: Vec3, dt: float
+) -> FdoState:
+    """Advance omega_hat (Eq. 6) and the threshold filter (Eq. 7) over dt."""
+    oh, fl = state.omega_hat, state.filt
+    oh_next = (
+        oh[0] + dt * (-lam[0] * (oh[0] - omega[0]) + f_model[0]),
+        oh[1] + dt * (-lam[1] * (oh[1] - omega[1]) + f_model[1]),
+        oh[2] + dt * (-lam[2] * (oh[2] - omega[2]) + f_model[2]),
+    )
+    fl_next = (
+        fl[0] + dt * (-lam[0] * fl[0] + bound[0]),
+        fl[1] + dt * (-lam[1] * fl[1] + bound[1]),
+        fl[2] + dt * (-lam[2] * fl[2] + bound[2]),
+    )
+    # built whole: a NamedTuple's _replace is an interpreted call, compiled or not
+    return tuple.__new__(FdoState, (oh_next, fl_next, state.residual0, state.t0_s, state.td_s))
