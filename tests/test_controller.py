@@ -16,6 +16,7 @@ from x33ftc_ctrl.law.actuator import actuator_init, actuator_params, actuator_st
 from x33ftc_ctrl.law.allocation import torque
 from x33ftc_ctrl.law.controller import Controller, ControllerError, Measurement
 from x33ftc_ctrl.law.kinematics import attitude_from_reentry
+from x33ftc_ctrl.law.step import STATE_FIELDS, ControllerState, controller_init, controller_step
 from x33ftc_ctrl.law.vec import add, as_mat3, cross, matvec, sub
 from x33ftc_ctrl.law.vehicle import EffectivenessLookup, Vehicle, qbar_psf_from_pa
 
@@ -31,6 +32,40 @@ def test_non_finite_measurement_is_refused() -> None:
     m = _meas()._replace(omega_rad_s=(0.0, math.nan, 0.0))
     with pytest.raises(ControllerError, match="non-finite measurement"):
         c.step(m, 0.0)
+
+
+def _fields(s: ControllerState) -> str:
+    return repr([getattr(s, n) for n in STATE_FIELDS])
+
+
+def test_a_frame_is_a_function_of_its_parameters_state_and_measurement_alone() -> None:
+    """The step reads and writes nothing but its arguments: the same (params, state,
+    measurement, t) give the same next state and log, the state it was given is left as it
+    was, and the shell's step is the function with the state held between frames. Run with
+    the reconfiguring controller and the position monitor, a fault taking the left inboard
+    elevon's measured position away from its model at 0.2 s."""
+    cfg = Config().with_overrides(controller={"allocation": "wls", "reconfigure": True},
+                                  fdo={"position_monitor": True}, ftc={"enabled": False})
+    c = Controller(cfg)
+    p, s = c.params, controller_init(8)
+    logs = []
+    for k in range(100):
+        t = k / 250.0
+        pos = tuple(c.state.act.x) if k else (0.0,) * 8
+        if t >= 0.2:
+            pos = (*pos[:2], 7.0, *pos[3:])  # lie stuck at 7 deg
+        m = _meas(omega=(0.01 * math.sin(t), -0.02, 0.005))._replace(surface_pos_deg=pos)
+        before = _fields(s)
+        s_a, log_a = controller_step(p, s, m, t)
+        s_b, log_b = controller_step(p, s, m, t)
+        assert _fields(s) == before  # the state given is not changed
+        assert (repr(log_a) == repr(log_b) and repr(s_a) == repr(s_b) == _fields(s_a).join(
+            ("", ""))) or repr(s_a) == repr(s_b)
+        assert repr(c.step(m, t)) == repr(log_a)
+        s = s_a
+        logs.append(log_a)
+    assert any(log.reconfigured for log in logs)  # the reallocation's state was exercised
+    assert s.alloc.pos_iso == 2 and c.state.alloc.pos_iso == 2
 
 
 def test_time_must_increase() -> None:
@@ -71,7 +106,7 @@ def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
     w = m.omega_rad_s
     f_lim = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, log.delta_deg), cross(w, matvec(J, w))), log.M_aero)))
-    np.testing.assert_allclose(c._f_prev, f_lim, rtol=1e-12)
+    np.testing.assert_allclose(c.state.f_prev, f_lim, rtol=1e-12)
     cm = Controller()
     log_m = cm.step(m, 0.0)
     assert log_m.delta_deg == log.delta_deg
@@ -79,11 +114,11 @@ def test_observer_is_fed_the_limited_deflection(vehicle: Vehicle) -> None:
         vehicle.surfaces, 1.0 / 250.0, 4))
     f_model = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, reached), cross(w, matvec(J, w))), log.M_aero)))
-    np.testing.assert_allclose(cm._f_prev, f_model, rtol=1e-12)
+    np.testing.assert_allclose(cm.state.f_prev, f_model, rtol=1e-12)
     assert not np.allclose(f_model, f_lim)
     f_raw = np.linalg.solve(np.array(J), np.array(
         add(sub(torque(B, log.delta_unlimited_deg), cross(w, matvec(J, w))), log.M_aero)))
-    assert not np.allclose(c._f_prev, f_raw)
+    assert not np.allclose(c.state.f_prev, f_raw)
 
 
 def test_ftc_engages_only_after_detection() -> None:

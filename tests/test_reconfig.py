@@ -18,6 +18,7 @@ from tests.test_sitl import _csv
 from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.data.config import Config, ConfigError
 from x33ftc_ctrl.law.controller import Controller
+from x33ftc_ctrl.law.reallocation import allocate_reconfigured
 
 NAMES = load_vehicle().surface_names
 RECONF = {"controller": {"allocation": "wls", "reconfigure": True}, "ftc": {"enabled": False}}
@@ -83,16 +84,20 @@ def test_the_reconfiguring_controller_holds_the_isolated_surface() -> None:
 def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
     cfg = Config().with_overrides(**RECONF, fdi={"probe_deg": 0.0})
     c = Controller(cfg)
-    c._delta_prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
-    B = c._B.at(150.0, 0.9, 5.0)
+    p, s = c.params.realloc, c.state.alloc
+    prev = (0.0, 0.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0)
+    B = c.params.B.at(150.0, 0.9, 5.0)
+    u = (100.0, 2000.0, -50.0)
+    act = c.state.wls_active
     for bad in (math.nan, math.inf, 1e6):
-        a = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, bad, 0.0)
+        s, act, a = allocate_reconfigured(p, s, act, B, u, 2, bad, 0.0, prev)
         assert all(math.isfinite(x) for x in a.delta_deg)
         assert a.delta_deg[2] == 5.0  # held
-    assert c.estimates_refused == 3
-    good = c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, 0.0, 0.0)
-    assert good.delta_deg == c._allocate_reconfigured(B, (100.0, 2000.0, -50.0), 2, math.nan,
-                                                      0.0).delta_deg  # refused = no shift
+    assert s.refused == 3 and s.held == 2
+    s_good, _, good = allocate_reconfigured(p, s, act, B, u, 2, 0.0, 0.0, prev)
+    assert s_good.refused == 3
+    _, _, refused = allocate_reconfigured(p, s, act, B, u, 2, math.nan, 0.0, prev)
+    assert good.delta_deg == refused.delta_deg  # refused = no shift
     with pytest.raises(ConfigError, match=r"reconfigure.*needs.*wls"):
         Config().with_overrides(controller={"reconfigure": True})
 

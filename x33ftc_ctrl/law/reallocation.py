@@ -1,14 +1,31 @@
 """The reconfiguring controller's allocation (beyond the paper): after isolation the failed
 surface held with its fault torque known and the others by WLS within their limits, an
 ambiguous set of like columns probed, and isolation from the measured surface positions.
-A base of :class:`x33ftc_ctrl.law.controller.Controller`, which holds the state these read and
-write (declared here); the equations are those of x33ftc_ctrl.law.wls, fdi and actuator (A5).
+
+A component of the controller's step (x33ftc_ctrl.law.step): pure functions of
+:class:`ReallocParams` and :class:`ReallocState`, each returning the next state with its
+result. The equations are those of x33ftc_ctrl.law.wls, fdi and actuator (A5).
+
+| symbol     | meaning                                                  | unit       | shape  |
+|------------|----------------------------------------------------------|------------|--------|
+| B          | control effectiveness, torque per degree (vehicle)       | ft*lbf/deg | (3, m) |
+| u          | commanded torque u_N + u_C                               | ft*lbf     | (3,)   |
+| delta_prev | the previous frame's commands                            | deg        | (m,)   |
+| lo, hi     | WLS bounds: position limits, delta_prev -+ rate * period | deg        | (m,)   |
+| i, shift   | the held surface; its moment error where held, B_i shift | -, deg     | -      |
+| u_eff      | u - B_i shift: what the other surfaces must give         | ft*lbf     | (3,)   |
+| d(t)       | probe: +-probe_deg square wave, probe_hz (2^n for n-th)  | deg        | -      |
+
+held surface: delta_i = delta_i(t_iso) + d(t - t_iso) for probe_s, then delta_i(t_iso);
+the others: min ||W_u (B delta - u_eff)||^2 + gamma ||delta - delta_prev||^2 within lo, hi
+(x33ftc_ctrl.law.wls, warm-started from the previous frame's active set).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Final
+from dataclasses import dataclass
+from typing import Final, final
 
 from x33ftc_ctrl.law.actuator import ActuatorParams, ActuatorState
 from x33ftc_ctrl.law.allocation import Allocation, BMatrix, pseudo_inverse_apply, torque
@@ -21,175 +38,250 @@ MAX_PROBED: Final = 3
 4 times ``fdi.probe_hz``; faster ones the rate limits would flatten)."""
 
 
-class Reallocation:
-    _held: int
+@final
+@dataclass(frozen=True)
+class ReallocParams:
+    lo: tuple[float, ...]
+    """Position limits [deg] (infinite with ``controller.limit_deflections = false``)."""
+    hi: tuple[float, ...]
+    limit_rates: bool
+    max_step: tuple[float, ...]
+    """What the rate limits reach in one frame [deg]."""
+    wls_lo: tuple[float, ...]
+    """The WLS bounds [deg] (bounds no allocation reaches for the paper's unlimited model)."""
+    wls_hi: tuple[float, ...]
+    wls_gamma: float
+    wls_wu: Vec3
+    """Torque weights 1 / J_ii: the allocation error is weighed as angular acceleration."""
+    probe_deg: float
+    probe_s: float
+    probe_hz: float
+
+
+REALLOC_FIELDS: Final = ("held", "held_deg", "held_t", "held_shift", "refused", "amb",
+                         "amb_deg", "amb_t", "amb_done", "pos_iso", "pos_t", "pos_model_prev",
+                         "pos_cls")
+"""The fields of :class:`ReallocState`, in order."""
+
+
+@final
+class ReallocState:
+    """The reallocation's state, one frame to the next: a record never changed once built
+    (a compiled class, as :class:`x33ftc_ctrl.law.step.ControllerState`)."""
+
+    held: int
     """The surface held since its isolation (-1: none), where, since when, off by."""
-    _held_deg: float
-    _held_t: float
-    _held_shift: float
-    estimates_refused: int
-    _amb: tuple[int, ...]
-    """The ambiguous set being probed (empty: none), from where and when."""
-    _amb_deg: tuple[float, ...]
-    _amb_t: float
-    _amb_done: bool
-    _pos_iso: int
+    held_deg: float
+    held_t: float
+    held_shift: float
+    refused: int
+    """Isolation estimates that were not finite or not within the surface's travel and so
+    never reached the allocation (which kept the last accepted one)."""
+    amb: tuple[int, ...]
+    """The ambiguous set being probed (empty: none), from where and when; done once."""
+    amb_deg: tuple[float, ...]
+    amb_t: float
+    amb_done: bool
+    pos_iso: int
     """The surface the position monitor found off its model (-1: none), and when."""
-    _pos_t: float
-    _pos_model_prev: float
-    _pos_cls: int
-    _pos_prev: tuple[float, ...]
-    _act: ActuatorParams
-    _act_state: ActuatorState
-    _delta_prev: tuple[float, ...]
-    _lo: tuple[float, ...]
-    _hi: tuple[float, ...]
-    _limit_rates: bool
-    _max_step: tuple[float, ...]
-    _probe_deg: float
-    _probe_s: float
-    _probe_hz: float
-    _wls_active: tuple[int, ...]
-    _wls_gamma: float
-    _wls_lo: tuple[float, ...]
-    _wls_hi: tuple[float, ...]
-    _wls_wu: Vec3
+    pos_t: float
+    pos_model_prev: float
+    pos_cls: int
 
-    def _position_isolation(self, pos: tuple[float, ...]) -> FdiTerms:
-        """Isolation from the measured positions (A5, with ``fdo.position_monitor``): the
-        surface the monitor found away from the actuator model's position is the failed one;
-        what its moment is off by where it is commanded, B_i shift, is known exactly,
-        shift = measured - model. Its class: hard-over at a position limit; a surface that
-        holds still while the model moves is stuck (at 0 deg: floating, a loss with k = 0,
-        as the moment residual would name it); one that moves with its command, a bias."""
-        i = self._pos_iso
-        a = self._act
-        xi = self._act_state.x[i]
-        model = a.hi[i] if xi > a.hi[i] else a.lo[i] if xi < a.lo[i] else xi
-        meas = pos[i]
-        shift = meas - model
-        moved = abs(meas - self._pos_prev[i]) if len(self._pos_prev) == len(pos) else 0.0
-        moved_model = abs(model - self._pos_model_prev)
-        self._pos_model_prev = model
-        cls = self._pos_cls
-        if meas >= a.hi[i] - 0.1 or meas <= a.lo[i] + 0.1:
-            cls = CLASS_HARDOVER
-        elif moved_model > 1e-3:  # the model moved: did the surface follow?
-            cls = CLASS_STUCK if moved < 0.1 * moved_model else CLASS_BIAS
-        elif cls < 0:
-            cls = CLASS_BIAS if moved > 1e-3 else CLASS_STUCK
-        self._pos_cls = cls
-        k = [1.0] * len(pos)
-        off = meas
-        if cls == CLASS_STUCK and abs(meas) < 0.1:  # floating: no moment, a loss with k = 0
-            cls, off = CLASS_LOE, 0.0
-            k[i] = 0.0
-        elif cls == CLASS_BIAS:
-            off = shift
-        return tuple.__new__(FdiTerms, (i, (i,), cls, tuple(k), off, 0.0, shift, 1.0, 1.0,
-                                        self._pos_t, False))
+    def __init__(self, held: int, held_deg: float, held_t: float, held_shift: float,
+                 refused: int, amb: tuple[int, ...], amb_deg: tuple[float, ...], amb_t: float,
+                 amb_done: bool, pos_iso: int, pos_t: float, pos_model_prev: float,
+                 pos_cls: int) -> None:
+        self.held = held
+        self.held_deg = held_deg
+        self.held_t = held_t
+        self.held_shift = held_shift
+        self.refused = refused
+        self.amb = amb
+        self.amb_deg = amb_deg
+        self.amb_t = amb_t
+        self.amb_done = amb_done
+        self.pos_iso = pos_iso
+        self.pos_t = pos_t
+        self.pos_model_prev = pos_model_prev
+        self.pos_cls = pos_cls
 
-    def _wls_bounds(self) -> tuple[list[float], list[float]]:
-        """The WLS bounds of this frame: the position limits, and what the rate limits reach
-        in one frame from the previous command."""
-        prev = self._delta_prev
-        lo, hi = list(self._wls_lo), list(self._wls_hi)
-        if self._limit_rates:
-            st = self._max_step
-            for j in range(len(prev)):
-                lo[j] = max(lo[j], prev[j] - st[j])
-                hi[j] = min(hi[j], prev[j] + st[j])
-        return lo, hi
+    def __repr__(self) -> str:
+        items = [f"{n}={getattr(self, n)!r}" for n in REALLOC_FIELDS]
+        return "ReallocState(" + ", ".join(items) + ")"
 
-    def _allocate_wls(self, B: BMatrix, u: Vec3) -> Allocation:
-        """The WLS optimum within :meth:`_wls_bounds`, nothing pinned."""
-        return self._allocate_pinned(B, u, u, (), ())
 
-    def _allocate_reconfigured(self, B: BMatrix, u: Vec3, isolated: int,
-                               shift_deg: float, t_s: float) -> Allocation:
-        """After isolation: the isolated surface held at its command of that moment (the
-        first isolation is kept; for ``fdi.probe_s`` a square wave of ``fdi.probe_deg``
-        around it), the torque it is off by there, b_i * shift, taken out of u, and the WLS
-        optimum of the others. An estimate that is not finite or beyond the
-        surface's travel is refused, and so is every frame that does not name the held
-        surface alone: the last accepted estimate is used (zero before the first)."""
-        if self._held < 0:
-            self._held = isolated
-            # a surface probed as one of an ambiguous set is held where the probe began
-            self._held_deg = self._delta_prev[isolated]
-            for j in range(len(self._amb)):
-                if self._amb[j] == isolated:
-                    self._held_deg = self._amb_deg[j]
-            self._held_t = t_s
-            self._amb, self._amb_done = (), True
-        i = self._held
-        span = self._hi[i] - self._lo[i] if self._limit_rates else 180.0
-        if isolated == i and finite(shift_deg) and abs(shift_deg) <= span:
-            self._held_shift = shift_deg
-        elif isolated == i:
-            self.estimates_refused += 1
-        # a frame that does not name the held surface alone (ambiguous), or a refused
-        # estimate, keeps the last accepted one: zeroing it made the commands chatter
-        shift_deg = self._held_shift
-        u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
-                 u[2] - B[2][i] * shift_deg)
-        # the probe: a square wave on the held surface for probe_s after the isolation, so
-        # that a loss (moment proportional to the command), a stuck surface and a bias can
-        # be told apart; the other surfaces take up its nominal torque
-        el = t_s - self._held_t
-        dither = 0.0
-        if el < self._probe_s:
-            a = self._probe_deg
-            dither = a if math.sin(2.0 * math.pi * self._probe_hz * el) >= 0.0 else -a
-        return self._allocate_pinned(B, u_eff, u, (i,), (self._held_deg + dither,))
+def realloc_init() -> ReallocState:
+    return ReallocState(-1, 0.0, 0.0, 0.0, 0, (), (), 0.0, False, -1, 0.0, math.nan, -1)
 
-    def _allocate_pinned(self, B: BMatrix, u_alloc: Vec3, u: Vec3, pins: tuple[int, ...],
-                         at_deg: tuple[float, ...]) -> Allocation:
-        """The WLS optimum of ``u_alloc`` with the surfaces ``pins`` pinned at ``at_deg``
-        (within their position limits), the others within :meth:`_wls_bounds`,
-        warm-started from the previous frame; saturated when another surface is at a bound
-        (the pinned ones are by construction). ``u``: the commanded torque, whose
-        unlimited pseudo-inverse is logged."""
-        lo, hi = self._wls_bounds()
-        for n in range(len(pins)):
-            j = pins[n]
-            lo[j] = hi[j] = min(self._hi[j], max(self._lo[j], at_deg[n]))
-        res = wls_allocate(B, u_alloc, tuple(lo), tuple(hi), self._wls_gamma,
-                           w_u=self._wls_wu, start=self._delta_prev, active=self._wls_active)
-        self._wls_active = res.active
-        saturated = False
-        for j in range(len(res.active)):
-            if res.active[j] != 0 and j not in pins:
-                saturated = True
-        return tuple.__new__(Allocation, (res.delta_deg, pseudo_inverse_apply(B, u), saturated,
-                          torque(B, res.delta_deg)))
 
-    def _allocate_probing(self, B: BMatrix, u: Vec3, candidates: tuple[int, ...],
-                          t_s: float) -> Allocation | None:
-        """While isolation names an ambiguous set of like columns (``alike``, up to
-        ``MAX_PROBED`` surfaces) and nothing is held yet: for ``fdi.probe_s`` the set held
-        at its commands of that moment, each with its own square wave of ``fdi.probe_deg``
-        (``fdi.probe_hz`` times 1, 2, 4: orthogonal over a period), the others by WLS.
-        Like columns are commanded in step by any allocation, and no fit tells them apart
-        then (fdi I9, I10); commanded independently, the faulty one's moment follows its
-        own command. Once, for the first such set; None when it is over or not started
-        (the plain WLS then). Sets of differing columns (the elevons of one side) are not
-        probed: on JSBSim that told none more apart and, holding a hard-over elevon with
-        its healthy twin for the probe, doubled the worst error (0.31 to 0.68 deg)."""
-        if not self._amb:
-            if (self._amb_done or not 2 <= len(candidates) <= MAX_PROBED
-                    or self._probe_deg <= 0.0 or self._probe_s <= 0.0):
-                return None
-            self._amb = candidates
-            self._amb_deg = tuple([self._delta_prev[j] for j in candidates])
-            self._amb_t = t_s
-        el = t_s - self._amb_t
-        if el >= self._probe_s:
-            self._amb, self._amb_done = (), True
-            return None
-        a, f = self._probe_deg, self._probe_hz
-        at: list[float] = []
-        for n in range(len(self._amb)):
-            dither = a if math.sin(2.0 * math.pi * f * float(1 << n) * el) >= 0.0 else -a
-            at.append(self._amb_deg[n] + dither)
-        return self._allocate_pinned(B, u, u, self._amb, tuple(at))
+def position_isolation(s: ReallocState, act: ActuatorParams, act_state: ActuatorState,
+                       pos: tuple[float, ...], pos_prev: tuple[float, ...]
+                       ) -> tuple[ReallocState, FdiTerms]:
+    """Isolation from the measured positions (A5, with ``fdo.position_monitor``): the
+    surface the monitor found away from the actuator model's position is the failed one;
+    what its moment is off by where it is commanded, B_i shift, is known exactly,
+    shift = measured - model. Its class: hard-over at a position limit; a surface that
+    holds still while the model moves is stuck (at 0 deg: floating, a loss with k = 0,
+    as the moment residual would name it); one that moves with its command, a bias."""
+    i = s.pos_iso
+    xi = act_state.x[i]
+    model = act.hi[i] if xi > act.hi[i] else act.lo[i] if xi < act.lo[i] else xi
+    meas = pos[i]
+    shift = meas - model
+    moved = abs(meas - pos_prev[i]) if len(pos_prev) == len(pos) else 0.0
+    moved_model = abs(model - s.pos_model_prev)
+    cls = s.pos_cls
+    if meas >= act.hi[i] - 0.1 or meas <= act.lo[i] + 0.1:
+        cls = CLASS_HARDOVER
+    elif moved_model > 1e-3:  # the model moved: did the surface follow?
+        cls = CLASS_STUCK if moved < 0.1 * moved_model else CLASS_BIAS
+    elif cls < 0:
+        cls = CLASS_BIAS if moved > 1e-3 else CLASS_STUCK
+    s = ReallocState(
+        s.held, s.held_deg, s.held_t, s.held_shift, s.refused, s.amb, s.amb_deg, s.amb_t,
+        s.amb_done, s.pos_iso, s.pos_t, model, cls)
+    k = [1.0] * len(pos)
+    off = meas
+    if cls == CLASS_STUCK and abs(meas) < 0.1:  # floating: no moment, a loss with k = 0
+        cls, off = CLASS_LOE, 0.0
+        k[i] = 0.0
+    elif cls == CLASS_BIAS:
+        off = shift
+    return s, tuple.__new__(FdiTerms, (i, (i,), cls, tuple(k), off, 0.0, shift, 1.0, 1.0,
+                                       s.pos_t, False))
+
+
+def wls_bounds(p: ReallocParams, delta_prev: tuple[float, ...]
+               ) -> tuple[list[float], list[float]]:
+    """The WLS bounds of this frame: the position limits, and what the rate limits reach
+    in one frame from the previous command."""
+    lo, hi = list(p.wls_lo), list(p.wls_hi)
+    if p.limit_rates:
+        st = p.max_step
+        for j in range(len(delta_prev)):
+            lo[j] = max(lo[j], delta_prev[j] - st[j])
+            hi[j] = min(hi[j], delta_prev[j] + st[j])
+    return lo, hi
+
+
+def allocate_wls(p: ReallocParams, active: tuple[int, ...], B: BMatrix, u: Vec3,
+                 delta_prev: tuple[float, ...]) -> tuple[tuple[int, ...], Allocation]:
+    """The WLS optimum within :func:`wls_bounds`, nothing pinned (:func:`allocate_pinned`)."""
+    return allocate_pinned(p, active, B, u, u, (), (), delta_prev)
+
+
+def allocate_reconfigured(p: ReallocParams, s: ReallocState, active: tuple[int, ...],
+                          B: BMatrix, u: Vec3, isolated: int, shift_deg: float, t_s: float,
+                          delta_prev: tuple[float, ...]
+                          ) -> tuple[ReallocState, tuple[int, ...], Allocation]:
+    """After isolation: the isolated surface held at its command of that moment (the
+    first isolation is kept; for ``fdi.probe_s`` a square wave of ``fdi.probe_deg``
+    around it), the torque it is off by there, b_i * shift, taken out of u, and the WLS
+    optimum of the others. An estimate that is not finite or beyond the
+    surface's travel is refused, and so is every frame that does not name the held
+    surface alone: the last accepted estimate is used (zero before the first)."""
+    held, held_deg, held_t, held_shift, refused = s.held, s.held_deg, s.held_t, s.held_shift, \
+        s.refused
+    amb, amb_done = s.amb, s.amb_done
+    if held < 0:
+        held, held_t = isolated, t_s
+        # a surface probed as one of an ambiguous set is held where the probe began
+        held_deg = delta_prev[isolated]
+        for j in range(len(amb)):
+            if amb[j] == isolated:
+                held_deg = s.amb_deg[j]
+        amb, amb_done = (), True
+    i = held
+    span = p.hi[i] - p.lo[i] if p.limit_rates else 180.0
+    if isolated == i and finite(shift_deg) and abs(shift_deg) <= span:
+        held_shift = shift_deg
+    elif isolated == i:
+        refused += 1
+    # a frame that does not name the held surface alone (ambiguous), or a refused
+    # estimate, keeps the last accepted one: zeroing it made the commands chatter
+    shift_deg = held_shift
+    u_eff = (u[0] - B[0][i] * shift_deg, u[1] - B[1][i] * shift_deg,
+             u[2] - B[2][i] * shift_deg)
+    # the probe: a square wave on the held surface for probe_s after the isolation, so
+    # that a loss (moment proportional to the command), a stuck surface and a bias can
+    # be told apart; the other surfaces take up its nominal torque
+    el = t_s - held_t
+    dither = 0.0
+    if el < p.probe_s:
+        a = p.probe_deg
+        dither = a if math.sin(2.0 * math.pi * p.probe_hz * el) >= 0.0 else -a
+    active, alloc = allocate_pinned(p, active, B, u_eff, u, (i,), (held_deg + dither,),
+                                    delta_prev)
+    return ReallocState(
+        held, held_deg, held_t, held_shift, refused, amb, s.amb_deg, s.amb_t, amb_done,
+        s.pos_iso, s.pos_t, s.pos_model_prev, s.pos_cls), active, alloc
+
+
+def allocate_pinned(p: ReallocParams, active: tuple[int, ...], B: BMatrix, u_alloc: Vec3,
+                    u: Vec3, pins: tuple[int, ...], at_deg: tuple[float, ...],
+                    delta_prev: tuple[float, ...]) -> tuple[tuple[int, ...], Allocation]:
+    """The WLS optimum of ``u_alloc`` with the surfaces ``pins`` pinned at ``at_deg``
+    (within their position limits), the others within :func:`wls_bounds`,
+    warm-started from the previous frame's ``active`` set (returned with the next one);
+    saturated when another surface is at a bound
+    (the pinned ones are by construction). ``u``: the commanded torque, whose
+    unlimited pseudo-inverse is logged."""
+    lo, hi = wls_bounds(p, delta_prev)
+    for n in range(len(pins)):
+        j = pins[n]
+        lo[j] = hi[j] = min(p.hi[j], max(p.lo[j], at_deg[n]))
+    res = wls_allocate(B, u_alloc, tuple(lo), tuple(hi), p.wls_gamma,
+                       w_u=p.wls_wu, start=delta_prev, active=active)
+    saturated = False
+    for j in range(len(res.active)):
+        if res.active[j] != 0 and j not in pins:
+            saturated = True
+    return res.active, tuple.__new__(Allocation, (
+        res.delta_deg, pseudo_inverse_apply(B, u), saturated, torque(B, res.delta_deg)))
+
+
+def allocate_probing(p: ReallocParams, s: ReallocState, active: tuple[int, ...],
+                     B: BMatrix, u: Vec3, candidates: tuple[int, ...], t_s: float,
+                     delta_prev: tuple[float, ...]
+                     ) -> tuple[ReallocState, tuple[int, ...], Allocation | None]:
+    """While isolation names an ambiguous set of like columns (``alike``, up to
+    ``MAX_PROBED`` surfaces) and nothing is held yet: for ``fdi.probe_s`` the set held
+    at its commands of that moment, each with its own square wave of ``fdi.probe_deg``
+    (``fdi.probe_hz`` times 1, 2, 4: orthogonal over a period), the others by WLS.
+    Like columns are commanded in step by any allocation, and no fit tells them apart
+    then (fdi I9, I10); commanded independently, the faulty one's moment follows its
+    own command. Once, for the first such set; None when it is over or not started
+    (the plain WLS then). Sets of differing columns (the elevons of one side) are not
+    probed: on JSBSim that told none more apart and, holding a hard-over elevon with
+    its healthy twin for the probe, doubled the worst error (0.31 to 0.68 deg)."""
+    amb, amb_deg, amb_t = s.amb, s.amb_deg, s.amb_t
+    if not amb:
+        if (s.amb_done or not 2 <= len(candidates) <= MAX_PROBED
+                or p.probe_deg <= 0.0 or p.probe_s <= 0.0):
+            return s, active, None
+        amb, amb_deg, amb_t = candidates, tuple([delta_prev[j] for j in candidates]), t_s
+    el = t_s - amb_t
+    if el >= p.probe_s:
+        return _with_probe(s, (), amb_deg, amb_t, True), active, None
+    a, f = p.probe_deg, p.probe_hz
+    at: list[float] = []
+    for n in range(len(amb)):
+        dither = a if math.sin(2.0 * math.pi * f * float(1 << n) * el) >= 0.0 else -a
+        at.append(amb_deg[n] + dither)
+    active, alloc = allocate_pinned(p, active, B, u, u, amb, tuple(at), delta_prev)
+    return _with_probe(s, amb, amb_deg, amb_t, s.amb_done), active, alloc
+
+
+def with_position_fault(s: ReallocState, pos_iso: int, pos_t: float) -> ReallocState:
+    """``s`` with the surface the position monitor found off its model, and when."""
+    return ReallocState(
+        s.held, s.held_deg, s.held_t, s.held_shift, s.refused, s.amb, s.amb_deg, s.amb_t,
+        s.amb_done, pos_iso, pos_t, s.pos_model_prev, s.pos_cls)
+
+
+def _with_probe(s: ReallocState, amb: tuple[int, ...], amb_deg: tuple[float, ...],
+                amb_t: float, amb_done: bool) -> ReallocState:
+    return ReallocState(
+        s.held, s.held_deg, s.held_t, s.held_shift, s.refused, amb, amb_deg, amb_t,
+        amb_done, s.pos_iso, s.pos_t, s.pos_model_prev, s.pos_cls)

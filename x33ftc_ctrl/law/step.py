@@ -1,0 +1,494 @@
+"""One control frame as a pure function: ``controller_step(p, s, m, t) -> (s', log)``.
+
+| term        | eq.      | module       | reads (state)                    | writes (state)      |
+|-------------|----------|--------------|----------------------------------|---------------------|
+| observer    | 6        | fdo          | fdo, omega_prev, f_prev, lag_in  | fdo                 |
+| attitude x1 | 3        | kinematics   | -                                | -                   |
+| B, M_aero   | 1, 4     | vehicle      | -                                | -                   |
+| gamma_d     | -        | command      | cmd                              | cmd                 |
+| flight path | -        | path, forces | reached_prev                     | -                   |
+| residual    | 7-8      | fdo          | fdo                              | fdo (Td), lag_in    |
+| positions   | A5       | actuator,    | act, alloc.pos_*, pos_prev       | alloc.pos_*,        |
+|             |          | reallocation |                                  | pos_prev            |
+| isolation   | I1-I10   | fdi          | B_prev, tau_prev, M_prev, tau0,  | tau0, fdi, tau_f,   |
+|             |          |              | fdi, tau_f, delta_f              | delta_f             |
+| delta_N     | 12-21/33 | dsc          | dsc                              | dsc                 |
+| delta_C     | 29-34    | ftc          | -                                | -                   |
+| allocation  | 22, WLS  | reallocation | delta_prev, alloc, wls_active    | alloc, wls_active,  |
+|             |          |              |                                  | delta_prev          |
+| model       | 6        | actuator     | act                              | act, reached_prev,  |
+|             |          |              |                                  | f_prev              |
+
+The observer, filter and adaptation are advanced over the time since the previous frame
+with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
+gives the order in words). :class:`ControllerParams` is what the configuration and the
+vehicle fix for a run, :class:`ControllerState` everything one frame hands the next; time
+is passed in, never read; the same inputs give the same outputs.
+
+The parameters are frozen dataclasses and the two state records (this one and the
+reallocation's) final classes never changed once built, where the law's smaller records are
+NamedTuples: compiled, a NamedTuple's fields are Python objects, so each frame boxed and
+unboxed every vector of the state, and the step took 10.2 us where the shell that kept its
+state in attributes had taken 8.5 (bench/controller_step.py's frames, the same run). As
+compiled classes their fields stay native: 8.8 us against 8.6-8.7, and 15.3 against 14.9
+for the reconfiguring controller, what building one record a frame costs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Final, NamedTuple, final
+
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.actuator import (
+    ActuatorParams,
+    ActuatorState,
+    actuator_init,
+    actuator_params,
+    actuator_step,
+    position_error,
+)
+from x33ftc_ctrl.law.allocation import Allocation, BMatrix, allocate, torque
+from x33ftc_ctrl.law.command import (
+    CommandState,
+    ProfileParams,
+    command_init,
+    command_step,
+)
+from x33ftc_ctrl.law.dsc import DscParams, DscState, dsc_init, dsc_step
+from x33ftc_ctrl.law.fdi import (
+    ISOLATED_AMBIGUOUS,
+    FdiParams,
+    FdiState,
+    FdiTerms,
+    fdi_baseline,
+    fdi_idle,
+    fdi_init,
+    fdi_step,
+    torque_residual,
+)
+from x33ftc_ctrl.law.fdo import (
+    FdoState,
+    fdo_check,
+    fdo_init,
+    fdo_propagate,
+    lag_times,
+    noise_term,
+    threshold_bound,
+)
+from x33ftc_ctrl.law.forces import ForceModel
+from x33ftc_ctrl.law.ftc import compensation_torque
+from x33ftc_ctrl.law.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.law.path import PathParams, path_params, path_rates
+from x33ftc_ctrl.law.reallocation import (
+    ReallocParams,
+    ReallocState,
+    allocate_probing,
+    allocate_reconfigured,
+    allocate_wls,
+    position_isolation,
+    realloc_init,
+    with_position_fault,
+)
+from x33ftc_ctrl.law.steplog import StepLog, surface_bits
+from x33ftc_ctrl.law.vec import Mat3, Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
+from x33ftc_ctrl.law.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
+
+_PA_TO_PSF: Final = 0.3048**2 / 4.4482216152605
+_M_TO_FT: Final = 1.0 / 0.3048
+_LBF_TO_N: Final = 4.4482216152605
+_LB_TO_KG: Final = 0.45359237
+_DEG: Final = 180.0 / math.pi
+_ZERO: Final[Vec3] = (0.0, 0.0, 0.0)
+
+
+class Measurement(NamedTuple):
+    """What the controller receives each frame (SI units)."""
+
+    q_nb: Quat
+    """Attitude quaternion [w, x, y, z], body w.r.t. local NED."""
+    v_body_m_s: Vec3
+    """Air-relative velocity in body axes."""
+    omega_rad_s: Vec3
+    qbar_pa: float
+    mach: float
+    alt_m: float
+    """Altitude above sea level (the flight-path terms' gravity and Earth radius)."""
+    surface_pos_deg: tuple[float, ...] = ()
+    """The measured surface positions, where the vehicle has position sensors (the bridge's
+    ``--surface-positions``); ``fdo.position_monitor`` needs them."""
+
+
+class ControllerError(ValueError):
+    """Bad input to the controller (time not increasing, non-finite measurement)."""
+
+
+class NonFiniteMeasurementError(ControllerError):
+    """A measurement with a NaN or infinite value (a diverged or broken plant)."""
+
+
+@final
+@dataclass(frozen=True)
+class ControllerParams:
+    """What the configuration and the vehicle fix for a run (:func:`controller_params`)."""
+
+    period: float
+    J: Mat3
+    Jinv: Mat3
+    B: EffectivenessLookup
+    M_aero: BasicMomentModel
+    F_aero: ForceModel
+    pp: PathParams
+    prof: ProfileParams
+    gamma_d: Vec3
+    """The reference attitude (``[reference]``); ground-station targets replace it."""
+    nominal_aero: bool
+    r2: bool
+    path: bool
+    dsc: DscParams
+    lam: Vec3
+    bound: Vec3
+    """|J^-1| eta_bar (Eq. 7), the threshold filter's input."""
+    noise: Vec3
+    """The sensor noise's share of the threshold (N1); zero on ``ideal``."""
+    tau: Vec3
+    """The gyros' lag times (N2); ``lagged`` when one is not zero."""
+    lagged: bool
+    arm_s: float
+    monitor: bool
+    pos_tol: float
+    act: ActuatorParams
+    model_actuators: bool
+    isolate: bool
+    fdi: FdiParams
+    fdi_idle: FdiTerms
+    lp_s: float
+    lp_on: bool
+    ftc_on: bool
+    lambda_ftc: float
+    sigma_bar: float
+    rho2: float
+    wls: bool
+    reconfigure: bool
+    realloc: ReallocParams
+
+
+STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
+                       "tau_f", "delta_f", "lp_started", "delta_prev", "act", "reached_prev",
+                       "fdi", "tau0", "B_prev", "tau_prev", "M_prev", "alloc",
+                       "wls_active", "pos_prev")
+"""The fields of :class:`ControllerState`, in order."""
+
+
+@final
+class ControllerState:
+    """Everything one frame hands the next (:func:`controller_init` before the first).
+
+    A record never changed once built: each frame builds the next (see the module's note on
+    why the step's records are classes)."""
+
+    t_prev: float | None
+    cmd: CommandState | None
+    dsc: DscState | None
+    fdo: FdoState | None
+    omega_prev: Vec3
+    f_prev: Vec3
+    """J^-1 (B delta - omega x J omega + M_aero) of the previous frame: the observer's model."""
+    lag_in: Vec3
+    tau_f: Vec3
+    """The low-passed torque residual and deflections of the fits (I1, I5)."""
+    delta_f: tuple[float, ...]
+    lp_started: bool
+    delta_prev: tuple[float, ...]
+    """The previous frame's commands."""
+    act: ActuatorState
+    reached_prev: tuple[float, ...]
+    """The deflection the model of the observer and the fits had in the previous frame:
+    the actuator model's (fdo.actuators = 'model') or the command."""
+    fdi: FdiState
+    tau0: Vec3
+    """The healthy residual's baseline (I2), kept before Td."""
+    B_prev: BMatrix | None
+    tau_prev: Vec3
+    M_prev: Vec3
+    alloc: ReallocState
+    wls_active: tuple[int, ...]
+    """The WLS active set of the previous frame (its warm start)."""
+    pos_prev: tuple[float, ...]
+    """The previous frame's measured positions (empty before the first)."""
+
+    def __init__(self, t_prev: float | None, cmd: CommandState | None, dsc: DscState | None,
+                 fdo: FdoState | None, omega_prev: Vec3, f_prev: Vec3, lag_in: Vec3,
+                 tau_f: Vec3, delta_f: tuple[float, ...], lp_started: bool,
+                 delta_prev: tuple[float, ...], act: ActuatorState,
+                 reached_prev: tuple[float, ...], fdi: FdiState, tau0: Vec3,
+                 B_prev: BMatrix | None, tau_prev: Vec3, M_prev: Vec3, alloc: ReallocState,
+                 wls_active: tuple[int, ...], pos_prev: tuple[float, ...]) -> None:
+        self.t_prev = t_prev
+        self.cmd = cmd
+        self.dsc = dsc
+        self.fdo = fdo
+        self.omega_prev = omega_prev
+        self.f_prev = f_prev
+        self.lag_in = lag_in
+        self.tau_f = tau_f
+        self.delta_f = delta_f
+        self.lp_started = lp_started
+        self.delta_prev = delta_prev
+        self.act = act
+        self.reached_prev = reached_prev
+        self.fdi = fdi
+        self.tau0 = tau0
+        self.B_prev = B_prev
+        self.tau_prev = tau_prev
+        self.M_prev = M_prev
+        self.alloc = alloc
+        self.wls_active = wls_active
+        self.pos_prev = pos_prev
+
+    def __repr__(self) -> str:
+        items = [f"{n}={getattr(self, n)!r}" for n in STATE_FIELDS]
+        return "ControllerState(" + ", ".join(items) + ")"
+
+
+def with_command(s: ControllerState, cmd: CommandState | None, wls_active: tuple[int, ...]
+                 ) -> ControllerState:
+    """``s`` with the command filter's state ``cmd`` and the WLS warm start ``wls_active``."""
+    return ControllerState(s.t_prev, cmd, s.dsc, s.fdo, s.omega_prev, s.f_prev, s.lag_in,
+                           s.tau_f, s.delta_f, s.lp_started, s.delta_prev, s.act,
+                           s.reached_prev, s.fdi, s.tau0, s.B_prev, s.tau_prev, s.M_prev,
+                           s.alloc, wls_active, s.pos_prev)
+
+
+class ControllerModels(NamedTuple):
+    """The vehicle's per-frame tables, built once per vehicle (immutable)."""
+
+    B: EffectivenessLookup
+    M_aero: BasicMomentModel
+    F_aero: ForceModel
+
+
+def controller_models(vehicle: Vehicle) -> ControllerModels:
+    return ControllerModels(EffectivenessLookup(vehicle), BasicMomentModel(vehicle),
+                            ForceModel(vehicle))
+
+
+def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
+                      ) -> ControllerParams:
+    """The constants the step uses, from the configuration and the vehicle."""
+    c, f, fi, ft = config.controller, config.fdo, config.fdi, config.ftc
+    m = len(vehicle.surfaces)
+    J = as_mat3(vehicle.inertia_slugft2.tolist())
+    Jinv = inv3(J)
+    if c.limit_deflections:
+        lo = tuple(float(x) for x in vehicle.min_deg)
+        hi = tuple(float(x) for x in vehicle.max_deg)
+        wls_lo, wls_hi = lo, hi
+    else:  # the paper's unlimited model: bounds no allocation reaches
+        lo, hi = (-math.inf,) * m, (math.inf,) * m
+        wls_lo, wls_hi = (-1.0e9,) * m, (1.0e9,) * m
+    wu = (1.0 / J[0][0], 1.0 / J[1][1], 1.0 / J[2][2])
+    max_step = tuple(s.rate_limit_deg_s / c.rate_hz for s in vehicle.surfaces)
+    eb = c.eta_bar
+    floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
+    noise, tau = _ZERO, _ZERO
+    if f.noise == "bound" and f.sensors != "ideal":
+        from x33ftc_ctrl.data.sensorspec import load_profile
+
+        g = load_profile(f.sensors, vehicle.root).gyros
+        noise = noise_term([x.sigma for x in g], [x.step for x in g],
+                           [x.drift_rate for x in g], f.lambda_obs, f.noise_sigmas)
+        tau = lag_times([x.lag_rad_s for x in g])
+    period = 1.0 / c.rate_hz
+    lp_s = fi.noise_filter_s if f.sensors != "ideal" else 0.0
+    return ControllerParams(
+        period=period, J=J, Jinv=Jinv, B=models.B, M_aero=models.M_aero,
+        F_aero=models.F_aero, pp=path_params(vehicle.mass_lb * _LB_TO_KG),
+        prof=config.command.params(), gamma_d=config.reference.gamma_d_rad(),
+        nominal_aero=c.nominal_aero,
+        r2=c.kinematics is Kinematics.R2 or c.kinematics is Kinematics.R2_PATH,
+        path=c.kinematics is Kinematics.R2_PATH,
+        dsc=DscParams(c.kinematics, c.virtual_control == "literal", c.switching == "sign",
+                      c.k1, c.k2, c.eps2, c.c1, c.rho1),
+        lam=f.lambda_obs, bound=threshold_bound(Jinv, eb, f.threshold == "abs_bound"),
+        noise=noise, tau=tau, lagged=tau != _ZERO, arm_s=f.arm_time_s,
+        monitor=f.position_monitor, pos_tol=f.position_tolerance_deg,
+        act=actuator_params(vehicle.surfaces, period, f.actuator_substeps),
+        model_actuators=f.actuators == "model", isolate=fi.enabled or c.reconfigure,
+        fdi=FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min, fi.ambiguity,
+                      fi.c_min_deg, fi.ridge, fi.collinear, fi.tie, fi.apart, fi.theta_min,
+                      floor, fi.near),
+        fdi_idle=fdi_idle(m), lp_s=lp_s, lp_on=lp_s > 0.0,
+        ftc_on=ft.enabled, lambda_ftc=ft.lambda_ftc, sigma_bar=ft.sigma_bar, rho2=c.rho2,
+        wls=c.allocation == "wls", reconfigure=c.reconfigure,
+        realloc=ReallocParams(lo, hi, c.limit_deflections, max_step, wls_lo, wls_hi,
+                              c.wls_gamma, wu, fi.probe_deg, fi.probe_s, fi.probe_hz),
+    )
+
+
+def controller_init(m: int) -> ControllerState:
+    """The state before the first frame, for ``m`` surfaces."""
+    zero = (0.0,) * m
+    return ControllerState(
+        t_prev=None, cmd=None, dsc=None, fdo=None, omega_prev=_ZERO, f_prev=_ZERO,
+        lag_in=_ZERO, tau_f=_ZERO, delta_f=(), lp_started=False, delta_prev=zero,
+        act=actuator_init(m), reached_prev=zero, fdi=fdi_init(m), tau0=_ZERO, B_prev=None,
+        tau_prev=_ZERO, M_prev=_ZERO, alloc=realloc_init(), wls_active=(0,) * m, pos_prev=(),
+    )
+
+
+def attitude(p: ControllerParams, m: Measurement) -> Vec3:
+    """x1 = gamma in the configured kinematics' convention."""
+    if p.r2:
+        return reentry_attitude(m.q_nb, m.v_body_m_s)
+    return quat_to_euler(m.q_nb)
+
+
+def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s: float
+                    ) -> tuple[ControllerState, StepLog]:
+    """One frame: the next state and every term worth logging (the table above)."""
+    q, v, w = m.q_nb, m.v_body_m_s, m.omega_rad_s
+    if not (finite(q[0]) and finite(q[1]) and finite(q[2]) and finite(q[3])
+            and finite(v[0]) and finite(v[1]) and finite(v[2]) and finite(w[0])
+            and finite(w[1]) and finite(w[2]) and finite(m.qbar_pa) and finite(m.mach)
+            and finite(t_s)):
+        raise NonFiniteMeasurementError(f"non-finite measurement at t = {t_s!r}: {m!r}")
+    t_prev, cmd_state, dsc_prev, fdo_prev = s.t_prev, s.cmd, s.dsc, s.fdo
+    omega_prev, f_prev, lag_in, tau_f, delta_f = s.omega_prev, s.f_prev, s.lag_in, s.tau_f, \
+        s.delta_f
+    lp_started, delta_prev, act_state, reached_prev = s.lp_started, s.delta_prev, s.act, \
+        s.reached_prev
+    fdi_state, tau0, B_prev, tau_prev, M_prev, ra = s.fdi, s.tau0, s.B_prev, s.tau_prev, \
+        s.M_prev, s.alloc
+    active, pos_prev = s.wls_active, s.pos_prev
+    omega = w
+    if t_prev is None or dsc_prev is None or fdo_prev is None:
+        dsc_state = dsc_init(omega)
+        fdo_state = fdo_init(omega, t_s)
+    else:
+        dt = t_s - t_prev
+        if not dt > 0.0:
+            raise ControllerError(
+                f"time must increase between steps: t = {t_s!r} after {t_prev!r}"
+            )
+        dsc_state = dsc_prev
+        bound = p.bound
+        if p.lagged:  # N2: the lag's error also drives the threshold's filter
+            lam = p.lam
+            bound = (bound[0] + lam[0] * lag_in[0], bound[1] + lam[1] * lag_in[1],
+                     bound[2] + lam[2] * lag_in[2])
+        fdo_state = fdo_propagate(fdo_prev, omega_prev, f_prev, p.lam, bound, dt)
+    x1 = attitude(p, m)
+    u_, v_, w_ = v
+    aoa = math.atan2(w_, u_)
+    qbar_psf = m.qbar_pa * _PA_TO_PSF
+    B = p.B.at(qbar_psf, m.mach, aoa * _DEG)
+    vt = math.sqrt(u_ * u_ + v_ * v_ + w_ * w_)
+    vt_fps = vt * _M_TO_FT
+    beta = math.atan2(v_, math.sqrt(u_ * u_ + w_ * w_))
+    M_aero = p.M_aero.at(qbar_psf, m.mach, aoa, beta, omega, vt_fps) if p.nominal_aero else _ZERO
+    cs = cmd_state if cmd_state is not None else command_init(x1)
+    cmd_state, cmd = command_step(cs, t_s, p.gamma_d, m.mach, vt, p.prof, p.period)
+    gamma_d, gd_dot = cmd.gamma_d, cmd.gamma_d_dot
+    if p.path:  # the flight-path terms as known feed-forward: x2d uses gd_dot - f
+        F = p.F_aero.at(qbar_psf, m.mach, aoa, beta, vt_fps, reached_prev, False)
+        f = path_rates(x1, q, v, omega, m.alt_m,
+                       (F[0] * _LBF_TO_N, F[1] * _LBF_TO_N, F[2] * _LBF_TO_N), p.pp)
+        gd_dot = (gd_dot[0] - f[0], gd_dot[1] - f[1], gd_dot[2] - f[2])
+
+    noise = p.noise
+    if p.lagged:  # N2: a gyro lag tau reads omega - tau omega_dot
+        bd, ta = p.bound, p.tau
+        lag_in = (ta[0] * (abs(f_prev[0]) + bd[0]), ta[1] * (abs(f_prev[1]) + bd[1]),
+                  ta[2] * (abs(f_prev[2]) + bd[2]))
+        noise = (noise[0] + lag_in[0], noise[1] + lag_in[1], noise[2] + lag_in[2])
+    fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, p.lam, p.arm_s, noise)
+    if p.monitor:  # A5: the measured positions against the actuator model's
+        pos = m.surface_pos_deg
+        if len(pos) != len(delta_prev):
+            raise ControllerError(
+                f"`fdo.position_monitor` needs the {len(delta_prev)} surface"
+                f" positions in every measurement, got {len(pos)} at t = {t_s!r} (the"
+                " bridge sends them with --surface-positions)")
+        e_pos, j_pos = position_error(act_state, pos, p.act)
+        if t_s > p.arm_s and e_pos > p.pos_tol:
+            if fdo_state.td_s is None:
+                fdo_state = fdo_state._replace(td_s=t_s)
+            fdo_terms = fdo_terms._replace(exceeded=True, alarm=True)
+            if ra.pos_iso < 0:
+                ra = with_position_fault(ra, j_pos, t_s)
+    fdi = p.fdi_idle
+    td = fdo_state.td_s
+    if B_prev is not None and t_prev is not None and (td is None or p.isolate):
+        dt_prev = t_s - t_prev
+        tau = torque_residual(p.J, omega, omega_prev, dt_prev, M_prev, tau_prev)
+        dfit = reached_prev
+        if p.lp_on:  # measured rates: the fits take low-passed signals (I1, I5)
+            a = dt_prev / (p.lp_s + dt_prev)
+            tf = tau_f if lp_started else tau
+            tau = (tf[0] + a * (tau[0] - tf[0]), tf[1] + a * (tau[1] - tf[1]),
+                   tf[2] + a * (tau[2] - tf[2]))
+            df = delta_f if lp_started else dfit
+            dfit = tuple([df[i] + a * (dfit[i] - df[i]) for i in range(len(df))])
+            tau_f, delta_f, lp_started = tau, dfit, True
+        if td is None:  # before Td, isolation keeps only the healthy residual (I2)
+            tau0 = fdi_baseline(tau0, tau, dt_prev, p.fdi)
+        else:  # from Td, only where it runs
+            fdi_state, fdi = fdi_step(fdi_state, tau0, tau, p.realloc.wls_wu, B_prev, dfit,
+                                      t_s, td, dt_prev, p.realloc.lo, p.realloc.hi, p.fdi)
+    if ra.pos_iso >= 0 and p.isolate:  # a measured position names the surface
+        ra, fdi = position_isolation(ra, p.act, act_state, m.surface_pos_deg, pos_prev)
+    if p.monitor:
+        pos_prev = m.surface_pos_deg
+    dsc_next, d = dsc_step(dsc_state, x1, omega, gamma_d, gd_dot, p.J, M_aero, p.dsc,
+                           p.period)
+    engaged = p.ftc_on and fdo_terms.alarm
+    if engaged:
+        u_C = compensation_torque(d.z2, d.u_N, p.lambda_ftc, p.sigma_bar, p.rho2,
+                                  p.dsc.sign_switching)
+    else:
+        u_C = _ZERO
+    u = add(d.u_N, u_C)
+    reconf = False
+    probed: Allocation | None = None
+    rp = p.realloc
+    if p.reconfigure and ra.held < 0 and fdi.isolated < 0 and (
+            ra.amb or fdi.isolated == ISOLATED_AMBIGUOUS):
+        ra, active, probed = allocate_probing(rp, ra, active, B, u,
+                                              fdi.candidates if fdi.alike else (), t_s,
+                                              delta_prev)
+    if p.reconfigure and (ra.held >= 0 or fdi.isolated >= 0):
+        ra, active, alloc = allocate_reconfigured(rp, ra, active, B, u, fdi.isolated,
+                                                  fdi.shift_deg, t_s, delta_prev)
+        reconf = True
+    elif probed is not None:
+        alloc = probed
+        reconf = True
+    elif p.wls:
+        active, alloc = allocate_wls(rp, active, B, u, delta_prev)
+    elif rp.limit_rates:
+        alloc = allocate(B, u, rp.lo, rp.hi, delta_prev, rp.max_step)
+    else:
+        alloc = allocate(B, u, rp.lo, rp.hi)
+    # the observer's model with the deflection the surfaces reach over the next frame
+    # (the actuator model), or with the command as the paper has it
+    if p.model_actuators:
+        act_state, reached = actuator_step(act_state, delta_prev, alloc.delta_deg, p.act)
+        tau_model = torque(B, reached)
+    else:
+        reached, tau_model = alloc.delta_deg, alloc.torque
+    J = p.J
+    Jw = matvec(J, omega)
+    f_next = matvec(p.Jinv, add(sub(tau_model, cross(omega, Jw)), M_aero))
+    state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
+                            tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
+                            fdi_state, tau0, B, tau_model, M_aero, ra, active, pos_prev)
+    return state, tuple.__new__(StepLog, (
+        t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
+        u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
+        fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
+        engaged, fdi.isolated, surface_bits(fdi.candidates), fdi.fault_class, fdi.k_hat,
+        fdi.offset_deg, fdi.shift_deg, fdi.confidence, fdi.fit,
+        fdi.t_iso_s if finite(fdi.t_iso_s) else -1.0, reconf,
+    ))
