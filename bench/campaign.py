@@ -38,7 +38,7 @@ from _calibration import calibration_us
 from controller_step import step_times_us
 
 from bridge.campaign.driver import Engine, dask_engine, pool_engine, run_campaign
-from bridge.campaign.spec import Campaign, campaign_from_dict
+from bridge.campaign.plan import Campaign, campaign_from_dict
 from bridge.campaign.store import Store
 from bridge.experiments.loop import build_case
 from bridge.flight.spec import ExperimentSpec

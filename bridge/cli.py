@@ -85,7 +85,7 @@ def _experiment(args: argparse.Namespace) -> int:
         print(margin_table(delay_margin(cfg, Path(args.out), args.duration, args.sensors)))
         return 0
     if args.name == "faults":
-        from bridge.experiments.faults import run_fault_experiment, table
+        from bridge.experiments.fault_sweep import run_fault_experiment, table
 
         rows = run_fault_experiment(cfg, Path(args.out), args.duration,
                                     figures=not args.no_figures)
@@ -146,12 +146,12 @@ def _list(_: argparse.Namespace) -> int:
     import tomllib
     from importlib import resources
 
-    from bridge.campaign.spec import shipped_campaigns
+    from bridge.campaign.plan import shipped_campaigns
     from bridge.scenarios import initial_conditions, shipped_scenarios
 
     for title, package, names in (("scenarios (run --scenario NAME)", "bridge.scenarios",
                                    shipped_scenarios()),
-                                  ("campaigns (campaign run NAME)", "bridge.campaigns",
+                                  ("campaigns (campaign run NAME)", "bridge.campaign.shipped",
                                    shipped_campaigns())):
         print(title + ":")
         for n in names:
@@ -246,7 +246,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lockstep: resend a frame after this many seconds without answer")
     p.add_argument("--no-figures", action="store_true")
     p.set_defaults(func=_run)
-    from bridge.campaign.cli import add_parser as add_campaign
+    from bridge.campaign.commands import add_parser as add_campaign
 
     add_campaign(sub)
     p = sub.add_parser("main", help="the main job (what `make run` runs)")

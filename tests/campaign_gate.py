@@ -24,7 +24,7 @@ from typing import Any
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bridge.campaign.driver import Engine, run_campaign
-from bridge.campaign.spec import load_campaign
+from bridge.campaign.plan import load_campaign
 
 _GATE: dict[str, Any] = {}
 

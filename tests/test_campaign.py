@@ -27,7 +27,7 @@ from bridge.campaign.driver import (
     pool_engine,
     run_campaign,
 )
-from bridge.campaign.spec import Campaign, CampaignError, campaign_from_dict, load_campaign
+from bridge.campaign.plan import Campaign, CampaignError, campaign_from_dict, load_campaign
 from bridge.campaign.store import METRIC_NAMES, VOLATILE, Store
 from bridge.experiments.metrics import summarise
 

@@ -26,7 +26,7 @@ import pytest
 
 from bridge.campaign import driver
 from bridge.campaign.driver import run_campaign
-from bridge.campaign.spec import load_campaign
+from bridge.campaign.plan import load_campaign
 from bridge.campaign.store import Store
 from tests.test_campaign import ROOT, _comparable, _pool_workers, _spec, _wait_for_runs
 from tests.test_campaign import reference as _reference

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from bridge.campaign.spec import CampaignError, campaign_from_dict
+from bridge.campaign.plan import CampaignError, campaign_from_dict
 from bridge.experiments.paper import run_case
 from bridge.flight.spec import ExperimentSpec
 from bridge.scenarios import load_scenario

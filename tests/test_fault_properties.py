@@ -15,8 +15,8 @@ from typing import Any
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from bridge.campaign.plan import CampaignError, campaign_from_dict
 from bridge.campaign.runner import execute
-from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.plants.faults import KINDS, Fault, FaultInjector, ScenarioError
 from bridge.plants.jsbsim import JSBSimPlant
 from bridge.scenarios import Scenario, scenario_from_dict

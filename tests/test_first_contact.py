@@ -147,7 +147,7 @@ def test_a_campaign_too_large_to_hold_is_refused_before_it_is_built(tmp_path: Pa
 
 
 def test_a_campaign_states_how_many_runs_it_plans(tmp_path: Path) -> None:
-    from bridge.campaign.spec import load_campaign
+    from bridge.campaign.plan import load_campaign
 
     told: list[int] = []
     camp = load_campaign("smoke", announce=told.append)
@@ -207,7 +207,7 @@ def test_the_version_and_the_shipped_names_can_be_asked_for() -> None:
     assert "lock " in res.stdout
     res = _cli("list")
     assert res.returncode == 0, res.stderr
-    from bridge.campaign.spec import shipped_campaigns
+    from bridge.campaign.plan import shipped_campaigns
     from bridge.scenarios import shipped_scenarios
     from x33ftc_ctrl.data.sensorspec import profiles
 

@@ -353,7 +353,7 @@ def _campaign(extra: dict) -> dict:
 
 
 def test_a_campaign_crosses_profiles_and_delays_with_its_variants() -> None:
-    from bridge.campaign.spec import campaign_from_dict
+    from bridge.campaign.plan import campaign_from_dict
 
     c = campaign_from_dict(_campaign({
         "sensors": ["ideal", "mems"], "link": {"delay_frames": [0, 3], "loss": 0.01},
@@ -384,7 +384,7 @@ def test_a_campaign_crosses_profiles_and_delays_with_its_variants() -> None:
     ({"plant": "rigid", "sensors": ["mems"]}, "need plant = \"jsbsim\""),
 ])
 def test_bad_rig_axes_are_refused_naming_them(extra: dict, message: str) -> None:
-    from bridge.campaign.spec import CampaignError, campaign_from_dict
+    from bridge.campaign.plan import CampaignError, campaign_from_dict
 
     with pytest.raises(CampaignError) as err:
         campaign_from_dict(_campaign(extra), "t.toml")
@@ -415,8 +415,8 @@ def test_any_link_table_either_validates_or_is_refused_clearly(table: dict) -> N
 def test_a_sensor_fault_run_of_a_campaign_flies_and_names_no_surface() -> None:
     """One run of the shipped sensors-reconfig campaign's kind: a gyro bias under the
     reconfiguring controller on navigation, in process, as a worker runs it."""
+    from bridge.campaign.plan import campaign_from_dict
     from bridge.campaign.runner import fly_run
-    from bridge.campaign.spec import campaign_from_dict
 
     c = campaign_from_dict(_campaign({
         "duration_s": 6.0, "sensors": ["navigation"],
@@ -449,8 +449,8 @@ def test_isolation_on_navigation_needs_its_filter(filter_s: float, named: str) -
     fits' low-pass (fdi.noise_filter_s, the default 0.04 s) the surface is named and
     classed; with the fits taking the differentiated noisy rates as they are, the noise's
     energy makes every hypothesis fit alike and nothing is named."""
+    from bridge.campaign.plan import campaign_from_dict
     from bridge.campaign.runner import fly_run
-    from bridge.campaign.spec import campaign_from_dict
 
     c = campaign_from_dict({
         "name": "t", "duration_s": 6.0, "seed": 5, "sensors": ["navigation"],

@@ -64,8 +64,8 @@ def in_process() -> dict[str, str]:
 
 
 def campaigns(n: int = 20) -> dict[str, str]:
+    from bridge.campaign.plan import load_campaign
     from bridge.campaign.runner import fly_run
-    from bridge.campaign.spec import load_campaign
     from bridge.campaign.store import VOLATILE
 
     out = {}
@@ -95,7 +95,7 @@ def sitl() -> dict[str, str]:
 
 
 def experiments() -> dict[str, str]:
-    from bridge.experiments.faults import run_fault_experiment
+    from bridge.experiments.fault_sweep import run_fault_experiment
     from bridge.experiments.paper import run_experiment
     from bridge.flight.spec import ExperimentSpec
     from x33ftc_ctrl.data.config import load_config

@@ -1,7 +1,7 @@
 """Fault campaigns: thousands of runs of the in-process closed loop over fault axes, on a
 local process pool or a Dask cluster, with detection statistics and a report.
 
-- :mod:`~bridge.campaign.spec`: the campaign file, checked, and the runs it stands for;
+- :mod:`~bridge.campaign.plan`: the campaign file, checked, and the runs it stands for;
 - :mod:`~bridge.campaign.runner`: one run on a worker;
 - :mod:`~bridge.flight.run_metrics`: a run's figures, frame by frame;
 - :mod:`~bridge.campaign.driver`: engines, retries, resume;

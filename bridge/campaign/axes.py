@@ -1,6 +1,6 @@
 """The values a campaign file gives its axes, checked: fault axes (grid values or a Latin
 hypercube's intervals), values drawn per run, the surfaces, kinds and variants, and the fault
-cases they make (:mod:`bridge.campaign.spec` reads the file with them)."""
+cases they make (:mod:`bridge.campaign.plan` reads the file with them)."""
 
 from __future__ import annotations
 

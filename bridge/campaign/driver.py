@@ -38,9 +38,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from bridge.campaign.plan import Campaign, RunSpec
 from bridge.campaign.progress import Progress
 from bridge.campaign.runner import execute, fly_run, warm
-from bridge.campaign.spec import Campaign, RunSpec
 from bridge.campaign.store import Store, axes_row, versions
 
 

@@ -1,5 +1,5 @@
 """The campaign report's section for sensors and the link (campaigns with several sensor
-profiles, a link delay or sensor faults; bridge.campaign.rig): per profile and delay, the
+profiles, a link delay or sensor faults; bridge.campaign.sensor_axes): per profile and delay, the
 false alarms, detection and its delay; ROC curves and detection-delay ECDFs per profile;
 the confusion of sensor faults with surface faults (what isolation named); and whether
 the reconfiguring controller keeps every sensor-fault case that delta_N keeps."""

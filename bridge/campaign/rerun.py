@@ -8,8 +8,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from bridge.campaign.plan import CampaignError, campaign_from_dict
 from bridge.campaign.runner import fly_run
-from bridge.campaign.spec import CampaignError, campaign_from_dict
 from bridge.campaign.store import METRIC_NAMES, Store, clean, versions
 from bridge.experiments.metrics import CaseResult
 from bridge.experiments.paper import write_csv

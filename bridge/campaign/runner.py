@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from bridge.campaign.spec import RunSpec
+from bridge.campaign.plan import RunSpec
 from bridge.experiments.loop import History, build_case, columns, fly
 from bridge.flight.link import LinkSpec
 from bridge.flight.run_metrics import RunMetrics

@@ -26,7 +26,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from bridge.campaign.spec import CampaignError, RunSpec
+from bridge.campaign.plan import CampaignError, RunSpec
 from bridge.flight.run_metrics import SCALES, scale_key
 
 PART_ROWS = 200

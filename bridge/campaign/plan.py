@@ -46,7 +46,7 @@
 
     sensors = ["ideal", "navigation"]   # `sensors`, [link] and [sensor_faults]: the sensor
                                   # profiles, the link's delay and the sensor faults
-                                  # (bridge.campaign.rig)
+                                  # (bridge.campaign.sensor_axes)
 
     [series]                      # time series kept (Parquet) for: failed runs, the
     failed = true                 # worst N by max error after onset, N picked by id
@@ -93,7 +93,7 @@ from bridge.campaign.manoeuvre import (
     parse_condition,
     parse_profile,
 )
-from bridge.campaign.rig import RIG_KEYS, rig_axes, rig_name, sensor_fault_cases
+from bridge.campaign.sensor_axes import RIG_KEYS, rig_axes, rig_name, sensor_fault_cases
 from bridge.plants.faults import BIAS_LIMIT_DEG, Fault, ScenarioError
 from bridge.scenarios import initial_conditions
 from x33ftc_ctrl.data.aircraft import load_vehicle
@@ -156,7 +156,7 @@ class RunSpec:
     vt0_m_s: float | None = None
     base_variant: str = ""
     """The variant of the file ("" : ``variant``); ``variant`` adds the profile and the
-    delay when a campaign has several (bridge.campaign.rig)."""
+    delay when a campaign has several (bridge.campaign.sensor_axes)."""
     sensors: str = "ideal"
     """The sensor profile flown (its noise seed is ``seed``)."""
     link_frames: int = 0
@@ -202,7 +202,7 @@ class Campaign:
 # -- reading -----------------------------------------------------------------------------------
 
 def shipped_campaigns() -> list[str]:
-    return sorted(p.name[:-5] for p in resources.files("bridge.campaigns").iterdir()
+    return sorted(p.name[:-5] for p in resources.files("bridge.campaign.shipped").iterdir()
                   if p.name.endswith(".toml"))
 
 
@@ -211,7 +211,7 @@ def load_campaign(name_or_path: str, vehicle: Vehicle | None = None,
     """A shipped campaign by name, or a TOML file by path, checked and expanded. A shipped
     name always means the shipped campaign, whatever the working folder holds."""
     if name_or_path in shipped_campaigns():
-        res = resources.files("bridge.campaigns") / f"{name_or_path}.toml"
+        res = resources.files("bridge.campaign.shipped") / f"{name_or_path}.toml"
         text, where = res.read_text(), name_or_path
     else:
         path = Path(name_or_path)

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from bridge.campaign.spec import CampaignError, campaign_from_dict, load_campaign
+from bridge.campaign.plan import CampaignError, campaign_from_dict, load_campaign
 from bridge.files import writable_dir
 
 
