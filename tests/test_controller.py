@@ -59,13 +59,30 @@ def test_a_frame_is_a_function_of_its_parameters_state_and_measurement_alone() -
         s_a, log_a = controller_step(p, s, m, t)
         s_b, log_b = controller_step(p, s, m, t)
         assert _fields(s) == before  # the state given is not changed
-        assert (repr(log_a) == repr(log_b) and repr(s_a) == repr(s_b) == _fields(s_a).join(
-            ("", ""))) or repr(s_a) == repr(s_b)
+        assert repr(log_a) == repr(log_b)
+        assert repr(s_a) == repr(s_b) and repr(s_a) != repr(s)
         assert repr(c.step(m, t)) == repr(log_a)
         s = s_a
         logs.append(log_a)
     assert any(log.reconfigured for log in logs)  # the reallocation's state was exercised
     assert s.alloc.pos_iso == 2 and c.state.alloc.pos_iso == 2
+
+
+def test_a_refused_frame_moves_no_state() -> None:
+    """A frame the controller refuses (here, the position monitor's frame without the
+    positions, which the controller process counts as rejected and flies on) leaves the
+    state as it was: the command filter, the lag term and the rest are not advanced."""
+    cfg = Config().with_overrides(fdo={"position_monitor": True})
+    c = Controller(cfg)
+    m = _meas()._replace(surface_pos_deg=(0.0,) * 8)
+    for k in range(3):
+        c.step(m, k / 250.0)
+    before = _fields(c.state)
+    with pytest.raises(ControllerError, match="needs the 8 surface positions"):
+        c.step(m._replace(surface_pos_deg=()), 3 / 250.0)
+    assert _fields(c.state) == before
+    c.step(m, 3 / 250.0)  # the next frame flies from where the refused one found it
+    assert _fields(c.state) != before
 
 
 def test_time_must_increase() -> None:

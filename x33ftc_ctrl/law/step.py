@@ -347,7 +347,10 @@ def attitude(p: ControllerParams, m: Measurement) -> Vec3:
 
 def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s: float
                     ) -> tuple[ControllerState, StepLog]:
-    """One frame: the next state and every term worth logging (the table above)."""
+    """One frame: the next state and every term worth logging (the table above). A frame
+    refused with a ControllerError (a non-finite measurement, time not increasing, the
+    position monitor's positions missing) changes nothing: the next state is built at the
+    end, so the caller's state stays the one it had."""
     q, v, w = m.q_nb, m.v_body_m_s, m.omega_rad_s
     if not (finite(q[0]) and finite(q[1]) and finite(q[2]) and finite(q[3])
             and finite(v[0]) and finite(v[1]) and finite(v[2]) and finite(w[0])
