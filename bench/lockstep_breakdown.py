@@ -71,7 +71,7 @@ def run_case(case: str, seconds: float, out: Path) -> dict[str, Any]:
     assert ctrl.stdout is not None
     addr = ctrl.stdout.readline().split()[-1]
     bridge = subprocess.Popen(
-        [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr, "--out", str(out),
+        [sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", addr, "--out", str(out),
          "--scenario", "paper-fault-ftc", "--duration", str(seconds), "--wait", strategy,
          "--trace", str(out / "bridge.trace"), *nice], cwd=ROOT)
     if pin:

@@ -135,7 +135,7 @@ def memory_soak(hours: float, out: Path) -> dict[str, Any]:
                             text=True)
     assert ctrl.stdout is not None
     addr = ctrl.stdout.readline().split()[-1]
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", addr,
                                "--scenario", "paper-healthy", "--out", str(out),
                                "--duration", str(hours * 3600.0)])
     samples: list[tuple[float, int, int, int]] = []

@@ -10,7 +10,7 @@ import threading
 
 
 class ImpairedLink:
-    """Bridge <-> proxy <-> controller. The bridge is given :attr:`address`; datagrams from
+    """Bridge process <-> proxy <-> controller. The bridge is given :attr:`address`; datagrams from
     the controller go back to the last address the bridge sent from."""
 
     def __init__(self, ctrl_addr: tuple[str, int], drop: float = 0.0, duplicate: float = 0.0,

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from bridge.cli import build_parser
 from bridge.plants.faults import BIAS_LIMIT_DEG, ScenarioError
 from bridge.scenarios import scenario_from_dict
-from bridge.sitl.bridge import build_parser as bridge_parser
+from bridge.sitl.bridge_process import build_parser as bridge_parser
 from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.process.node import build_parser as node_parser
 

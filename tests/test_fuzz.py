@@ -71,7 +71,7 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
     ch, cp = ctrl_addr.rsplit(":", 1)
     duration = 40.0
     bridge = subprocess.Popen(
-        [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", ctrl_addr, "--listen",
+        [sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", ctrl_addr, "--listen",
          f"127.0.0.1:{bridge_port}", "--mode", "realtime", "--scenario", "paper-healthy",
          "--duration", str(duration), "--out", str(tmp_path / "out"),
          # the bridge blocks until each deadline instead of polling the last 2 ms: on a busy

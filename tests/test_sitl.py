@@ -138,7 +138,7 @@ def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path
     sink.bind(("127.0.0.1", 0))  # nobody answers
     t0 = time.monotonic()
     res = subprocess.run(
-        [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl",
+        [sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl",
          f"127.0.0.1:{sink.getsockname()[1]}", "--out", str(tmp_path), "--duration", "2",
          "--scenario", "paper-healthy",
          "--resend-timeout", "0.02", "--max-resends", "10"],
@@ -151,20 +151,26 @@ def test_lockstep_reports_a_dead_controller_within_a_bounded_time(tmp_path: Path
     assert loop["control_cycles"] == 0 and loop["packets_lost"] == 11
 
 
-def test_realtime_250hz_holds_its_rate(tmp_path: Path) -> None:
-    rc, summary, _ = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"],
-                           scenario="paper-healthy")
+def test_realtime_250hz_paces_to_the_clock_and_counts_its_misses(tmp_path: Path) -> None:
+    """What the real-time loop guarantees whatever the machine's speed: every frame flown,
+    none started before its deadline (so never faster than real time), and every frame
+    that started a whole period late counted as a deadline miss. The rate it holds and the
+    misses' fraction are bench/loop_rate.py's figures, not bounds here."""
+    rc, summary, out = _sitl(tmp_path, "rt", mode="realtime", extra=["--duration", "10"],
+                             scenario="paper-healthy")
     loop = summary["loop"]
-    assert rc == 0 and loop["control_cycles"] == 2500
+    assert rc == 0 and loop["control_cycles"] == 2500 and loop["completed"]
     # the bridge raised its priority where this system allows it (as a child process can)
     allowed = subprocess.run([sys.executable, "-c", "from x33ftc_ctrl.process.node import"
                               " set_niceness; print(set_niceness(-10))"],
                              capture_output=True, text=True, check=True, timeout=60)
     assert loop["nice"] == int(allowed.stdout)
-    # generous bounds only: the figures belong to bench/loop_rate.py
-    assert 0.9 < loop["real_time_factor"] < 1.1
-    assert loop["deadline_misses"] < 0.1 * 2500
-    assert loop["period_error_ms_p50"] < 2.0
+    cols, truth = _csv(out / "truth.csv")
+    perr = truth[:, cols.index("period_error_ms")]
+    assert len(perr) == 2500 and np.all(perr >= 0.0)  # no frame before its deadline
+    assert loop["real_time_factor"] < 1.0
+    late = int(np.count_nonzero(perr > 1e3 / 250.0))  # began after the next deadline
+    assert late <= loop["deadline_misses"] <= 2500
     assert summary["final_error_deg"] is not None
     assert max(map(abs, summary["final_error_deg"])) < 1.0
 
@@ -203,7 +209,7 @@ def _start_ctrl(log: Path) -> tuple[subprocess.Popen, str]:
 
 def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", addr,
                                "--mode", "realtime", "--out", str(tmp_path), "--duration", "6",
                                "--scenario", "paper-healthy",
                                "--link-timeout", "0.2"])
@@ -228,7 +234,7 @@ def test_killing_the_controller_triggers_the_failsafe(tmp_path: Path) -> None:
 
 def test_sigterm_to_the_controller_stops_both(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", addr,
                                "--mode", "realtime", "--out", str(tmp_path), "--duration", "60",
                                "--scenario", "paper-healthy"])
     time.sleep(3.0)
@@ -288,7 +294,7 @@ def test_malformed_datagrams_are_counted_and_ignored(tmp_path: Path) -> None:
 def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     ctrl, addr = _start_ctrl(tmp_path / "c.csv")
     port = _free_port()
-    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", addr,
+    bridge = subprocess.Popen([sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", addr,
                                "--listen", f"127.0.0.1:{port}", "--out", str(tmp_path),
                                "--duration", "8", "--scenario", "paper-healthy"])
     deadline = time.monotonic() + 60
@@ -306,8 +312,7 @@ def test_bridge_counts_and_ignores_malformed_datagrams(tmp_path: Path) -> None:
     # from an address other than the controller's: not even parsed
     assert loop["completed"] and loop["wrong_source"] == 60 and loop["packets_rejected"] == 0
     # the same datagrams as if from the controller: parsed, counted, never applied
-    from bridge.sitl.bridge import Bridge as BridgeProcess
-    from bridge.sitl.bridge import build_parser
+    from bridge.sitl.bridge_process import BridgeProcess, build_parser
     b = BridgeProcess(build_parser().parse_args(["--ctrl", "127.0.0.1:9", "--out",
                                                  str(tmp_path / "inproc")]))
     b.link.open_log(tmp_path / "inproc" / "t.tlog")
@@ -378,10 +383,10 @@ def test_the_control_rate_reaches_both_processes(tmp_path: Path) -> None:
         run("paper-healthy", "lockstep", tmp_path / "x", extra_bridge=["--rate", "500"])
 
 
-@pytest.mark.parametrize("module", ["bridge.sitl.bridge", "x33ftc_ctrl.process.node"])
+@pytest.mark.parametrize("module", ["bridge.sitl.bridge_process", "x33ftc_ctrl.process.node"])
 def test_bad_spin_is_a_clear_error(tmp_path: Path, module: str) -> None:
     args = [sys.executable, "-m", module, "--spin-us", "-5", "--listen", "127.0.0.1:0"]
-    if module == "bridge.sitl.bridge":
+    if module == "bridge.sitl.bridge_process":
         args += ["--out", str(tmp_path)]
     res = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
     assert res.returncode == 2

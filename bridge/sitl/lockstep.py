@@ -24,14 +24,14 @@ from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import deflections_from_controls
 
 if TYPE_CHECKING:
-    from bridge.sitl.bridge import Bridge
+    from bridge.sitl.bridge_process import BridgeProcess
 
 
 class LinkError(RuntimeError):
     """The controller stopped answering in lockstep."""
 
 
-def run_lockstep(b: Bridge, n: int, writer: Any) -> int:
+def run_lockstep(b: BridgeProcess, n: int, writer: Any) -> int:
     """Fly ``n`` frames; returns the frames flown."""
     rows: list[Any] = []
     try:
@@ -41,7 +41,7 @@ def run_lockstep(b: Bridge, n: int, writer: Any) -> int:
             writer.append(truth_row(*args))
 
 
-def _loop(b: Bridge, n: int, writer: Any, rows: list[Any]) -> int:
+def _loop(b: BridgeProcess, n: int, writer: Any, rows: list[Any]) -> int:
     """``rows`` holds what frame k's truth row is made of until frame k+1's state is out."""
     link, waiter, clock = b.link, b.waiter, time.perf_counter
     sock, counters = link.sock, link.counters
@@ -127,7 +127,7 @@ def _loop(b: Bridge, n: int, writer: Any, rows: list[Any]) -> int:
     return n
 
 
-def _apply(b: Bridge, k: int, state: Any, received: tuple[float, ...] | None,
+def _apply(b: BridgeProcess, k: int, state: Any, received: tuple[float, ...] | None,
            rows: list[Any], lat: float) -> None:
     """Through the link model: the command computed now (if any) goes up, the newest one
     to have arrived is applied (held until the next), and JSBSim steps."""

@@ -181,7 +181,7 @@ def run(scenario_arg: str, mode: str, out: Path, gcs: str | None = None,
     ctrl_addr = first.rsplit(" ", 1)[1]
     if ctrl_via is not None:
         ctrl_addr = ctrl_via(ctrl_addr)
-    bridge_cmd = [sys.executable, "-m", "bridge.sitl.bridge", "--ctrl", ctrl_addr,
+    bridge_cmd = [sys.executable, "-m", "bridge.sitl.bridge_process", "--ctrl", ctrl_addr,
                   "--scenario", str(path) if path else scenario_arg, "--mode", mode,
                   "--out", str(out), *extra_bridge]
     bridge = subprocess.Popen(bridge_cmd, preexec_fn=die_with_parent)

@@ -22,11 +22,11 @@ from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import deflections_from_controls
 
 if TYPE_CHECKING:
-    from bridge.sitl.bridge import Bridge
+    from bridge.sitl.bridge_process import BridgeProcess
     from x33ftc_ctrl.codec.wire import StateFrame
 
 
-def _send(b: Bridge, sf: StateFrame, k: int, sent_at: dict[int, tuple[int, float]],
+def _send(b: BridgeProcess, sf: StateFrame, k: int, sent_at: dict[int, tuple[int, float]],
           t_usec: int) -> tuple[int, float]:
     """Frame ``k``'s state to the controller, through the link model when there is one
     (then the state it delivers now, if any, timed from when it was made). Returns the
@@ -46,7 +46,7 @@ def _send(b: Bridge, sf: StateFrame, k: int, sent_at: dict[int, tuple[int, float
     return t, sent
 
 
-def run_realtime(b: Bridge, n: int, writer: Any) -> int:
+def run_realtime(b: BridgeProcess, n: int, writer: Any) -> int:
     """Fly ``n`` frames against the wall clock; returns the frames flown."""
     link = b.link
     sock, counters = link.sock, link.counters

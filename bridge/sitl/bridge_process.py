@@ -77,7 +77,7 @@ from x33ftc_ctrl.process.common import (
 )
 
 
-class Bridge:
+class BridgeProcess:
     """The flight-model process: its settings, the plant and the faults, the link, and the
     run's records; the loops themselves are :mod:`bridge.sitl.lockstep` and
     :mod:`bridge.sitl.realtime`."""
@@ -278,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        bridge = Bridge(args)
+        bridge = BridgeProcess(args)
     except (ScenarioError, ValueError, OSError) as exc:
         print(f"x33-bridge: {exc}", file=sys.stderr)
         return 2
