@@ -355,7 +355,7 @@ class _Station:
                                      allow_unsigned_reads=allow_unsigned_reads)
         self.state = StateFrame(5_000_000, (0.99, 0.01, 0.07, 0.0), (2490.0, 0.0, 175.0),
                                 (0.001, 0.0, 0.0), 40000.0, 12486.0, 287.8, 250.3)
-        m, t = measurement(self.state)
+        m, t = measurement(self.state, (30.0,) * 8)
         self.log = Controller(cfg).step(m, t)
         self.mav = mavlink.MAVLink(None, srcSystem=255, srcComponent=190)
         self.rx = mavlink.MAVLink(None)

@@ -85,7 +85,7 @@ def test_hypersonic_speed_fits_here_but_not_in_hil_state_quaternion() -> None:
 
 def test_measurement_mach_from_temperature() -> None:
     m, t = measurement(StateFrame(10_000_000, (1.0, 0.0, 0.0, 0.0), (2500.0, 0.0, 0.0),
-                                  (0.0, 0.0, 0.0), 40000.0, 12486.0, 287.8, 250.35))
+                                  (0.0, 0.0, 0.0), 40000.0, 12486.0, 287.8, 250.35), ())
     assert t == 10.0
     assert m.mach == pytest.approx(2500.0 / math.sqrt(1.4 * 287.05287 * 250.35))
     assert m.mach == pytest.approx(7.88, abs=0.01)  # US76 at 40 km (data sheet)

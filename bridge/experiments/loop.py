@@ -4,6 +4,7 @@ configuration, controller, plant and fault injector (:func:`build_case`), the lo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -126,7 +127,10 @@ def build_case(cfg: Config, flight: Flight, vehicle: Vehicle, ftc: bool | None =
 
 class _Exchange:
     """What the controller is given and what the plant gets back, through the MAVLink codec
-    in memory when ``wire`` (float32 and all, as over UDP; JSBSim only)."""
+    in memory when ``wire`` (float32 and all, as over UDP; JSBSim only). A state is the
+    plant's measurement with the report of the command held over the last frame (R1 of
+    x33ftc_ctrl.law.step), as the SITL bridge sends it: in memory a (Measurement, time) pair,
+    through the codec the state frame, decoded when the controller takes it."""
 
     def __init__(self, ctrl: Controller, plant: Plant, wire: bool) -> None:
         if wire and not isinstance(plant, JSBSimAdapter):
@@ -136,49 +140,76 @@ class _Exchange:
         self.scale = [s.max_abs_deg for s in ctrl.vehicle.surfaces]
         self.packer = Packer(1, 1)
 
-    def measure(self, t: float) -> tuple[Measurement, float]:
-        """The measurement and its time stamp."""
+    def measure(self, t: float) -> Any:
+        """The state of the frame at ``t``, without its report."""
         if self.wire:
             assert isinstance(self.plant, JSBSimAdapter)
-            out = wire_measurement(round_trip_state(self.packer, self.plant.wire_state()))
-        else:
-            out = (self.plant.measurement(), t)
-        return out
+            return self.plant.wire_state()
+        return (self.plant.measurement(), t)
 
-    def command(self, log: StepLog) -> Sequence[float]:
-        """The deflections of the controller's step ``log`` as the plant receives them."""
-        cmd = log.delta_deg
+    def unanswered(self, deg: Sequence[float]) -> tuple[Any, Any]:
+        """The report of a command that answered no state (the initial hold)."""
+        if self.wire:
+            return (controls_from_deflections(deg, self.scale), -1)
+        return (tuple(deg), math.nan)
+
+    def reported(self, state: Any, report: tuple[Any, Any]) -> Any:
+        """``state`` with the report of the command held over the last frame."""
+        if self.wire:
+            return state._replace(applied_controls=report[0], applied_usec=report[1])
+        m, t = state
+        return (m._replace(applied_deg=report[0], applied_t_s=report[1]), t)
+
+    def taken(self, state: Any) -> tuple[Measurement, float]:
+        """The measurement and its time stamp, as the controller takes ``state``."""
+        if self.wire:
+            return wire_measurement(round_trip_state(self.packer, state), self.scale)
+        return state  # type: ignore[no-any-return]
+
+    def command(self, log: StepLog) -> tuple[tuple[float, ...], tuple[Any, Any]]:
+        """The deflections of the controller's step ``log`` as the plant receives them, and
+        their report."""
+        cmd = tuple(log.delta_deg)
         if not self.wire:
-            return cmd
+            return cmd, (cmd, log.t_s)
         n = len(self.scale)
         c = round_trip_command(self.packer, CommandFrame(
             time_usec(log.t_s), controls_from_deflections(cmd, self.scale), 0, 1), n)
-        return deflections_from_controls(c.controls[:n], self.scale)
+        return deflections_from_controls(c.controls[:n], self.scale), (c.controls[:n],
+                                                                         c.time_usec)
 
 
 class _InProcess:
     """The in-process link of :func:`bridge.flight.frame.fly_frames`: the controller's step
-    on the state, through the link model when one is on (its last log is the frame's)."""
+    on the state, through the link model when one is on (its last log is the frame's). Each
+    state carries the report of the command in force over the last frame."""
 
-    def __init__(self, ctrl: Controller, ex: _Exchange,
-                 model: LinkModel[Any, tuple[float, ...]] | None) -> None:
-        self.step, self.command, self.model = ctrl.step, ex.command, model
+    def __init__(self, ctrl: Controller, ex: _Exchange, model: LinkModel[Any, Any] | None,
+                 held: Sequence[float]) -> None:
+        self.step, self.ex, self.model = ctrl.step, ex, model
         self.log: StepLog | None = None
+        self.report = ex.unanswered(held)
 
     def begin(self, k: int) -> bool:
         return True
 
-    def exchange(self, k: int, state: tuple[Measurement, float]) -> Sequence[float] | None:
-        model = self.model
+    def exchange(self, k: int, state: Any) -> Sequence[float] | None:
+        model, ex = self.model, self.ex
+        state = ex.reported(state, self.report)
         if model is None:
-            log = self.log = self.step(*state)
-            return self.command(log)
+            log = self.log = self.step(*ex.taken(state))
+            cmd, self.report = ex.command(log)
+            return cmd
         model.down.send(k, state)
         got = model.down.deliver(k)
         if got is not None:
-            log = self.log = self.step(*got)
-            model.up.send(k, tuple(self.command(log)))
-        return model.up.deliver(k)
+            log = self.log = self.step(*ex.taken(got))
+            model.up.send(k, ex.command(log))
+        arrived = model.up.deliver(k)
+        if arrived is None:
+            return None
+        cmd, self.report = arrived
+        return cmd  # type: ignore[no-any-return]
 
 
 def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics_ratio: int,
@@ -195,13 +226,14 @@ def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics
     idle; the observers start with the first state that arrives and then see the last
     log). Returns the frames flown."""
     ex = _Exchange(ctrl, plant, wire)
-    model = None if link is None or link.identity else LinkModel[Any, tuple[float, ...]](link)
-    side = Frames[tuple[Measurement, float], Sequence[float]](
+    model = None if link is None or link.identity else LinkModel[Any, Any](link)
+    side = Frames[Any, Sequence[float]](
         plant, lambda t: injector.apply(plant, t, plant.applied_deg),
         lambda: ex.measure(plant.t_s), injector.commands, plant.advance, physics_ratio)
-    way = _InProcess(ctrl, ex, model)
+    held = tuple(plant.applied_deg())
+    way = _InProcess(ctrl, ex, model, held)
 
-    def record(k: int, state: tuple[Measurement, float], held: Sequence[float],
+    def record(k: int, state: Any, held: Sequence[float],
                applied: Sequence[float]) -> bool:
         log = way.log
         go = True
@@ -212,4 +244,4 @@ def fly(ctrl: Controller, plant: Plant, injector: FaultInjector, n: int, physics
             progress(k)
         return go
 
-    return fly_frames(n, side, way, record, tuple(plant.applied_deg()))
+    return fly_frames(n, side, way, record, held)

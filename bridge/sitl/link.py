@@ -142,6 +142,8 @@ class ControllerLink:
         frames: tuple[bytes, ...] = self.packer.state_frames(sf)
         if sf.surface_pos_deg:
             frames = (*frames, self.packer.positions(sf))
+        if sf.applied_controls:
+            frames = (*frames, self.packer.applied(sf))
         data = b"".join(frames)
         if marks is not None:
             marks.append(time.perf_counter_ns())

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 from bridge.flight.frame import Frames, StoppedError, fly_frames
 from bridge.sitl.truth import truth_row
-from x33ftc_ctrl.codec.wire import deflections_from_controls
+from x33ftc_ctrl.codec.wire import controls_from_deflections, deflections_from_controls
 
 if TYPE_CHECKING:
     from bridge.sitl.bridge_process import BridgeProcess
@@ -65,6 +65,10 @@ class Lockstep:
         """What frame k's truth row is made of, until frame k+1's state is out."""
         self.lat = float("nan")
         self.arrived = 0
+        self.report: tuple[tuple[float, ...], int] = (
+            controls_from_deflections(b.held, b.scale), -1)
+        """The command held over the last frame, as the next state reports it: its
+        controls and the time_usec of the state it answered (-1: none yet)."""
         b.link.sock.setblocking(False)
 
     def flush(self) -> None:
@@ -79,7 +83,8 @@ class Lockstep:
         return True
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
-        netem, sf = self.netem, state[1]
+        netem = self.netem
+        sf = state[1]._replace(applied_controls=self.report[0], applied_usec=self.report[1])
         if netem is not None:  # the link model: the state that reaches the controller now
             netem.down.send(k, sf)
             got_sf = netem.down.deliver(k)
@@ -89,10 +94,15 @@ class Lockstep:
                 return self._up(k, None)
             sf = got_sf
         received = self._round_trip(k, sf)
-        return received if netem is None else self._up(k, received)
+        if netem is None:
+            self.report = received[1]
+            return received[0]
+        return self._up(k, received)
 
-    def _round_trip(self, k: int, sf: StateFrame) -> tuple[float, ...]:
-        """``sf`` sent, and the command echoing its ``time_usec`` awaited."""
+    def _round_trip(self, k: int, sf: StateFrame
+                    ) -> tuple[tuple[float, ...], tuple[tuple[float, ...], int]]:
+        """``sf`` sent, and the command echoing its ``time_usec`` awaited: its deflections
+        and its report."""
         b, link, waiter, counters, tr = self.b, self.link, self.waiter, self.counters, self.tr
         ns = time.perf_counter_ns
         t_usec, sent = link.send_state(sf, tr)
@@ -136,19 +146,23 @@ class Lockstep:
         waiter.end()
         self.lat = (time.perf_counter() - sent) * 1e3
         b.latency_ms.add(self.lat)
-        return deflections_from_controls(cmd.controls[: len(b.names)], b.scale)
+        controls = cmd.controls[: len(b.names)]
+        return deflections_from_controls(controls, b.scale), (controls, cmd.time_usec)
 
-    def _up(self, k: int, received: Sequence[float] | None) -> tuple[float, ...] | None:
-        """Through the link model: the command computed now (if any) goes up; the newest
-        one to have arrived, held until the next."""
+    def _up(self, k: int, received: tuple[tuple[float, ...], Any] | None
+            ) -> tuple[float, ...] | None:
+        """Through the link model: the command computed now (if any, with its report) goes
+        up; the newest one to have arrived, held until the next."""
         netem, b = self.netem, self.b
         assert netem is not None
         if received is not None:
-            netem.up.send(k, tuple(received))
-        arrived: tuple[float, ...] | None = netem.up.deliver(k)
-        if arrived is not None:
-            b.held, b.held_frame = arrived, k
-        return arrived
+            netem.up.send(k, received)
+        arrived = netem.up.deliver(k)
+        if arrived is None:
+            return None
+        held: tuple[float, ...] = arrived[0]
+        b.held, self.report, b.held_frame = held, arrived[1], k
+        return held
 
     def record(self, k: int, state: State, held: Sequence[float],
                applied: Sequence[float]) -> bool:

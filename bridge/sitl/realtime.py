@@ -56,6 +56,12 @@ class RealTime:
         self.neutral = [0.0] * len(b.names)
         self.held: list[float] = list(self.neutral)
         """The newest command received (what the truth row calls received)."""
+        self.unanswered = (tuple(self.neutral), -1)
+        self.taken = self.unanswered
+        """The newest command's report: its controls and the state it answered."""
+        self.report = self.unanswered
+        """What the next state reports was held over its frame (the failsafe's neutral
+        answered none)."""
         self.sent_at: dict[int, tuple[int, float]] = {}
         """Each state's time_usec still unanswered: its frame and when it was made."""
         self.t_usec = -1
@@ -81,7 +87,8 @@ class RealTime:
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
         b = self.b
-        self._send(state[1], k)
+        r = self.report
+        self._send(state[1]._replace(applied_controls=r[0], applied_usec=r[1]), k)
         if k == 0:  # the first state may be answered before frame 0
             self.t0 = time.perf_counter() + 2 * b.period
         elif time.perf_counter() > self.deadline + b.period:
@@ -101,8 +108,8 @@ class RealTime:
         self.frame_now = k
         self._drain(start)
         if self.netem is not None and (arr := self.netem.up.deliver(k)) is not None:
-            cmd, sent, frame_k = arr  # latency: from the state made to its command used
-            self._took(cmd, start, sent, frame_k)
+            cmd, sent, frame_k, report = arr  # latency: from the state made to its use
+            self._took(cmd, start, sent, frame_k, report)
         # states older than the newest echo can no longer be answered usefully: lost
         for tu in [tu for tu in self.sent_at if tu < self.newest_echo]:
             del self.sent_at[tu]
@@ -113,7 +120,11 @@ class RealTime:
             b.events.append({"t_s": b.plant.t_s, "event": (
                 f"link-loss failsafe engaged: no command for {b.link_timeout:g} s,"
                 " surfaces to neutral (0 deg)" if self.failsafe else "link restored")})
-        return self.neutral if self.failsafe else self.held
+        if self.failsafe:
+            self.report = self.unanswered
+            return self.neutral
+        self.report = self.taken
+        return self.held
 
     def record(self, k: int, state: State, held: Sequence[float],
                applied: Sequence[float]) -> bool:
@@ -128,7 +139,8 @@ class RealTime:
         flight when the socket closes; a state still unanswered then is lost."""
         b = self.b
         _, sf = b.plant.frame()
-        self._send(sf, self.frame_now + 1)
+        r = self.report
+        self._send(sf._replace(applied_controls=r[0], applied_usec=r[1]), self.frame_now + 1)
         if time.perf_counter() > self.deadline + b.period:
             b.deadline_misses += 1
         b.loop_end = time.perf_counter()
@@ -161,10 +173,11 @@ class RealTime:
             del sent_at[min(sent_at)]
             self.counters["packets_lost"] += 1
 
-    def _took(self, cmd: list[float], now: float, sent: float, frame_k: int) -> None:
+    def _took(self, cmd: list[float], now: float, sent: float, frame_k: int,
+              report: tuple[tuple[float, ...], int]) -> None:
         self.latency = (now - sent) * 1e3
         self.b.latency_ms.add(self.latency)
-        self.held = cmd
+        self.held, self.taken = cmd, report
         self.last_cmd_wall, self.last_cmd_frame = now, frame_k
 
     def _drain(self, now: float) -> None:
@@ -185,8 +198,10 @@ class RealTime:
                     continue
                 self.newest_echo = c.time_usec
                 frame_k, sent = info
-                cmd = list(deflections_from_controls(c.controls[: len(b.names)], b.scale))
+                controls = c.controls[: len(b.names)]
+                cmd = list(deflections_from_controls(controls, b.scale))
+                report = (controls, c.time_usec)
                 if self.netem is not None:  # up the link model: applied when it arrives
-                    self.netem.up.send(self.frame_now, (cmd, sent, frame_k))
+                    self.netem.up.send(self.frame_now, (cmd, sent, frame_k, report))
                     continue
-                self._took(cmd, now, sent, frame_k)
+                self._took(cmd, now, sent, frame_k, report)

@@ -13,6 +13,15 @@ with the simulation time ``time_usec`` (uint64, microseconds):
 |                     | [degC]; fields_updated = gyro | pressures | temperature           |
 | ACTUATOR_OUTPUT_    | optional (``--surface-positions``): the measured surface positions|
 | STATUS (375)        | [deg], actuator[k] in the aircraft/x33 order, ``active`` bits set |
+| HIL_ACTUATOR_       | the command the flight model held over the last frame, as it came |
+| CONTROLS (93)       | (before a fault overrides a surface): ``time_usec`` the state it  |
+|                     | answered, ``controls`` as received; ``flags`` bit 1 set: it       |
+|                     | answered none (the initial hold, the link-loss failsafe's neutral)|
+
+The bridge always sends the last (the controller's observer follows it: a command that came
+late, was lost or was delayed is then a command held longer, not a residual); a sender
+without it is read as before, as if the controller's own last command were applied. Its
+``time_usec`` is the answered state's, so it belongs to the state of its datagram.
 
 ACTUATOR_OUTPUT_STATUS is the one common message that carries per-actuator floats with a
 time stamp and an "active" mask; its values have no defined unit, and here they are
@@ -77,6 +86,8 @@ _CRC16: Final = struct.Struct("<H")
 
 MAV_FRAME_LOCAL_NED: Final = 1
 MAV_FRAME_BODY_FRD: Final = 12
+HELD_UNANSWERED: Final = 2
+"""HIL_ACTUATOR_CONTROLS ``flags`` bit 1 from the bridge: the held command answered no state."""
 HIL_SENSOR_FIELDS: Final = 0x7 | 0x38 | 0x200 | 0x400 | 0x1000  # acc, gyro, pressures, temperature
 HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP: Final = 1
 MAV_MODE_FLAG_SAFETY_ARMED: Final = 128
@@ -111,6 +122,11 @@ class StateFrame(NamedTuple):
     """The measured surface positions (ACTUATOR_OUTPUT_STATUS), when the bridge sends them."""
     accel_m_s2: Vec3 = (0.0, 0.0, 0.0)
     """The accelerometers' specific force, body axes (HIL_SENSOR xacc yacc zacc)."""
+    applied_controls: tuple[float, ...] = ()
+    """The normalised command the flight model held over the last frame (HIL_ACTUATOR_CONTROLS
+    from the bridge); empty: not sent."""
+    applied_usec: int = -1
+    """The time of the state that command answered; -1: none (``flags`` bit 1)."""
 
 
 class CommandFrame(NamedTuple):
@@ -181,11 +197,23 @@ class Packer:
         return body + _CRC16.pack(_crc(memoryview(body)[1:], crc_extra))
 
     def state(self, s: StateFrame) -> bytes:
-        """The state datagram: two frames, three with the surface positions."""
+        """The state datagram: ODOMETRY, HIL_SENSOR, then the surface positions and the
+        command applied, each when ``s`` has them."""
         a, b = self.state_frames(s)
+        out = a + b
         if s.surface_pos_deg:
-            return a + b + self.positions(s)
-        return a + b
+            out += self.positions(s)
+        if s.applied_controls:
+            out += self.applied(s)
+        return out
+
+    def applied(self, s: StateFrame) -> bytes:
+        """HIL_ACTUATOR_CONTROLS with the command ``s`` says was held over the last frame."""
+        controls = tuple(s.applied_controls) + (0.0,) * (16 - len(s.applied_controls))
+        t = s.applied_usec
+        payload = _HIL_ACTUATOR_CONTROLS.pack(max(t, 0), HELD_UNANSWERED if t < 0 else 0,
+                                              *controls, 0)
+        return self.frame(HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC, payload)
 
     def positions(self, s: StateFrame) -> bytes:
         """ACTUATOR_OUTPUT_STATUS with the surface positions of ``s``."""
@@ -249,13 +277,25 @@ def iter_frames(datagram: bytes, crc_extras: dict[int, int] | None = None) -> It
         i += total
 
 
-def decode_state(odo: bytes, sensor: bytes, positions: bytes | None = None) -> StateFrame:
-    """The state from full-length (zero-padded) ODOMETRY and HIL_SENSOR payloads, and
-    ACTUATOR_OUTPUT_STATUS's when the bridge sends the surface positions."""
+def decode_state(odo: bytes, sensor: bytes, positions: bytes | None = None,
+                 applied: bytes | None = None) -> StateFrame:
+    """The state from full-length (zero-padded) ODOMETRY and HIL_SENSOR payloads,
+    ACTUATOR_OUTPUT_STATUS's when the bridge sends the surface positions, and the
+    HIL_ACTUATOR_CONTROLS of the command applied when it sends that."""
     s = _state(_ODOMETRY_HEAD.unpack_from(odo), _HIL_SENSOR_HEAD.unpack_from(sensor))
-    if positions is None:
-        return s
-    return s._replace(surface_pos_deg=_positions(positions, 0, len(positions), s.time_usec))
+    if positions is not None:
+        s = s._replace(surface_pos_deg=_positions(positions, 0, len(positions), s.time_usec))
+    if applied is not None:
+        s = _with_applied(s, applied, 0, len(applied))
+    return s
+
+
+def _with_applied(s: StateFrame, d: bytes, i: int, ln: int) -> StateFrame:
+    """``s`` with the command applied of the HIL_ACTUATOR_CONTROLS payload at ``d[i:i+ln]``."""
+    full = d[i:i + ln] + bytes(max(0, _HIL_ACTUATOR_CONTROLS.size - ln))
+    c = decode_command(full, 16)
+    return s._replace(applied_controls=c.controls,
+                      applied_usec=-1 if c.flags & HELD_UNANSWERED else c.time_usec)
 
 
 def _positions(d: bytes, i: int, ln: int, t: int) -> tuple[float, ...]:
@@ -309,7 +349,7 @@ def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
         raise WireError(f"non-finite state field at time_usec {t}")
     return tuple.__new__(StateFrame, (t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z,
                                       p_diff * 100.0, p_abs * 100.0, temp + 273.15, (),
-                                      (ax, ay, az)))
+                                      (ax, ay, az), (), -1))
 
 
 def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
@@ -342,9 +382,9 @@ def _head_ok(d: bytes, i: int, msgid: int, crc_extra: int, full: int) -> int:
 
 def parse_state_datagram(d: bytes) -> StateFrame | None:
     """The fast path for the expected state datagram: exactly one ODOMETRY and one
-    HIL_SENSOR, unsigned, checksums good, one time, finite fields. Anything else gives
-    None, and the caller takes the general path (:func:`iter_frames`, which says what is
-    wrong)."""
+    HIL_SENSOR, then at most the surface positions and the command applied, in that order,
+    unsigned, checksums good, one time, finite fields. Anything else gives None, and the
+    caller takes the general path (:func:`iter_frames`, which says what is wrong)."""
     ln = _head_ok(d, 0, ODOMETRY_ID, ODOMETRY_CRC, _ODOMETRY_HEAD.size)
     if ln < 0:
         return None
@@ -353,19 +393,29 @@ def parse_state_datagram(d: bytes) -> StateFrame | None:
     if ln2 < 0 or ln2 > _HIL_SENSOR.size or ln > _ODOMETRY.size:
         return None
     j = i + HEADER.size + ln2 + 2
-    ln3 = -1
-    if len(d) != j:  # the surface positions, or something the general path must judge
+    ln3 = ln4 = -1
+    n = len(d)
+    if n != j and n >= j + 10 and d[j + 7] == ACTUATOR_OUTPUT_STATUS_ID & 0xFF:
         ln3 = _head_ok(d, j, ACTUATOR_OUTPUT_STATUS_ID, ACTUATOR_OUTPUT_STATUS_CRC,
                        _POS_HEAD.size)
-        if (ln3 < 0 or ln3 > _ACTUATOR_OUTPUT_STATUS.size
-                or len(d) != j + HEADER.size + ln3 + 2):
+        if ln3 < 0 or ln3 > _ACTUATOR_OUTPUT_STATUS.size:
+            return None
+        k = j + HEADER.size + ln3 + 2
+    else:
+        k = j
+    if n != k:  # the command applied, or something the general path must judge
+        ln4 = _head_ok(d, k, HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC, 8)
+        if (ln4 < 0 or ln4 > _HIL_ACTUATOR_CONTROLS.size
+                or n != k + HEADER.size + ln4 + 2):
             return None
     try:
         s = _state(_ODOMETRY_HEAD.unpack_from(d, HEADER.size),
                    _HIL_SENSOR_HEAD.unpack_from(d, i + HEADER.size))
-        if ln3 < 0:
-            return s
-        return s._replace(surface_pos_deg=_positions(d, j + HEADER.size, ln3, s.time_usec))
+        if ln3 >= 0:
+            s = s._replace(surface_pos_deg=_positions(d, j + HEADER.size, ln3, s.time_usec))
+        if ln4 >= 0:
+            s = _with_applied(s, d, k + HEADER.size, ln4)
+        return s
     except WireError:
         return None
 
@@ -396,11 +446,19 @@ def air_data_mach(v_body_m_s: Sequence[float], temperature_k: float) -> float:
     return math.sqrt(vx * vx + vy * vy + vz * vz) / math.sqrt(GAMMA_AIR * R_AIR * temperature_k)
 
 
-def measurement(s: StateFrame) -> tuple[Measurement, float]:
-    """The controller's measurement and time from a decoded state frame."""
+def measurement(s: StateFrame, scale_deg: Sequence[float]) -> tuple[Measurement, float]:
+    """The controller's measurement and time from a decoded state frame (``scale_deg``: the
+    surfaces' control scale, for the command applied)."""
     mach = air_data_mach(s.v_body_m_s, s.temperature_k)
+    ap: tuple[float, ...] = ()
+    t_ap = math.nan
+    if s.applied_controls:
+        ap = deflections_from_controls(s.applied_controls, scale_deg)
+        if s.applied_usec >= 0:
+            t_ap = s.applied_usec * 1e-6
     return (tuple.__new__(Measurement, (s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach,
-                                        s.alt_m, s.surface_pos_deg)), s.time_usec * 1e-6)
+                                        s.alt_m, s.surface_pos_deg, ap, t_ap)),
+            s.time_usec * 1e-6)
 
 
 def controls_from_deflections(delta_deg: Sequence[float], scale_deg: Sequence[float]
@@ -418,9 +476,9 @@ def deflections_from_controls(controls: Sequence[float], scale_deg: Sequence[flo
 
 def round_trip_state(packer: Packer, s: StateFrame) -> StateFrame:
     """Encode and decode in memory: what the controller sees of ``s`` over the wire."""
-    frames = list(iter_frames(packer.state(s)))
-    return decode_state(frames[0].payload, frames[1].payload,
-                        frames[2].payload if len(frames) > 2 else None)
+    by = {f.msgid: f.payload for f in iter_frames(packer.state(s))}
+    return decode_state(by[ODOMETRY_ID], by[HIL_SENSOR_ID], by.get(ACTUATOR_OUTPUT_STATUS_ID),
+                        by.get(HIL_ACTUATOR_CONTROLS_ID))
 
 
 def round_trip_command(packer: Packer, c: CommandFrame, n_surfaces: int) -> CommandFrame:

@@ -11,7 +11,7 @@ TOML layout (every key optional; unknown keys are an error)::
                       reconfigure, nominal_aero
     [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps,
                       position_monitor, position_tolerance_deg, sensors, noise,
-                      noise_sigmas, uncertainty, uncertainty_scale
+                      noise_sigmas, uncertainty, uncertainty_scale, applied
     [fdi]             enabled, baseline_s, memory_s, noise_filter_s, min_time_s, fit_min, ambiguity,
                       c_min_deg, ridge, collinear, tie, apart, theta_min, floor, near,
                       probe_deg, probe_s, probe_hz
@@ -182,10 +182,16 @@ class FdoParams:
     uncertainty_scale: float = 1.0
     """The scale of the documented set the threshold bounds ('documented' only): 1 covers
     every plant within the documented 3-sigma spreads."""
+    applied: str = "reported"
+    """'reported': the observer's model and the isolation fits take the command the flight
+    model reports it held over the last frame (x33ftc_ctrl.law.step R1), so a command that
+    came late, was lost or delayed on the link, or the failsafe's neutral is a command held
+    longer, never a residual; 'own': they take the controller's own last command as applied
+    on time, which reads a late frame as a fault (the form before)."""
     position_tolerance_deg: float = 0.5
     """A5's tolerance [deg]. In lockstep and in process the model repeats JSBSim's actuators
-    (0 difference but float32 rounding); in real time a command applied one frame late by a
-    surface at its 60 deg/s rate limit is 0.24 deg off."""
+    (0 difference but float32 rounding); a command applied late is followed (``applied``),
+    where it left a surface at its 60 deg/s rate limit 0.24 deg off."""
 
 
 @dataclass(frozen=True)
@@ -370,6 +376,8 @@ def validate(cfg: Config) -> None:
     if f.uncertainty not in ("none", "documented"):
         raise ConfigError(f"`fdo.uncertainty` must be 'none' or 'documented', got"
                           f" {f.uncertainty!r}")
+    if f.applied not in ("reported", "own"):
+        raise ConfigError(f"`fdo.applied` must be 'reported' or 'own', got {f.applied!r}")
     _range("fdo.uncertainty_scale", f.uncertainty_scale, 0.0, 10.0, lo_open=False)
     from x33ftc_ctrl.data.sensorspec import profiles
 

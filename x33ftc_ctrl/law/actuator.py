@@ -35,9 +35,10 @@ passes through). With ``substeps`` = the physics steps per control frame (4 at
 250 Hz control and 1 kHz physics) the model repeats JSBSim's arithmetic; any other
 number approximates the same continuous lag and rate limit. What the model leaves out --
 a fault (the model follows the command; the residual shows the difference, which is the
-point), the float32 rounding of the commands on the MAVLink link, a command applied a
-frame late in real time -- is either the fault itself or below the threshold's bound
-(docs/controller.md, "The actuator model").
+point), the float32 rounding of the commands on the MAVLink link -- is either the fault
+itself or below the threshold's bound (docs/controller.md, "The actuator model"). A
+command the plant applied late, or an older one it held, is no longer left out: the step
+redoes the frame with it (x33ftc_ctrl.law.step R1).
 """
 
 from __future__ import annotations

@@ -19,6 +19,19 @@
 | model       | 6        | actuator     | act                              | act, reached_prev,  |
 |             |          |              |                                  | f_prev              |
 | uncertainty | U1-U5    | fdo, vehicle | u_prev                           | u_prev              |
+| applied     | R1       | actuator     | act_prev, lag_u, B_prev, M_prev, | act, reached_prev,  |
+|             |          |              | omega_prev                       | tau_prev, f_prev    |
+
+R1 (beyond the paper, ``fdo.applied = "reported"``): the observer's model and the fits of a
+frame assume the command the controller sends is applied over the next frame. When the
+measurement reports that the plant held another one (a command that came late, was lost or
+delayed on the link, the failsafe's neutral), the last frame's actuator step is done again
+from its start with the command applied, and with it the deflection reached, B delta and
+the model's derivative f, before the observer is advanced over that frame; the lag's input
+of this frame's step is then the applied command. A late frame is then what it is, a
+command held one frame longer, and never a residual. (U5's share, computed with the planned
+deflection, is kept: it differs by the bound of one frame's move.) ``"own"`` takes the
+controller's own command as applied, as before.
 
 The observer, filter and adaptation are advanced over the time since the previous frame
 with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
@@ -120,6 +133,13 @@ class Measurement(NamedTuple):
     surface_pos_deg: tuple[float, ...] = ()
     """The measured surface positions, where the vehicle has position sensors (the bridge's
     ``--surface-positions``); ``fdo.position_monitor`` needs them."""
+    applied_deg: tuple[float, ...] = ()
+    """R1: the command the plant held over the last frame, as the flight model reports it
+    (before a fault overrides a surface); empty: no report, and the controller's own last
+    command is taken as applied."""
+    applied_t_s: float = math.nan
+    """R1: the time of the state that command answered; NaN when it answered none (the
+    initial hold, the link-loss failsafe's neutral)."""
 
 
 class ControllerError(ValueError):
@@ -174,6 +194,8 @@ class ControllerParams:
     wls: bool
     reconfigure: bool
     realloc: ReallocParams
+    follow_applied: bool
+    """R1: the observer's model follows the command the plant reports it applied."""
     uncertain: bool
     """U1-U5: the threshold also bounds the documented model uncertainty."""
     M_spread: BasicMomentModel
@@ -190,7 +212,7 @@ class ControllerParams:
 STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
                        "tau_f", "delta_f", "lp_started", "delta_prev", "act", "reached_prev",
                        "fdi", "tau0", "B_prev", "tau_prev", "M_prev", "alloc",
-                       "wls_active", "pos_prev", "u_prev")
+                       "wls_active", "pos_prev", "u_prev", "act_prev", "lag_u")
 """The fields of :class:`ControllerState`, in order."""
 
 
@@ -233,6 +255,10 @@ class ControllerState:
     u_prev: Vec3
     """U5 of the previous frame: the documented uncertainty's share of the threshold
     filter's input (zero with ``fdo.uncertainty = "none"``)."""
+    act_prev: ActuatorState
+    """R1: the actuator model's state before the previous frame's step."""
+    lag_u: tuple[float, ...]
+    """R1: the lag's previous input in that step (the command taken as applied before it)."""
 
     def __init__(self, t_prev: float | None, cmd: CommandState | None, dsc: DscState | None,
                  fdo: FdoState | None, omega_prev: Vec3, f_prev: Vec3, lag_in: Vec3,
@@ -241,7 +267,7 @@ class ControllerState:
                  reached_prev: tuple[float, ...], fdi: FdiState, tau0: Vec3,
                  B_prev: BMatrix | None, tau_prev: Vec3, M_prev: Vec3, alloc: ReallocState,
                  wls_active: tuple[int, ...], pos_prev: tuple[float, ...],
-                 u_prev: Vec3) -> None:
+                 u_prev: Vec3, act_prev: ActuatorState, lag_u: tuple[float, ...]) -> None:
         self.t_prev = t_prev
         self.cmd = cmd
         self.dsc = dsc
@@ -264,6 +290,8 @@ class ControllerState:
         self.wls_active = wls_active
         self.pos_prev = pos_prev
         self.u_prev = u_prev
+        self.act_prev = act_prev
+        self.lag_u = lag_u
 
     def __repr__(self) -> str:
         items = [f"{n}={getattr(self, n)!r}" for n in STATE_FIELDS]
@@ -276,7 +304,7 @@ def with_command(s: ControllerState, cmd: CommandState | None, wls_active: tuple
     return ControllerState(s.t_prev, cmd, s.dsc, s.fdo, s.omega_prev, s.f_prev, s.lag_in,
                            s.tau_f, s.delta_f, s.lp_started, s.delta_prev, s.act,
                            s.reached_prev, s.fdi, s.tau0, s.B_prev, s.tau_prev, s.M_prev,
-                           s.alloc, wls_active, s.pos_prev, s.u_prev)
+                           s.alloc, wls_active, s.pos_prev, s.u_prev, s.act_prev, s.lag_u)
 
 
 class ControllerModels(NamedTuple):
@@ -344,6 +372,7 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         wls=c.allocation == "wls", reconfigure=c.reconfigure,
         realloc=ReallocParams(lo, hi, c.limit_deflections, max_step, wls_lo, wls_hi,
                               c.wls_gamma, wu, fi.probe_deg, fi.probe_s, fi.probe_hz),
+        follow_applied=f.applied == "reported",
         uncertain=f.uncertainty == "documented", M_spread=un[0], inc=un[1], eps_b=un[2],
         abs_jinv=un[3], jdj=un[4],
     )
@@ -381,7 +410,7 @@ def controller_init(m: int) -> ControllerState:
         lag_in=_ZERO, tau_f=_ZERO, delta_f=(), lp_started=False, delta_prev=zero,
         act=actuator_init(m), reached_prev=zero, fdi=fdi_init(m), tau0=_ZERO, B_prev=None,
         tau_prev=_ZERO, M_prev=_ZERO, alloc=realloc_init(), wls_active=(0,) * m, pos_prev=(),
-        u_prev=_ZERO,
+        u_prev=_ZERO, act_prev=actuator_init(m), lag_u=zero,
     )
 
 
@@ -413,6 +442,20 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         s.M_prev, s.alloc
     active, pos_prev = s.wls_active, s.pos_prev
     omega = w
+    lag_u = delta_prev
+    ap = m.applied_deg
+    if (p.follow_applied and t_prev is not None and len(ap) == len(delta_prev)
+            and not abs(m.applied_t_s - t_prev) <= 5.0e-7):
+        # R1: the plant held another command over the last frame; the model takes it
+        if p.model_actuators:
+            act_state, reached_prev = actuator_step(s.act_prev, s.lag_u, ap, p.act)
+        else:
+            reached_prev = ap
+        if B_prev is not None:
+            tau_prev = torque(B_prev, reached_prev)
+            Jw0 = matvec(p.J, omega_prev)
+            f_prev = matvec(p.Jinv, add(sub(tau_prev, cross(omega_prev, Jw0)), M_prev))
+        lag_u = ap
     if t_prev is None or dsc_prev is None or fdo_prev is None:
         dsc_state = dsc_init(omega)
         fdo_state = fdo_init(omega, t_s)
@@ -526,8 +569,9 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         alloc = allocate(B, u, rp.lo, rp.hi)
     # the observer's model with the deflection the surfaces reach over the next frame
     # (the actuator model), or with the command as the paper has it
+    act_prev = act_state
     if p.model_actuators:
-        act_state, reached = actuator_step(act_state, delta_prev, alloc.delta_deg, p.act)
+        act_state, reached = actuator_step(act_state, lag_u, alloc.delta_deg, p.act)
         tau_model = torque(B, reached)
     else:
         reached, tau_model = alloc.delta_deg, alloc.torque
@@ -542,7 +586,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
                             tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
                             fdi_state, tau0, B, tau_model, M_aero, ra, active, pos_prev,
-                            u_next)
+                            u_next, act_prev, lag_u)
     return state, tuple.__new__(StepLog, (
         t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
         u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,

@@ -47,6 +47,7 @@ from x33ftc_ctrl.codec.wire import (
     ACTUATOR_OUTPUT_STATUS_ID,
     COMMAND_LONG_ID,
     HIL_ACTUATOR_CONTROLS_FLAGS_LOCKSTEP,
+    HIL_ACTUATOR_CONTROLS_ID,
     HIL_SENSOR_ID,
     MAV_MODE_FLAG_HIL_ENABLED,
     MAV_MODE_FLAG_SAFETY_ARMED,
@@ -197,7 +198,14 @@ class ControllerNode:
         except WireError:
             self.stats["rejected"] += 1
             return True
+        applied = None  # the command applied, which belongs to this datagram's state
+        odo_usec = -1
         for f in frames:
+            if f.msgid == HIL_ACTUATOR_CONTROLS_ID:
+                applied = f.payload
+                continue
+            if f.msgid == ODOMETRY_ID:
+                odo_usec = int.from_bytes(f.payload[:8], "little")
             if f.msgid == COMMAND_LONG_ID:
                 if is_shutdown(f.raw):
                     return False
@@ -217,10 +225,13 @@ class ControllerNode:
                 self.stats["rejected"] += 1  # a flood of half frames: keep memory bounded
                 continue
             self.pending.setdefault(t_usec, {})[f.msgid] = f.payload
+        if applied is not None and odo_usec in self.pending:
+            self.pending[odo_usec][HIL_ACTUATOR_CONTROLS_ID] = applied
         for t_usec in sorted(self.pending):
             parts = self.pending[t_usec]
-            want = 3 if self.ctrl.config.fdo.position_monitor else 2
-            if ODOMETRY_ID not in parts or HIL_SENSOR_ID not in parts or len(parts) < want:
+            if ODOMETRY_ID not in parts or HIL_SENSOR_ID not in parts or (
+                    self.ctrl.config.fdo.position_monitor
+                    and ACTUATOR_OUTPUT_STATUS_ID not in parts):
                 continue
             del self.pending[t_usec]
             self.bridge_addr = src
@@ -230,7 +241,8 @@ class ControllerNode:
                 continue
             try:
                 state = decode_state(parts[ODOMETRY_ID], parts[HIL_SENSOR_ID],
-                                     parts.get(ACTUATOR_OUTPUT_STATUS_ID))
+                                     parts.get(ACTUATOR_OUTPUT_STATUS_ID),
+                                     parts.get(HIL_ACTUATOR_CONTROLS_ID))
             except WireError:
                 self.stats["rejected"] += 1
                 continue
@@ -258,7 +270,7 @@ class ControllerNode:
 
     def step(self, state: StateFrame, src: tuple[str, int]) -> None:
         tr = self.trace.marks if self.trace is not None else None
-        meas, t_s = measurement(state)
+        meas, t_s = measurement(state, self.scale)
         t0 = time.perf_counter()
         try:
             t_dec = time.perf_counter_ns() if tr is not None else 0
