@@ -70,6 +70,20 @@ def test_a_delayed_link_is_no_fault_when_the_observer_follows_what_was_applied()
     assert _peak_ratio(rep[5:], cols) < 1.2 * _peak_ratio(ref[5:], cols)
 
 
+def test_states_lost_or_reordered_are_stepped_frame_by_frame() -> None:
+    """Up to 2 frames of jitter each way: about a third of the states reach the controller
+    after a newer one and are dropped, so its steps see gaps. The model steps every frame
+    of a gap; the form that takes its own command alarms in the initial transient."""
+    link = LinkSpec(jitter_frames=2, seed=3)
+    own, cols = _fly(Config().with_overrides(**OWN), link, 250)
+    assert np.any(own[:, cols.index("alarm")] > 0.5)
+    rep, _ = _fly(Config(), link, 500)
+    t = rep[:, cols.index("t_s")]
+    assert np.sum(np.diff(t) > 1.5 / 250.0) > 50  # the gaps are there
+    assert not np.any(rep[:, cols.index("alarm")] > 0.5)
+    assert _peak_ratio(rep[5:], cols) < 1.0
+
+
 def test_the_report_crosses_the_wire() -> None:
     """HIL_ACTUATOR_CONTROLS in the state datagram: the controls and the answered state's
     time, or none answered; without it the state reads as before."""

@@ -29,7 +29,10 @@ delayed on the link, the failsafe's neutral), the last frame's actuator step is 
 from its start with the command applied, and with it the deflection reached, B delta and
 the model's derivative f, before the observer is advanced over that frame; the lag's input
 of this frame's step is then the applied command. A late frame is then what it is, a
-command held one frame longer, and never a residual. (U5's share, computed with the planned
+command held one frame longer, and never a residual. Over a gap (states lost or reordered
+on the link: the time since the previous step is n > 1 frames) the model steps each of the
+n frames with the command held, and the observer advances frame by frame with each frame's
+f, as it would have with every state. (U5's share, computed with the planned
 deflection, is kept: it differs by the bound of one frame's move.) ``"own"`` takes the
 controller's own command as applied, as before.
 
@@ -414,6 +417,31 @@ def controller_init(m: int) -> ControllerState:
     )
 
 
+def _held(p: ControllerParams, act: ActuatorState, lag_u: tuple[float, ...],
+          held: tuple[float, ...], redo: bool, frames: int, reached: tuple[float, ...],
+          tau: Vec3, f: Vec3, B: BMatrix, omega: Vec3, M: Vec3
+          ) -> tuple[ActuatorState, tuple[float, ...], Vec3, tuple[Vec3, ...]]:
+    """R1: the actuator model and the observer's model over the ``frames`` since the
+    previous step with ``held`` in force: the last frame's step redone from ``act`` (its
+    start) when ``redo``, else kept (``reached``, ``tau``, ``f``), then one more step per
+    frame of a gap (lost or reordered states). The model's state, the last deflection and
+    B delta, and f of each frame."""
+    fs: list[Vec3] = []
+    Jw = matvec(p.J, omega)
+    gyro = cross(omega, Jw)
+    for k in range(frames):
+        if k > 0 or redo:
+            if p.model_actuators:
+                act, reached = actuator_step(act, lag_u, held, p.act)
+            else:
+                reached = held
+            lag_u = held
+            tau = torque(B, reached)
+            f = matvec(p.Jinv, add(sub(tau, gyro), M))
+        fs.append(f)  # (k = 0 without a redo: the planned step stands, own command held)
+    return act, reached, tau, tuple(fs)
+
+
 def attitude(p: ControllerParams, m: Measurement) -> Vec3:
     """x1 = gamma in the configured kinematics' convention."""
     if p.r2:
@@ -443,19 +471,20 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     active, pos_prev = s.wls_active, s.pos_prev
     omega = w
     lag_u = delta_prev
-    ap = m.applied_deg
-    if (p.follow_applied and t_prev is not None and len(ap) == len(delta_prev)
-            and not abs(m.applied_t_s - t_prev) <= 5.0e-7):
-        # R1: the plant held another command over the last frame; the model takes it
-        if p.model_actuators:
-            act_state, reached_prev = actuator_step(s.act_prev, s.lag_u, ap, p.act)
-        else:
-            reached_prev = ap
-        if B_prev is not None:
-            tau_prev = torque(B_prev, reached_prev)
-            Jw0 = matvec(p.J, omega_prev)
-            f_prev = matvec(p.Jinv, add(sub(tau_prev, cross(omega_prev, Jw0)), M_prev))
-        lag_u = ap
+    fs: tuple[Vec3, ...] = ()
+    if p.follow_applied and t_prev is not None and B_prev is not None:
+        ap = m.applied_deg
+        late = len(ap) == len(delta_prev) and not abs(m.applied_t_s - t_prev) <= 5.0e-7
+        gap = t_s - t_prev
+        frames = round(gap / p.period) if gap > 1.5 * p.period else 1
+        if late or frames > 1:  # R1: the model takes what the plant held, frame by frame
+            held = ap if late else delta_prev
+            act_state, reached_prev, tau_prev, fs = _held(
+                p, s.act_prev if late else act_state, s.lag_u if late else delta_prev,
+                held, late, frames, reached_prev, tau_prev, f_prev, B_prev, omega_prev,
+                M_prev)
+            f_prev = fs[0]
+            lag_u = held
     if t_prev is None or dsc_prev is None or fdo_prev is None:
         dsc_state = dsc_init(omega)
         fdo_state = fdo_init(omega, t_s)
@@ -474,7 +503,13 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
             lam = p.lam
             bound = (bound[0] + lam[0] * lag_in[0], bound[1] + lam[1] * lag_in[1],
                      bound[2] + lam[2] * lag_in[2])
-        fdo_state = fdo_propagate(fdo_prev, omega_prev, f_prev, p.lam, bound, dt)
+        if len(fs) > 1:  # R1 over a gap: one frame at a time, each with its model
+            fdo_state = fdo_prev
+            h = dt / len(fs)
+            for fk in fs:
+                fdo_state = fdo_propagate(fdo_state, omega_prev, fk, p.lam, bound, h)
+        else:
+            fdo_state = fdo_propagate(fdo_prev, omega_prev, f_prev, p.lam, bound, dt)
     x1 = attitude(p, m)
     u_, v_, w_ = v
     aoa = math.atan2(w_, u_)
