@@ -92,7 +92,10 @@ def test_tlog_is_readable_by_mavlogdump(lockstep_run) -> None:
     n = summary["loop"]["control_cycles"]
     assert sum("ODOMETRY {" in ln for ln in lines) == n
     assert sum("HIL_SENSOR {" in ln for ln in lines) == n
-    assert sum("HIL_ACTUATOR_CONTROLS {" in ln for ln in lines) == n
+    # each way: the controller's command, and the bridge's report of the command it held
+    acs = [ln for ln in lines if "HIL_ACTUATOR_CONTROLS {" in ln]
+    assert len(acs) == 2 * n
+    assert sum("flags : 1}" in ln for ln in acs) == n  # the controller's: lockstep
     assert "vx : 2" in next(ln for ln in lines if "ODOMETRY" in ln)  # ~2500 m/s
     # one sequence per sender, with no gap: the hot-path frames and the rest (the final
     # shutdown) share it, so a reader's loss count is zero
@@ -107,7 +110,7 @@ def test_tlog_is_readable_by_mavlogdump(lockstep_run) -> None:
             gaps += 1
         last[key] = m.get_seq()
         frames += 1
-    assert frames == 3 * n + 1 and gaps == 0 and set(last) == {(1, 1), (1, 200)}
+    assert frames == 4 * n + 1 and gaps == 0 and set(last) == {(1, 1), (1, 200)}
 
 
 def test_lockstep_survives_drops_duplicates_and_reordering(lockstep_run, tmp_path: Path) -> None:
