@@ -31,6 +31,7 @@ from bridge.campaign.plan import Campaign, campaign_from_dict, load_campaign
 from bridge.campaign.store import METRIC_NAMES, VOLATILE, Store
 from bridge.flight.run_metrics import summarise
 from bridge.inputs import InputError
+from x33ftc_ctrl.data.aircraft import load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -329,6 +330,15 @@ def test_rerun_reproduces_a_row_and_report_writes_every_figure(reference: Path,
             s["max_abs_error_deg_after_fault"][i], rel=1e-9)
     assert row["saturated_fraction"] == pytest.approx(s["saturated_fraction"], rel=1e-12)
     assert row["peak_deflection_deg"] == pytest.approx(s["peak_deflection_deg"], rel=1e-12)
+    for k in ("cmd_rate_rms_deg_s", "cmd_travel_deg_s"):  # the actuator activity
+        assert row[k] is not None and row[k] == pytest.approx(s[k], rel=1e-9)
+    t = data[:, cols.index("t_s")]
+    keep = (t >= 5.0 - 1e-9) & np.concatenate(([True], np.diff(t) > 0.0))
+    cmd = data[keep][:, [cols.index(f"{n}_cmd_deg") for n in load_vehicle().surface_names]]
+    rate = np.abs(np.diff(cmd, axis=0)) / np.diff(t[keep])[:, None]
+    limits = np.array([x.rate_limit_deg_s for x in load_vehicle().surfaces])
+    assert row["cmd_at_rate_limit"] == pytest.approx(np.mean(rate >= 0.99 * limits),
+                                                     abs=1e-12)
     res = _cli("report", str(reference))
     assert res.returncode == 0, res.stderr
     for f in ("detection_rate", "delay_ecdf", "roc", "recovered", "errors"):

@@ -59,6 +59,17 @@ def _interrupted_at_gate(tmp: Path, after: int) -> tuple[Path, int]:
     while not reached.exists() and p.poll() is None and time.monotonic() < end:
         time.sleep(0.01)
     assert reached.exists(), p.communicate(timeout=60)
+    # the worker is held, but the last run's row may still be on its way to the driver:
+    # wait until the record holds every run before the gate
+    def recorded() -> int:
+        try:
+            return len(Store(out).rows())
+        except (OSError, ValueError):  # read while the driver moves its journal
+            return 0
+
+    while recorded() < after and p.poll() is None and time.monotonic() < end:
+        time.sleep(0.05)
+    assert recorded() >= after, p.communicate(timeout=60)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=300)
     assert "campaign exit" in stdout, stderr

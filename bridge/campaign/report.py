@@ -37,7 +37,7 @@ from scipy.stats import binomtest
 
 from bridge.campaign.plotting import roc_axes, save
 from bridge.campaign.report_manoeuvres import manoeuvre_blocks, manoeuvring
-from bridge.campaign.report_sensors import relabel, sensor_blocks, with_rig
+from bridge.campaign.report_sensors import activity_blocks, relabel, sensor_blocks, with_rig
 from bridge.campaign.store import Store
 from bridge.flight.run_metrics import SCALES, detection_rates, false_alarm_rates, scale_key
 from bridge.plants.faults import CLASS_OF_KIND
@@ -157,6 +157,7 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         rec = isolation_variant(meta, det_base, iso_bases, {})
         iso_bases = [b for b in iso_bases if b != rec] + ([rec] if rec in iso_bases else [])
         out += sensor_blocks(fault_ok, healthy_ok, det_base, iso_bases, base_of, figs, _rate)
+    out += activity_blocks(healthy_ok)
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),
             ("p", f"Recovered: {_criterion(meta)}."),

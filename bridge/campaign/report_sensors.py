@@ -171,3 +171,34 @@ def _survival(fault_ok: list[dict[str, Any]], det_base: str, iso_bases: list[str
                   " case the first keeps, the second must keep."),
             ("table", ["profile, delay", "cases", f"kept by {det_base}", f"kept by {rec}",
                        f"kept by {det_base}, lost by {rec}", "which"], rows)]
+
+
+def activity_blocks(healthy_ok: list[dict[str, Any]]) -> list[Block]:
+    """The actuators on healthy runs, per variant (with its profile and delay): the busiest
+    surface's command-rate RMS, the surface-frames at the rate limit and the travel, from
+    5 s on (bridge.flight.run_metrics)."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for r in healthy_ok:
+        if r.get("cmd_rate_rms_deg_s") is not None:
+            groups.setdefault(str(r["variant"]), []).append(r)
+    if not groups:
+        return []
+    table = []
+    for v, rs in groups.items():
+        rms = [float(r["cmd_rate_rms_deg_s"]) for r in rs]
+        lim = [float(r["cmd_at_rate_limit"] or 0.0) for r in rs]
+        trav = [float(r["cmd_travel_deg_s"] or 0.0) for r in rs]
+        table.append([v, str(len(rs)), f"{_median(rms):.2f}", f"{max(rms):.2f}",
+                      f"{100.0 * (_median(lim) or 0.0):.2f}", f"{100.0 * max(lim):.2f}",
+                      f"{_median(trav):.1f}"])
+    return [
+        ("h2", "Actuator activity"),
+        ("p", "Healthy runs from 5 s on, the commanded deflections: the busiest surface's"
+              " command rate (RMS of |delta_k - delta_k-1| / dt), the share of surface-frames"
+              " moving at the surface's rate limit, and every surface's commanded travel"
+              " per second."),
+        ("table", ["variant", "healthy runs", "rate RMS median [deg/s]", "rate RMS max",
+                   "at the rate limit, median [%]", "max [%]", "travel median [deg/s]"],
+         table),
+    ]
+

@@ -91,7 +91,8 @@ def fly_run(r: RunSpec, timeout_s: float | None = None, history: bool = False
                          r.divergence_deg, names,
                          names.index(fault.surface) if fault is not None
                          and fault.surface in names else -1,
-                         truth=flight.sensors.profile != "ideal")
+                         truth=flight.sensors.profile != "ideal",
+                         rate_limits_deg_s=[s.rate_limit_deg_s for s in vehicle.surfaces])
     hist = History(fault.surface if fault is not None else names[0]) if history else None
     observers: list[Any] = [metrics, _Deadline(timeout_s)]
     if hist is not None:

@@ -32,6 +32,12 @@ against each other).
 - on a sensor profile other than ``ideal`` every error e_i is the true attitude's (the
   plant's) against the command, not the controller's z1, which holds its measurement
   errors;
+- actuator activity, over the whole run from :data:`RUN_FROM_S` on (healthy runs too), of
+  the commanded deflections (the controller's, before any fault): the command rate
+  |delta_k - delta_k-1| / dt of each surface, its RMS for the busiest surface
+  (``cmd_rate_rms_deg_s``), the fraction of surface-frames moving at the surface's rate
+  limit (``cmd_at_rate_limit``, within 1 %), and the commanded travel, every surface's
+  sum of |delta_k - delta_k-1| per second (``cmd_travel_deg_s``);
 - manoeuvres, over the whole run from :data:`RUN_FROM_S` on (healthy runs too): RMS and max
   \\|e_i\\| (``run_rms_err_<axis>_deg``, ``run_max_err_<axis>_deg``), the max \\|e_β\\| while
   the bank command moves faster than :data:`REVERSAL_RATE_DEG_S` (``max_beta_reversal_deg``;
@@ -108,8 +114,8 @@ class RunMetrics:
 
     def __init__(self, onset_s: float | None, arm_time_s: float, settle_s: float,
                  max_error_deg: float, divergence_deg: float,
-                 surfaces: tuple[str, ...] = (), failed: int = -1, truth: bool = False
-                 ) -> None:
+                 surfaces: tuple[str, ...] = (), failed: int = -1, truth: bool = False,
+                 rate_limits_deg_s: Sequence[float] = ()) -> None:
         self.onset = onset_s
         self.truth = truth
         """Errors from the plant's true attitude (sensor profiles: the controller's own
@@ -145,6 +151,14 @@ class RunMetrics:
         self.t_prev = math.nan
         self.mach0 = math.nan
         self.mach_lo, self.mach_hi, self.alt_lo = math.inf, -math.inf, math.inf
+        self.limits = [0.99 * x for x in rate_limits_deg_s]
+        """Each surface's rate limit (less 1 %) [deg/s]; none: no time-at-limit figure."""
+        self.cmd_prev: Sequence[float] = ()
+        self.rate_sq = [0.0] * len(surfaces)
+        self.at_limit = 0
+        self.travel = 0.0
+        self.act_n = 0
+        self.act_t0 = math.nan
 
     def frame(self, k: int, log: StepLog, plant: Any, injector: FaultInjector) -> bool:
         # every frame of every run: comparisons written out (a builtin min/max call costs
@@ -189,6 +203,8 @@ class RunMetrics:
         if t >= RUN_FROM_S - 1e-9:
             self.run_n += 1
             _accumulate(self.run_sq, self.run_peak, e0, e1, e2, a0, a1, a2)
+            if dt > 0.0:
+                self._activity(log.delta_deg, dt, t)
         pk = self.peak_deflection
         for x in plant.applied_deg():
             if abs(x) > pk:
@@ -224,6 +240,23 @@ class RunMetrics:
                                  f" t = {t:.3f} s")
             return False
         return True
+
+    def _activity(self, cmd: Sequence[float], dt: float, t: float) -> None:
+        """One frame's command rates (a frame whose log repeats, dt = 0, is none)."""
+        prev = self.cmd_prev
+        self.cmd_prev = cmd
+        if not prev:
+            self.act_t0 = t
+            return
+        self.act_n += 1
+        sq, lim = self.rate_sq, self.limits
+        for j in range(len(sq)):
+            d = abs(cmd[j] - prev[j])
+            self.travel += d
+            r = d / dt
+            sq[j] += r * r
+            if lim and r >= lim[j]:
+                self.at_limit += 1
 
     def row(self, detection_time_s: float | None) -> dict[str, Any]:
         onset = self.onset
@@ -268,6 +301,12 @@ class RunMetrics:
             out[f"run_rms_err_{ax}_deg"] = math.sqrt(self.run_sq[i] / n) if n else None
             out[f"run_max_err_{ax}_deg"] = self.run_peak[i] if n else None
         out["max_beta_reversal_deg"] = self.beta_rev
+        na, span = self.act_n, self.t_last - self.act_t0
+        out["cmd_rate_rms_deg_s"] = (math.sqrt(max(self.rate_sq) / na)
+                                     if na and self.rate_sq else None)
+        out["cmd_at_rate_limit"] = (self.at_limit / (na * len(self.limits))
+                                    if na and self.limits else None)
+        out["cmd_travel_deg_s"] = self.travel / span if na and span > 0.0 else None
         out["mach0"] = self.mach0
         out["mach_min"] = self.mach_lo if self.frames else None
         out["mach_max"] = self.mach_hi if self.frames else None
@@ -291,6 +330,12 @@ def summarise(res_cols: list[str], data: np.ndarray, fault: object | None,
     window = (t > arm_time_s) & ((t < onset_s - 1e-9) if fault is not None else True)
     pos = data[:, [c[f"{s}_pos_deg"] for s in surfaces]]
     has_after = bool(np.any(after))
+    # actuator activity from RUN_FROM_S on, one sample per controller step
+    keep = t >= RUN_FROM_S - 1e-9
+    keep &= np.concatenate(([True], np.diff(t) > 0.0))
+    tc = t[keep]
+    cmd = data[keep][:, [c[f"{s}_cmd_deg"] for s in surfaces]]
+    rate = np.abs(np.diff(cmd, axis=0)) / np.diff(tc)[:, None] if len(tc) > 1 else None
     return {
         "detection_time_s": detection_time_s,
         "detection_delay_s": (None if detection_time_s is None or fault is None
@@ -303,4 +348,8 @@ def summarise(res_cols: list[str], data: np.ndarray, fault: object | None,
         "final_error_deg": z1[-1].tolist(),
         "peak_deflection_deg": float(np.max(np.abs(pos))),
         "saturated_fraction": float(np.mean(data[:, c["saturated"]] > 0.5)),
+        "cmd_rate_rms_deg_s": (float(np.sqrt(np.mean(rate ** 2, axis=0)).max())
+                               if rate is not None else None),
+        "cmd_travel_deg_s": (float(np.sum(np.abs(np.diff(cmd, axis=0))) / (tc[-1] - tc[0]))
+                             if rate is not None else None),
     }
