@@ -14,6 +14,7 @@ import pytest
 from pymavlink.dialects.v20 import common as mavlink
 
 from bridge.experiments.loop import History, build_case, fly
+from bridge.flight.dispersion import draw
 from bridge.flight.link import LinkSpec
 from bridge.flight.record import Flight
 from bridge.sitl.orchestrator import run
@@ -131,13 +132,13 @@ def test_real_time_with_late_commands_is_no_fault(tmp_path: Path) -> None:
     assert _alarms(tmp_path / "own").size > 0
 
 
-def test_real_time_steps_beside_busy_loops_raise_no_alarm(tmp_path: Path) -> None:
+def _steps_run(out: Path, busy: int, extra: list[str]) -> dict:
     """A healthy real-time run with ground-station steps (REF_BANK_DEG, REF_AOA_DEG, each
-    set once the vehicle's simulation time passes its moment) while two busy loops take both
-    cores: no alarm, whatever frames came late. The misses are counted, not bounded."""
-    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    set once the vehicle's simulation time passes its moment), beside ``busy`` busy loops;
+    its loop.json."""
+    loops = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(busy)]
     try:
-        v = Vehicle(tmp_path / "run", duration=8.0)
+        v = Vehicle(out, duration=8.0, extra=extra)
         steps = [("REF_BANK_DEG", 4.0, 2.0), ("REF_AOA_DEG", 6.0, 3.5),
                  ("REF_BANK_DEG", -4.0, 5.0)]
         assert v.recv("HEARTBEAT", timeout=60) is not None
@@ -151,13 +152,36 @@ def test_real_time_steps_beside_busy_loops_raise_no_alarm(tmp_path: Path) -> Non
             assert ack is not None and ack.param_value == pytest.approx(value)
         v.finish()
     finally:
-        for p in busy:
+        for p in loops:
             p.kill()
             p.wait()
-    out = tmp_path / "run"
-    loop = json.loads((out / "loop.json").read_text())
-    print(f"deadline misses {loop['deadline_misses']} of {loop['control_cycles']} frames")
+    loop: dict = json.loads((out / "loop.json").read_text())
     assert loop["completed"]
-    assert _alarms(out).size == 0
     bank = read_columns(out / "controller.csv")["bank_cmd_deg"]  # through the command filter
     assert 3.5 < bank.max() <= 4.0 + 1e-6 and -4.0 - 1e-6 <= bank.min() < -2.5
+    return loop
+
+
+def test_real_time_steps_beside_busy_loops_raise_no_alarm(tmp_path: Path) -> None:
+    """Two busy loops take both cores: no alarm, whatever frames came late. The misses are
+    counted, not bounded."""
+    loop = _steps_run(tmp_path / "run", 2, [])
+    print(f"deadline misses {loop['deadline_misses']} of {loop['control_cycles']} frames")
+    assert _alarms(tmp_path / "run").size == 0
+
+
+def test_real_time_steps_on_a_dispersed_plant_raise_no_alarm(tmp_path: Path) -> None:
+    """The plant dispersed at the documented 1x (seed 3), the threshold bounding the
+    documented uncertainty: no alarm. The paper's constant bound alarms on that plant (in
+    process, the same flight's first second)."""
+    cfg = tmp_path / "documented.toml"
+    cfg.write_text('[fdo]\nuncertainty = "documented"\n')
+    _steps_run(tmp_path / "run", 0, ["--dispersion", "1:3", "--config", str(cfg)])
+    assert _alarms(tmp_path / "run").size == 0
+    flown = json.loads((tmp_path / "run" / "loop.json").read_text())
+    assert flown["dispersion"]["scale"] == 1.0
+    veh = load_vehicle()
+    _, ctrl, plant, inj = build_case(Config(), Flight(duration_s=1.0,
+                                                      dispersion=draw(1.0, 3)), veh)
+    fly(ctrl, plant, inj, 250, 4, [])
+    assert ctrl.detection_time_s is not None
