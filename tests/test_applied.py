@@ -90,14 +90,14 @@ def test_the_report_crosses_the_wire() -> None:
     time, or none answered; without it the state reads as before."""
     s = StateFrame(5_000_000, (1.0, 0.0, 0.0, 0.0), (2490.0, 0.0, 175.0), (0.001, 0.0, 0.0),
                    40000.0, 12486.0, 287.8, 250.3, (1.0,) * 8, (0.0, 0.0, -9.8),
-                   (0.25, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), 4_996_000)
+                   (0.25, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0), 4_996_000, 3)
     p = Packer(1, 1)
     for got in (parse_state_datagram(p.state(s)), round_trip_state(p, s)):
         assert got is not None
         assert got.applied_usec == 4_996_000 and got.applied_controls[:8] == s.applied_controls
         m, t = measurement(got, (30.0,) * 8)
         assert t == 5.0 and m.applied_t_s == pytest.approx(4.996)
-        assert m.applied_deg[:2] == (7.5, -15.0)
+        assert m.applied_deg[:2] == (7.5, -15.0) and m.applied_frames == got.applied_frames == 3
     none = parse_state_datagram(p.state(s._replace(applied_usec=-1)))
     assert none is not None and none.applied_usec == -1
     assert np.isnan(measurement(none, (30.0,) * 8)[0].applied_t_s)

@@ -40,6 +40,11 @@ CONFIGS: dict[str, tuple[dict[str, dict[str, Any]], str]] = {
 }
 
 
+LEFT_OUT = ("cmd_rate_rms_deg_s", "cmd_at_rate_limit", "cmd_travel_deg_s")
+"""Figures added after the hashes were first taken (the actuator activity): left out, so
+that a hash still says whether what was flown changed."""
+
+
 def _h(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()[:16]
 
@@ -75,7 +80,8 @@ def campaigns(n: int = 20) -> dict[str, str]:
         rows = []
         for r in camp.runs[:n]:
             row, _, _ = fly_run(r)
-            rows.append({k: v for k, v in row.items() if k not in VOLATILE})
+            rows.append({k: v for k, v in row.items()
+                         if k not in VOLATILE and k not in LEFT_OUT})
         out[name] = _h(json.dumps(rows, sort_keys=True, default=repr).encode())
     return out
 
@@ -111,6 +117,8 @@ def experiments() -> dict[str, str]:
             for case in summary["cases"].values():
                 case.pop("wall_s", None)
                 case.pop("real_time_factor", None)
+                for k in LEFT_OUT:
+                    case.pop(k, None)
             res[f"paper_{plant}"] = _h(json.dumps(summary["cases"], sort_keys=True).encode())
         rows = run_fault_experiment(cfg, Path(d) / "faults", 30.0, figures=False)
         res["faults"] = _h(json.dumps(rows, sort_keys=True, default=repr).encode())

@@ -11,7 +11,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from bridge.flight.frame import Frames, fly_frames
+from bridge.flight.frame import Frames, Held, fly_frames
 from bridge.flight.link import LinkModel, LinkSpec
 from bridge.flight.record import Flight
 from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
@@ -153,12 +153,14 @@ class _Exchange:
             return (controls_from_deflections(deg, self.scale), -1)
         return (tuple(deg), math.nan)
 
-    def reported(self, state: Any, report: tuple[Any, Any]) -> Any:
-        """``state`` with the report of the command held over the last frame."""
+    def reported(self, state: Any, report: tuple[Any, Any], frames: int) -> Any:
+        """``state`` with the report of the command held over the last ``frames``."""
         if self.wire:
-            return state._replace(applied_controls=report[0], applied_usec=report[1])
+            return state._replace(applied_controls=report[0], applied_usec=report[1],
+                                  applied_frames=frames)
         m, t = state
-        return (m._replace(applied_deg=report[0], applied_t_s=report[1]), t)
+        return (m._replace(applied_deg=report[0], applied_t_s=report[1],
+                           applied_frames=frames), t)
 
     def taken(self, state: Any) -> tuple[Measurement, float]:
         """The measurement and its time stamp, as the controller takes ``state``."""
@@ -188,17 +190,18 @@ class _InProcess:
                  held: Sequence[float]) -> None:
         self.step, self.ex, self.model = ctrl.step, ex, model
         self.log: StepLog | None = None
-        self.report = ex.unanswered(held)
+        self.held = Held(ex.unanswered(held))
 
     def begin(self, k: int) -> bool:
         return True
 
     def exchange(self, k: int, state: Any) -> Sequence[float] | None:
-        model, ex = self.model, self.ex
-        state = ex.reported(state, self.report)
+        model, ex, h = self.model, self.ex, self.held
+        state = ex.reported(state, h.report, h.frames(k))
         if model is None:
             log = self.log = self.step(*ex.taken(state))
-            cmd, self.report = ex.command(log)
+            cmd, report = ex.command(log)
+            h.took(k, report)
             return cmd
         model.down.send(k, state)
         got = model.down.deliver(k)
@@ -208,7 +211,8 @@ class _InProcess:
         arrived = model.up.deliver(k)
         if arrived is None:
             return None
-        cmd, self.report = arrived
+        cmd, report = arrived
+        h.took(k, report)
         return cmd  # type: ignore[no-any-return]
 
 

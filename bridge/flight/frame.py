@@ -36,6 +36,27 @@ S_contra = TypeVar("S_contra", contravariant=True)
 C_co = TypeVar("C_co", covariant=True)
 
 
+R = TypeVar("R")
+"""What identifies a command in a state's report of it."""
+
+
+class Held(Generic[R]):
+    """The command in force, as the next state reports it (R1 of x33ftc_ctrl.law.step):
+    its ``report`` and the frame it came into force (every loop's link keeps one)."""
+
+    def __init__(self, report: R) -> None:
+        self.report, self.since = report, 0
+
+    def took(self, k: int, report: R) -> None:
+        """The command in force from frame ``k`` on; another one restarts the count."""
+        if report is not self.report:
+            self.report, self.since = report, k
+
+    def frames(self, k: int) -> int:
+        """At frame ``k``'s state: the frames the command has been in force."""
+        return max(k - self.since, 1)
+
+
 class StoppedError(Exception):
     """The run was stopped inside a frame's exchange; that frame is not flown."""
 

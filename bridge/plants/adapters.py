@@ -29,7 +29,7 @@ def state_frame(m: Measured, positions: tuple[float, ...] = ()) -> StateFrame:
     x33ftc_ctrl.codec.wire), with the measured surface ``positions`` if any."""
     return tuple.__new__(StateFrame, (time_usec(m.t_s), m.q_nb, m.v_body_m_s, m.omega_rad_s,
                                       m.alt_m, m.qbar_pa, m.pressure_pa, m.temperature_k,
-                                      positions, m.accel_m_s2, (), -1))
+                                      positions, m.accel_m_s2, (), -1, 1))
 
 
 class Plant(Protocol):
@@ -89,7 +89,7 @@ class JSBSimAdapter:
             self._last, self._positions = t, t.surface_pos_deg
             return tuple.__new__(Measurement, (t.q_nb, t.v_body_m_s, t.omega_rad_s,
                                                t.qbar_pa, t.mach, t.alt_m, t.surface_pos_deg,
-                                               (), math.nan))
+                                               (), math.nan, 1))
         m = self._measured()
         s = self._last
         assert s is not None
@@ -97,7 +97,8 @@ class JSBSimAdapter:
         # measured velocity and temperature, as the controller process derives it
         mach = s.mach if self.ideal else air_data_mach(m.v_body_m_s, m.temperature_k)
         return tuple.__new__(Measurement, (m.q_nb, m.v_body_m_s, m.omega_rad_s, m.qbar_pa,
-                                           mach, m.alt_m, s.surface_pos_deg, (), math.nan))
+                                           mach, m.alt_m, s.surface_pos_deg, (), math.nan,
+                                           1))
 
     def set_commands(self, deg: Sequence[float]) -> None:
         self.plant.set_commands(deg)

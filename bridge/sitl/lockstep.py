@@ -23,7 +23,7 @@ from array import array
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from bridge.flight.frame import Frames, StoppedError, fly_frames
+from bridge.flight.frame import Frames, Held, StoppedError, fly_frames
 from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import controls_from_deflections, deflections_from_controls
 
@@ -65,10 +65,10 @@ class Lockstep:
         """What frame k's truth row is made of, until frame k+1's state is out."""
         self.lat = float("nan")
         self.arrived = 0
-        self.report: tuple[tuple[float, ...], int] = (
-            controls_from_deflections(b.held, b.scale), -1)
-        """The command held over the last frame, as the next state reports it: its
-        controls and the time_usec of the state it answered (-1: none yet)."""
+        self.held = Held[tuple[tuple[float, ...], int]](
+            (controls_from_deflections(b.held, b.scale), -1))
+        """The command in force, as the next state reports it: its controls and the
+        time_usec of the state it answered (-1: none yet)."""
         b.link.sock.setblocking(False)
 
     def flush(self) -> None:
@@ -84,7 +84,9 @@ class Lockstep:
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
         netem = self.netem
-        sf = state[1]._replace(applied_controls=self.report[0], applied_usec=self.report[1])
+        r = self.held.report
+        sf = state[1]._replace(applied_controls=r[0], applied_usec=r[1],
+                               applied_frames=self.held.frames(k))
         if netem is not None:  # the link model: the state that reaches the controller now
             netem.down.send(k, sf)
             got_sf = netem.down.deliver(k)
@@ -95,7 +97,7 @@ class Lockstep:
             sf = got_sf
         received = self._round_trip(k, sf)
         if netem is None:
-            self.report = received[1]
+            self.held.took(k, received[1])
             return received[0]
         return self._up(k, received)
 
@@ -161,7 +163,8 @@ class Lockstep:
         if arrived is None:
             return None
         held: tuple[float, ...] = arrived[0]
-        b.held, self.report, b.held_frame = held, arrived[1], k
+        b.held, b.held_frame = held, k
+        self.held.took(k, arrived[1])
         return held
 
     def record(self, k: int, state: State, held: Sequence[float],

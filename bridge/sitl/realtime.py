@@ -22,7 +22,7 @@ import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from bridge.flight.frame import Frames, fly_frames
+from bridge.flight.frame import Frames, Held, fly_frames
 from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import deflections_from_controls
 
@@ -59,7 +59,7 @@ class RealTime:
         self.unanswered = (tuple(self.neutral), -1)
         self.taken = self.unanswered
         """The newest command's report: its controls and the state it answered."""
-        self.report = self.unanswered
+        self.report = Held(self.unanswered)
         """What the next state reports was held over its frame (the failsafe's neutral
         answered none)."""
         self.sent_at: dict[int, tuple[int, float]] = {}
@@ -87,8 +87,9 @@ class RealTime:
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
         b = self.b
-        r = self.report
-        self._send(state[1]._replace(applied_controls=r[0], applied_usec=r[1]), k)
+        r = self.report.report
+        self._send(state[1]._replace(applied_controls=r[0], applied_usec=r[1],
+                                     applied_frames=self.report.frames(k)), k)
         if k == 0:  # the first state may be answered before frame 0
             self.t0 = time.perf_counter() + 2 * b.period
         elif time.perf_counter() > self.deadline + b.period:
@@ -121,9 +122,9 @@ class RealTime:
                 f"link-loss failsafe engaged: no command for {b.link_timeout:g} s,"
                 " surfaces to neutral (0 deg)" if self.failsafe else "link restored")})
         if self.failsafe:
-            self.report = self.unanswered
+            self.report.took(k, self.unanswered)
             return self.neutral
-        self.report = self.taken
+        self.report.took(k, self.taken)
         return self.held
 
     def record(self, k: int, state: State, held: Sequence[float],
@@ -139,8 +140,9 @@ class RealTime:
         flight when the socket closes; a state still unanswered then is lost."""
         b = self.b
         _, sf = b.plant.frame()
-        r = self.report
-        self._send(sf._replace(applied_controls=r[0], applied_usec=r[1]), self.frame_now + 1)
+        r, k = self.report.report, self.frame_now + 1
+        self._send(sf._replace(applied_controls=r[0], applied_usec=r[1],
+                               applied_frames=self.report.frames(k)), k)
         if time.perf_counter() > self.deadline + b.period:
             b.deadline_misses += 1
         b.loop_end = time.perf_counter()

@@ -17,6 +17,7 @@ with the simulation time ``time_usec`` (uint64, microseconds):
 | CONTROLS (93)       | (before a fault overrides a surface): ``time_usec`` the state it  |
 |                     | answered, ``controls`` as received; ``flags`` bit 1 set: it       |
 |                     | answered none (the initial hold, the link-loss failsafe's neutral)|
+|                     | bits 8-15: the frames it has been in force (1-255)                |
 
 The bridge always sends the last (the controller's observer follows it: a command that came
 late, was lost or was delayed is then a command held longer, not a residual); a sender
@@ -127,6 +128,8 @@ class StateFrame(NamedTuple):
     from the bridge); empty: not sent."""
     applied_usec: int = -1
     """The time of the state that command answered; -1: none (``flags`` bit 1)."""
+    applied_frames: int = 1
+    """The frames it has been in force (``flags`` bits 8-15, at most 255)."""
 
 
 class CommandFrame(NamedTuple):
@@ -211,8 +214,8 @@ class Packer:
         """HIL_ACTUATOR_CONTROLS with the command ``s`` says was held over the last frame."""
         controls = tuple(s.applied_controls) + (0.0,) * (16 - len(s.applied_controls))
         t = s.applied_usec
-        payload = _HIL_ACTUATOR_CONTROLS.pack(max(t, 0), HELD_UNANSWERED if t < 0 else 0,
-                                              *controls, 0)
+        flags = (HELD_UNANSWERED if t < 0 else 0) | min(max(s.applied_frames, 1), 255) << 8
+        payload = _HIL_ACTUATOR_CONTROLS.pack(max(t, 0), flags, *controls, 0)
         return self.frame(HIL_ACTUATOR_CONTROLS_ID, HIL_ACTUATOR_CONTROLS_CRC, payload)
 
     def positions(self, s: StateFrame) -> bytes:
@@ -295,7 +298,8 @@ def _with_applied(s: StateFrame, d: bytes, i: int, ln: int) -> StateFrame:
     full = d[i:i + ln] + bytes(max(0, _HIL_ACTUATOR_CONTROLS.size - ln))
     c = decode_command(full, 16)
     return s._replace(applied_controls=c.controls,
-                      applied_usec=-1 if c.flags & HELD_UNANSWERED else c.time_usec)
+                      applied_usec=-1 if c.flags & HELD_UNANSWERED else c.time_usec,
+                      applied_frames=max(c.flags >> 8 & 0xFF, 1))
 
 
 def _positions(d: bytes, i: int, ln: int, t: int) -> tuple[float, ...]:
@@ -349,7 +353,7 @@ def _state(o: tuple[Any, ...], s: tuple[Any, ...]) -> StateFrame:
         raise WireError(f"non-finite state field at time_usec {t}")
     return tuple.__new__(StateFrame, (t, (qw, qx, qy, qz), (vx, vy, vz), (p, q, r), -z,
                                       p_diff * 100.0, p_abs * 100.0, temp + 273.15, (),
-                                      (ax, ay, az), (), -1))
+                                      (ax, ay, az), (), -1, 1))
 
 
 def decode_command(payload: bytes, n_surfaces: int) -> CommandFrame:
@@ -457,7 +461,8 @@ def measurement(s: StateFrame, scale_deg: Sequence[float]) -> tuple[Measurement,
         if s.applied_usec >= 0:
             t_ap = s.applied_usec * 1e-6
     return (tuple.__new__(Measurement, (s.q_nb, s.v_body_m_s, s.omega_rad_s, s.qbar_pa, mach,
-                                        s.alt_m, s.surface_pos_deg, ap, t_ap)),
+                                        s.alt_m, s.surface_pos_deg, ap, t_ap,
+                                        s.applied_frames)),
             s.time_usec * 1e-6)
 
 

@@ -31,10 +31,11 @@ the model's derivative f, before the observer is advanced over that frame; the l
 of this frame's step is then the applied command. A late frame is then what it is, a
 command held one frame longer, and never a residual. Over a gap (states lost or reordered
 on the link: the time since the previous step is n > 1 frames) the model steps each of the
-n frames with the command held, and the observer advances frame by frame with each frame's
-f, as it would have with every state. (U5's share, computed with the planned
-deflection, is kept: it differs by the bound of one frame's move.) ``"own"`` takes the
-controller's own command as applied, as before.
+n frames, and the observer advances frame by frame with each frame's f, as it would have
+with every state: the reported command over the frames it has been in force (the report
+says how many), the one held before the previous step over the others. (U5's share,
+computed with the planned deflection, is kept: it differs by the bound of one frame's
+move.) ``"own"`` takes the controller's own command as applied, as before.
 
 The observer, filter and adaptation are advanced over the time since the previous frame
 with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
@@ -143,6 +144,8 @@ class Measurement(NamedTuple):
     applied_t_s: float = math.nan
     """R1: the time of the state that command answered; NaN when it answered none (the
     initial hold, the link-loss failsafe's neutral)."""
+    applied_frames: int = 1
+    """R1: the frames that command has been in force (1: since the last frame)."""
 
 
 class ControllerError(ValueError):
@@ -418,27 +421,28 @@ def controller_init(m: int) -> ControllerState:
 
 
 def _held(p: ControllerParams, act: ActuatorState, lag_u: tuple[float, ...],
-          held: tuple[float, ...], redo: bool, frames: int, reached: tuple[float, ...],
-          tau: Vec3, f: Vec3, B: BMatrix, omega: Vec3, M: Vec3
+          held: tuple[float, ...], before: tuple[float, ...], last: int, frames: int,
+          B: BMatrix, omega: Vec3, M: Vec3
           ) -> tuple[ActuatorState, tuple[float, ...], Vec3, tuple[Vec3, ...]]:
-    """R1: the actuator model and the observer's model over the ``frames`` since the
-    previous step with ``held`` in force: the last frame's step redone from ``act`` (its
-    start) when ``redo``, else kept (``reached``, ``tau``, ``f``), then one more step per
-    frame of a gap (lost or reordered states). The model's state, the last deflection and
-    B delta, and f of each frame."""
+    """R1: the actuator model and the observer's model redone from ``act`` (the model at
+    the previous step, the lag's input ``lag_u``) over the ``frames`` since: ``held`` in
+    force over the ``last`` of them, ``before`` (what was held before the previous step)
+    over the others. The model's state, the last deflection and B delta, and f of each
+    frame."""
     fs: list[Vec3] = []
     Jw = matvec(p.J, omega)
     gyro = cross(omega, Jw)
+    reached: tuple[float, ...] = held
+    tau: Vec3 = _ZERO
     for k in range(frames):
-        if k > 0 or redo:
-            if p.model_actuators:
-                act, reached = actuator_step(act, lag_u, held, p.act)
-            else:
-                reached = held
-            lag_u = held
-            tau = torque(B, reached)
-            f = matvec(p.Jinv, add(sub(tau, gyro), M))
-        fs.append(f)  # (k = 0 without a redo: the planned step stands, own command held)
+        c = held if k >= frames - last else before
+        if p.model_actuators:
+            act, reached = actuator_step(act, lag_u, c, p.act)
+        else:
+            reached = c
+        lag_u = c
+        tau = torque(B, reached)
+        fs.append(matvec(p.Jinv, add(sub(tau, gyro), M)))
     return act, reached, tau, tuple(fs)
 
 
@@ -479,10 +483,10 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         frames = round(gap / p.period) if gap > 1.5 * p.period else 1
         if late or frames > 1:  # R1: the model takes what the plant held, frame by frame
             held = ap if late else delta_prev
+            last = min(m.applied_frames, frames) if len(ap) == len(delta_prev) else frames
             act_state, reached_prev, tau_prev, fs = _held(
-                p, s.act_prev if late else act_state, s.lag_u if late else delta_prev,
-                held, late, frames, reached_prev, tau_prev, f_prev, B_prev, omega_prev,
-                M_prev)
+                p, s.act_prev, s.lag_u, held, s.lag_u, max(last, 1), frames, B_prev,
+                omega_prev, M_prev)
             f_prev = fs[0]
             lag_u = held
     if t_prev is None or dsc_prev is None or fdo_prev is None:
