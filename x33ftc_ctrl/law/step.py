@@ -120,6 +120,8 @@ _LBF_TO_N: Final = 4.4482216152605
 _LB_TO_KG: Final = 0.45359237
 _DEG: Final = 180.0 / math.pi
 _ZERO: Final[Vec3] = (0.0, 0.0, 0.0)
+_GAP_FRAMES: Final = 256
+"""R1: the most frames a gap is stepped in (a longer one's frames share them)."""
 
 
 class Measurement(NamedTuple):
@@ -480,7 +482,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         ap = m.applied_deg
         late = len(ap) == len(delta_prev) and not abs(m.applied_t_s - t_prev) <= 5.0e-7
         gap = t_s - t_prev
-        frames = round(gap / p.period) if gap > 1.5 * p.period else 1
+        frames = min(round(gap / p.period), _GAP_FRAMES) if gap > 1.5 * p.period else 1
         if late or frames > 1:  # R1: the model takes what the plant held, frame by frame
             held = ap if late else delta_prev
             last = min(m.applied_frames, frames) if len(ap) == len(delta_prev) else frames
