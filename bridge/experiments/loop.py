@@ -11,7 +11,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from bridge.flight.frame import Frames, Held, fly_frames
+from bridge.flight.frame import Frames, Held, fly_frames, reported
 from bridge.flight.link import LinkModel, LinkSpec
 from bridge.flight.record import Flight
 from bridge.plants.adapters import JSBSimAdapter, Plant, make_plant
@@ -153,14 +153,14 @@ class _Exchange:
             return (controls_from_deflections(deg, self.scale), -1)
         return (tuple(deg), math.nan)
 
-    def reported(self, state: Any, report: tuple[Any, Any], frames: int) -> Any:
-        """``state`` with the report of the command held over the last ``frames``."""
+    def reported(self, state: Any, held: Held[Any], k: int) -> Any:
+        """Frame ``k``'s ``state`` with the report of the command ``held`` keeps in force."""
         if self.wire:
-            return state._replace(applied_controls=report[0], applied_usec=report[1],
-                                  applied_frames=frames)
+            return reported(state, held, k)
         m, t = state
-        return (m._replace(applied_deg=report[0], applied_t_s=report[1],
-                           applied_frames=frames), t)
+        r = held.report
+        return (m._replace(applied_deg=r[0], applied_t_s=r[1],
+                           applied_frames=held.frames(k)), t)
 
     def taken(self, state: Any) -> tuple[Measurement, float]:
         """The measurement and its time stamp, as the controller takes ``state``."""
@@ -197,7 +197,7 @@ class _InProcess:
 
     def exchange(self, k: int, state: Any) -> Sequence[float] | None:
         model, ex, h = self.model, self.ex, self.held
-        state = ex.reported(state, h.report, h.frames(k))
+        state = ex.reported(state, h, k)
         if model is None:
             log = self.log = self.step(*ex.taken(state))
             cmd, report = ex.command(log)

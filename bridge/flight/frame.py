@@ -28,6 +28,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Generic, Protocol, TypeVar
 
+from x33ftc_ctrl.codec.wire import StateFrame
+
 S = TypeVar("S")
 """What a frame measures (the loop's state)."""
 C = TypeVar("C")
@@ -55,6 +57,14 @@ class Held(Generic[R]):
     def frames(self, k: int) -> int:
         """At frame ``k``'s state: the frames the command has been in force."""
         return max(k - self.since, 1)
+
+
+def reported(sf: StateFrame, held: Held[tuple[tuple[float, ...], int]], k: int
+             ) -> StateFrame:
+    """Frame ``k``'s state frame with the report of the command ``held`` keeps in force
+    (its controls and the state it answered)."""
+    r = held.report
+    return sf._replace(applied_controls=r[0], applied_usec=r[1], applied_frames=held.frames(k))
 
 
 class StoppedError(Exception):

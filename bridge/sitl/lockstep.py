@@ -23,7 +23,7 @@ from array import array
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from bridge.flight.frame import Frames, Held, StoppedError, fly_frames
+from bridge.flight.frame import Frames, Held, StoppedError, fly_frames, reported
 from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import controls_from_deflections, deflections_from_controls
 
@@ -84,9 +84,7 @@ class Lockstep:
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
         netem = self.netem
-        r = self.held.report
-        sf = state[1]._replace(applied_controls=r[0], applied_usec=r[1],
-                               applied_frames=self.held.frames(k))
+        sf = reported(state[1], self.held, k)
         if netem is not None:  # the link model: the state that reaches the controller now
             netem.down.send(k, sf)
             got_sf = netem.down.deliver(k)

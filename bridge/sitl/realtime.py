@@ -22,7 +22,7 @@ import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from bridge.flight.frame import Frames, Held, fly_frames
+from bridge.flight.frame import Frames, Held, fly_frames, reported
 from bridge.sitl.truth import truth_row
 from x33ftc_ctrl.codec.wire import deflections_from_controls
 
@@ -87,9 +87,7 @@ class RealTime:
 
     def exchange(self, k: int, state: State) -> Sequence[float] | None:
         b = self.b
-        r = self.report.report
-        self._send(state[1]._replace(applied_controls=r[0], applied_usec=r[1],
-                                     applied_frames=self.report.frames(k)), k)
+        self._send(reported(state[1], self.report, k), k)
         if k == 0:  # the first state may be answered before frame 0
             self.t0 = time.perf_counter() + 2 * b.period
         elif time.perf_counter() > self.deadline + b.period:
@@ -140,9 +138,8 @@ class RealTime:
         flight when the socket closes; a state still unanswered then is lost."""
         b = self.b
         _, sf = b.plant.frame()
-        r, k = self.report.report, self.frame_now + 1
-        self._send(sf._replace(applied_controls=r[0], applied_usec=r[1],
-                               applied_frames=self.report.frames(k)), k)
+        k = self.frame_now + 1
+        self._send(reported(sf, self.report, k), k)
         if time.perf_counter() > self.deadline + b.period:
             b.deadline_misses += 1
         b.loop_end = time.perf_counter()

@@ -422,6 +422,12 @@ def controller_init(m: int) -> ControllerState:
     )
 
 
+def model_derivative(p: ControllerParams, tau: Vec3, omega: Vec3, M: Vec3) -> Vec3:
+    """The observer's model f = J^-1 (B delta - omega x J omega + M_aero) (Eq. 6), with
+    ``tau`` = B delta."""
+    return matvec(p.Jinv, add(sub(tau, cross(omega, matvec(p.J, omega))), M))
+
+
 def _held(p: ControllerParams, act: ActuatorState, lag_u: tuple[float, ...],
           held: tuple[float, ...], before: tuple[float, ...], last: int, frames: int,
           B: BMatrix, omega: Vec3, M: Vec3
@@ -432,8 +438,6 @@ def _held(p: ControllerParams, act: ActuatorState, lag_u: tuple[float, ...],
     over the others. The model's state, the last deflection and B delta, and f of each
     frame."""
     fs: list[Vec3] = []
-    Jw = matvec(p.J, omega)
-    gyro = cross(omega, Jw)
     reached: tuple[float, ...] = held
     tau: Vec3 = _ZERO
     for k in range(frames):
@@ -444,7 +448,7 @@ def _held(p: ControllerParams, act: ActuatorState, lag_u: tuple[float, ...],
             reached = c
         lag_u = c
         tau = torque(B, reached)
-        fs.append(matvec(p.Jinv, add(sub(tau, gyro), M)))
+        fs.append(model_derivative(p, tau, omega, M))
     return act, reached, tau, tuple(fs)
 
 
@@ -616,9 +620,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         tau_model = torque(B, reached)
     else:
         reached, tau_model = alloc.delta_deg, alloc.torque
-    J = p.J
-    Jw = matvec(J, omega)
-    f_next = matvec(p.Jinv, add(sub(tau_model, cross(omega, Jw)), M_aero))
+    f_next = model_derivative(p, tau_model, omega, M_aero)
     u_next = _ZERO
     if p.uncertain:  # U1-U5 at this frame's state, for the next frame's threshold
         u_next = uncertainty_bound(
