@@ -24,7 +24,7 @@ else
 BUILT := $(NATIVE)
 endif
 
-.PHONY: run test lint bench bench-loop bench-gcs bench-campaign native pure lock test-latest clean
+.PHONY: run test lint bench bench-loop bench-gcs bench-campaign native pure lock test-latest clean sensors
 
 $(UV): tools/uv-requirements.txt
 	test -x $(UV_ENV)/bin/python || $(PYTHON) -m venv $(UV_ENV)
@@ -46,6 +46,10 @@ $(NATIVE): $(STAMP) $(NATIVE_SRC)
 	mkdir -p build && touch $(NATIVE)
 
 native: $(NATIVE)
+
+# the sensor profiles' JSBSim systems, written from aircraft/x33/sensors/profiles.toml
+sensors: $(STAMP)
+	$(BIN)/python tools/sensor_profiles.py
 
 pure:
 	$(BIN)/python tools/build_native.py --clean

@@ -40,34 +40,54 @@ DEG = math.pi / 180.0
 
 
 def _gyro_error(plant: JSBSimPlant, n: int, axis: str = "x") -> np.ndarray:
-    """Gyro output less the true inertial rate, one sample per 4 physics steps (250 Hz)."""
+    """Gyro output less the true inertial rate, one sample per 4 physics steps (250 Hz).
+    The IMU samples in the frame's last physics step, before it integrates: the truth it
+    saw is the state after the first three."""
     truth = {"x": "velocities/pi-rad_sec", "y": "velocities/qi-rad_sec",
              "z": "velocities/ri-rad_sec"}[axis]
     out = np.empty(n)
     for k in range(n):
-        out[k] = plant.property(f"sensors/gyro-{axis}") - plant.property(truth)
-        plant.step(4)
+        plant.step(3)
+        seen = plant.property(truth)
+        plant.step(1)
+        out[k] = plant.property(f"sensors/gyro-{axis}") - seen
     return out
 
 
 def test_the_profiles_are_shipped_and_read() -> None:
     assert profiles() == ["ideal", "mems", "navigation", "tactical"]
     mems = load_profile("mems").gyros[0]
-    assert mems.sigma == pytest.approx(8.7266e-4 / math.sqrt(0.004), rel=1e-5)
+    # the ICM-42688-P's gyro rate noise density, 0.0028 deg/s/sqrt(Hz), at the 250 Hz frame
+    assert mems.sigma == pytest.approx(0.0028 * DEG / math.sqrt(0.004), rel=1e-4)
     assert mems.step == pytest.approx(2 * 34.9066 / 2**16, rel=1e-6)
     assert load_profile("ideal").gyros[0].sigma == 0.0
 
 
 def test_mems_gyro_noise_matches_its_profile() -> None:
-    """Sample sigma inside its 99 % interval; the mean is JSBSim's truncation (-step/2)."""
+    """Sample variance inside its 99 % interval. The 16-bit step (1.07e-3 rad/s) is larger
+    than the ICM-42688-P's sigma (7.7e-4): the quantiser's error is then not uniform and
+    independent, so the expected variance and mean are those of the same truncation applied
+    to the same true rates with Gaussian noise of the profile's sigma (numpy, 200 draws)."""
     spec = load_profile("mems").gyros[0]
-    e = _gyro_error(JSBSimPlant(sensors="mems", sensor_seed=5), 4000)
-    n = len(e)
-    var = spec.sigma**2 + spec.step**2 / 12.0
+    truth, e = [], []
+    for seed in (5, 6, 7):  # three runs of 12 s
+        plant = JSBSimPlant(sensors="mems", sensor_seed=seed)
+        for _ in range(3000):
+            plant.step(3)
+            truth.append(plant.property("velocities/pi-rad_sec"))
+            plant.step(1)
+            e.append(plant.property("sensors/gyro-x") - truth[-1])
+    t, err = np.array(truth), np.array(e)
+    lo_q = -2000.0 * DEG
+    rng = np.random.default_rng(1)
+    x = t + spec.sigma * rng.standard_normal((200, len(t)))
+    sim = lo_q + spec.step * np.floor((x - lo_q) / spec.step) - t
+    var, mean = float(sim.var()), float(sim.mean())
+    n = len(err)
     lo, hi = stats.chi2.ppf([0.005, 0.995], n - 1) / (n - 1)
-    assert lo * var < e.var(ddof=1) < hi * var
-    half = stats.norm.ppf(0.995) * math.sqrt(var / n)
-    assert abs(e.mean() + spec.step / 2) < half
+    assert lo * var < err.var(ddof=1) < hi * var
+    assert abs(err.mean() - mean) < stats.norm.ppf(0.995) * math.sqrt(var / n)
+    assert var == pytest.approx(spec.sigma**2, rel=0.25)
 
 
 def test_the_allan_deviation_falls_as_angle_random_walk() -> None:

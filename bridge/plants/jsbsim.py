@@ -222,9 +222,10 @@ class JSBSimPlant:
             raise PlantError("JSBSim failed to initialise the initial condition")
         if self.sensors.name != "ideal":
             # JSBSim's sensor lags start from 0: evaluate the initial condition again until
-            # they have settled (a lag of 628 rad/s keeps 0.52 of its error per evaluation
-            # at 1 ms; 0.52^60 = 1e-17), as sensors that were on before the run began
-            for _ in range(60):
+            # they have settled (a lag of 628 rad/s sampled at the 4 ms frame keeps 0.11 of
+            # its error per evaluation; 0.11^20 = 1e-19), as sensors that were on before the
+            # run began
+            for _ in range(20):
                 fdm.run_ic()
 
     def _node(self, name: str) -> jsbsim.FGPropertyNode:

@@ -1,12 +1,15 @@
 <?xml version="1.0"?>
 <!--
   Sensor profile 'navigation': Navigation-grade GPS/INS: ring-laser gyros and accelerometers of the HG9900 class.
-  Every number, its unit and its source: aircraft/x33/README.md, "Sensors".
-  Noise is white, discretised at the 250 Hz sample of the control frame:
-  sigma = noise density / sqrt(0.004 s). Units: rad, rad/s, ft/s^2, ft, ft/s, psf, degR.
+  Written by tools/sensor_profiles.py from aircraft/x33/sensors/profiles.toml (edit that
+  file, then `make sensors`); every number's source: aircraft/x33/README.md, "Sensors".
+  IMU noise is white, discretised at the 250 Hz frame: sigma = density / sqrt(frame).
+  Navigation and air-data errors are stationary Gauss-Markov processes (sigma, tau).
+  Units: rad, rad/s, ft/s^2, ft, ft/s, psf, degR.
 -->
 <system name="x33-sensors-navigation">
-  <channel name="IMU">
+  <property value="0">sensors/ins-zero</property>
+  <channel name="IMU" execrate="4">
     <gyro name="sensors/gyro-x">
       <axis>X</axis>
       <lag>628</lag>
@@ -29,69 +32,303 @@
       <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
       <axis>X</axis>
       <lag>628</lag>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0017129</noise>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.00171186</noise>
       <bias>0.000804351</bias>
     </accelerometer>
     <accelerometer name="sensors/accel-y">
       <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
       <axis>Y</axis>
       <lag>628</lag>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0017129</noise>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.00171186</noise>
       <bias>0.000804351</bias>
     </accelerometer>
     <accelerometer name="sensors/accel-z">
       <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
       <axis>Z</axis>
       <lag>628</lag>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0017129</noise>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.00171186</noise>
       <bias>0.000804351</bias>
     </accelerometer>
   </channel>
   <channel name="navigation" execrate="4">
-    <sensor name="sensors/nav-phi-rad">
+    <!-- phi: sigma 3.49066e-05 rad, tau 7200 s -->
+    <sensor name="sensors/ins-phi-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
+    </sensor>
+    <sensor name="sensors/ins-phi-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
+    </sensor>
+    <lag_filter name="sensors/ins-phi-walk">
+      <input>sensors/ins-phi-w</input>
+      <c1>0.0001388888888888889</c1>
+    </lag_filter>
+    <switch name="sensors/ins-phi-e0">
+      <default value="sensors/ins-phi-e0"/>
+      <test value="sensors/ins-phi-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-phi-err">
+      <function><sum>
+        <property>sensors/ins-phi-walk</property>
+        <product><property>sensors/ins-phi-e0</property><exp><product><value>-0.0001388888888888889</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-phi-rad">
       <input>attitude/phi-rad</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
-      <bias>0.000174533</bias>
+      <input>sensors/ins-phi-err</input>
+      <bias>0.00017453292519943296</bias>
+    </summer>
+    <!-- theta: sigma 3.49066e-05 rad, tau 7200 s -->
+    <sensor name="sensors/ins-theta-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
     </sensor>
-    <sensor name="sensors/nav-theta-rad">
+    <sensor name="sensors/ins-theta-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
+    </sensor>
+    <lag_filter name="sensors/ins-theta-walk">
+      <input>sensors/ins-theta-w</input>
+      <c1>0.0001388888888888889</c1>
+    </lag_filter>
+    <switch name="sensors/ins-theta-e0">
+      <default value="sensors/ins-theta-e0"/>
+      <test value="sensors/ins-theta-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-theta-err">
+      <function><sum>
+        <property>sensors/ins-theta-walk</property>
+        <product><property>sensors/ins-theta-e0</property><exp><product><value>-0.0001388888888888889</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-theta-rad">
       <input>attitude/theta-rad</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
-      <bias>-0.000174533</bias>
+      <input>sensors/ins-theta-err</input>
+      <bias>-0.00017453292519943296</bias>
+    </summer>
+    <!-- psi: sigma 3.49066e-05 rad, tau 7200 s -->
+    <sensor name="sensors/ins-psi-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
     </sensor>
-    <sensor name="sensors/nav-psi-rad">
+    <sensor name="sensors/ins-psi-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
+    </sensor>
+    <lag_filter name="sensors/ins-psi-walk">
+      <input>sensors/ins-psi-w</input>
+      <c1>0.0001388888888888889</c1>
+    </lag_filter>
+    <switch name="sensors/ins-psi-e0">
+      <default value="sensors/ins-psi-e0"/>
+      <test value="sensors/ins-psi-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-psi-err">
+      <function><sum>
+        <property>sensors/ins-psi-walk</property>
+        <product><property>sensors/ins-psi-e0</property><exp><product><value>-0.0001388888888888889</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-psi-rad">
       <input>attitude/psi-rad</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
-      <bias>0.000523599</bias>
+      <input>sensors/ins-psi-err</input>
+      <bias>0.0005235987755982988</bias>
+    </summer>
+    <!-- vn: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
+    <sensor name="sensors/ins-vn-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
     </sensor>
-    <sensor name="sensors/nav-vn-fps">
+    <sensor name="sensors/ins-vn-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
+    </sensor>
+    <lag_filter name="sensors/ins-vn-walk">
+      <input>sensors/ins-vn-w</input>
+      <c1>6.050000000000001e-07</c1>
+    </lag_filter>
+    <switch name="sensors/ins-vn-e0">
+      <default value="sensors/ins-vn-e0"/>
+      <test value="sensors/ins-vn-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-vn-err">
+      <function><sum>
+        <property>sensors/ins-vn-walk</property>
+        <product><property>sensors/ins-vn-e0</property><exp><product><value>-6.050000000000001e-07</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-vn-fps">
       <input>velocities/v-north-fps</input>
+      <input>sensors/ins-vn-err</input>
+    </summer>
+    <!-- ve: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
+    <sensor name="sensors/ins-ve-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
+    </sensor>
+    <sensor name="sensors/ins-ve-w0">
+      <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
     </sensor>
-    <sensor name="sensors/nav-ve-fps">
+    <lag_filter name="sensors/ins-ve-walk">
+      <input>sensors/ins-ve-w</input>
+      <c1>6.050000000000001e-07</c1>
+    </lag_filter>
+    <switch name="sensors/ins-ve-e0">
+      <default value="sensors/ins-ve-e0"/>
+      <test value="sensors/ins-ve-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-ve-err">
+      <function><sum>
+        <property>sensors/ins-ve-walk</property>
+        <product><property>sensors/ins-ve-e0</property><exp><product><value>-6.050000000000001e-07</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-ve-fps">
       <input>velocities/v-east-fps</input>
+      <input>sensors/ins-ve-err</input>
+    </summer>
+    <!-- vd: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
+    <sensor name="sensors/ins-vd-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
+    </sensor>
+    <sensor name="sensors/ins-vd-w0">
+      <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
     </sensor>
-    <sensor name="sensors/nav-vd-fps">
+    <lag_filter name="sensors/ins-vd-walk">
+      <input>sensors/ins-vd-w</input>
+      <c1>6.050000000000001e-07</c1>
+    </lag_filter>
+    <switch name="sensors/ins-vd-e0">
+      <default value="sensors/ins-vd-e0"/>
+      <test value="sensors/ins-vd-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-vd-err">
+      <function><sum>
+        <property>sensors/ins-vd-walk</property>
+        <product><property>sensors/ins-vd-e0</property><exp><product><value>-6.050000000000001e-07</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-vd-fps">
       <input>velocities/v-down-fps</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
+      <input>sensors/ins-vd-err</input>
+    </summer>
+    <!-- h: sigma 9.84252 ft, tau 100 s -->
+    <sensor name="sensors/ins-h-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2200.88</noise>
     </sensor>
-    <sensor name="sensors/nav-h-ft">
-      <input>position/h-sl-ft</input>
+    <sensor name="sensors/ins-h-w0">
+      <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">9.84252</noise>
     </sensor>
+    <lag_filter name="sensors/ins-h-walk">
+      <input>sensors/ins-h-w</input>
+      <c1>0.01</c1>
+    </lag_filter>
+    <switch name="sensors/ins-h-e0">
+      <default value="sensors/ins-h-e0"/>
+      <test value="sensors/ins-h-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-h-err">
+      <function><sum>
+        <property>sensors/ins-h-walk</property>
+        <product><property>sensors/ins-h-e0</property><exp><product><value>-0.01</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/nav-h-ft">
+      <input>position/h-sl-ft</input>
+      <input>sensors/ins-h-err</input>
+    </summer>
   </channel>
   <channel name="air data" execrate="4">
-    <sensor name="sensors/ad-p-psf">
-      <input>atmosphere/P-psf</input>
-      <noise variation="PERCENT" distribution="GAUSSIAN">0.002</noise>
+    <!-- p: sigma 0.002 (relative), tau 100 s -->
+    <sensor name="sensors/ins-p-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.447218</noise>
     </sensor>
-    <sensor name="sensors/ad-qbar-psf">
-      <input>aero/qbar-psf</input>
-      <noise variation="PERCENT" distribution="GAUSSIAN">0.002</noise>
+    <sensor name="sensors/ins-p-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.002</noise>
     </sensor>
-    <sensor name="sensors/ad-T-R">
-      <input>atmosphere/T-R</input>
+    <lag_filter name="sensors/ins-p-walk">
+      <input>sensors/ins-p-w</input>
+      <c1>0.01</c1>
+    </lag_filter>
+    <switch name="sensors/ins-p-e0">
+      <default value="sensors/ins-p-e0"/>
+      <test value="sensors/ins-p-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-p-err">
+      <function><sum>
+        <property>sensors/ins-p-walk</property>
+        <product><property>sensors/ins-p-e0</property><exp><product><value>-0.01</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <fcs_function name="sensors/ad-p-psf">
+      <function><product>
+        <property>atmosphere/P-psf</property>
+        <sum><value>1</value><property>sensors/ins-p-err</property></sum>
+      </product></function>
+    </fcs_function>
+    <!-- qbar: sigma 0.002 (relative), tau 100 s -->
+    <sensor name="sensors/ins-qbar-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.447218</noise>
+    </sensor>
+    <sensor name="sensors/ins-qbar-w0">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.002</noise>
+    </sensor>
+    <lag_filter name="sensors/ins-qbar-walk">
+      <input>sensors/ins-qbar-w</input>
+      <c1>0.01</c1>
+    </lag_filter>
+    <switch name="sensors/ins-qbar-e0">
+      <default value="sensors/ins-qbar-e0"/>
+      <test value="sensors/ins-qbar-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-qbar-err">
+      <function><sum>
+        <property>sensors/ins-qbar-walk</property>
+        <product><property>sensors/ins-qbar-e0</property><exp><product><value>-0.01</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <fcs_function name="sensors/ad-qbar-psf">
+      <function><product>
+        <property>aero/qbar-psf</property>
+        <sum><value>1</value><property>sensors/ins-qbar-err</property></sum>
+      </product></function>
+    </fcs_function>
+    <!-- T: sigma 0.9 degR, tau 100 s -->
+    <sensor name="sensors/ins-T-w">
+      <input>sensors/ins-zero</input>
+      <noise variation="ABSOLUTE" distribution="GAUSSIAN">201.248</noise>
+    </sensor>
+    <sensor name="sensors/ins-T-w0">
+      <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.9</noise>
     </sensor>
+    <lag_filter name="sensors/ins-T-walk">
+      <input>sensors/ins-T-w</input>
+      <c1>0.01</c1>
+    </lag_filter>
+    <switch name="sensors/ins-T-e0">
+      <default value="sensors/ins-T-e0"/>
+      <test value="sensors/ins-T-w0">simulation/sim-time-sec le 0</test>
+    </switch>
+    <fcs_function name="sensors/ins-T-err">
+      <function><sum>
+        <property>sensors/ins-T-walk</property>
+        <product><property>sensors/ins-T-e0</property><exp><product><value>-0.01</value><property>simulation/sim-time-sec</property></product></exp></product>
+      </sum></function>
+    </fcs_function>
+    <summer name="sensors/ad-T-R">
+      <input>atmosphere/T-R</input>
+      <input>sensors/ins-T-err</input>
+    </summer>
   </channel>
 </system>
