@@ -40,7 +40,8 @@ CONFIGS: dict[str, tuple[dict[str, dict[str, Any]], str]] = {
 }
 
 
-LEFT_OUT = ("cmd_rate_rms_deg_s", "cmd_at_rate_limit", "cmd_travel_deg_s")
+LEFT_OUT = ("cmd_rate_rms_deg_s", "cmd_at_rate_limit", "cmd_travel_deg_s",
+            "law_rms_err_bank_deg", "law_rms_err_aoa_deg", "law_rms_err_beta_deg")
 """Figures added after the hashes were first taken (the actuator activity): left out, so
 that a hash still says whether what was flown changed."""
 

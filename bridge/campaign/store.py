@@ -63,7 +63,8 @@ METRICS = ([("frames", pa.int64()), ("detected", pa.bool_()), ("td_s", pa.float6
            + [("max_beta_reversal_deg", pa.float64()), ("mach0", pa.float64()),
               ("mach_min", pa.float64()), ("mach_max", pa.float64()),
               ("alt_min_m", pa.float64()), ("cmd_rate_rms_deg_s", pa.float64()),
-              ("cmd_at_rate_limit", pa.float64()), ("cmd_travel_deg_s", pa.float64())])
+              ("cmd_at_rate_limit", pa.float64()), ("cmd_travel_deg_s", pa.float64())]
+           + [(f"law_rms_err_{ax}_deg", pa.float64()) for ax in ("bank", "aoa", "beta")])
 SCHEMA = pa.schema(AXES + RUN + METRICS)
 METRIC_NAMES = [n for n, _ in METRICS]
 """What a rerun must reproduce exactly (the run's own figures)."""

@@ -38,6 +38,10 @@ against each other).
   (``cmd_rate_rms_deg_s``), the fraction of surface-frames moving at the surface's rate
   limit (``cmd_at_rate_limit``, within 1 %), and the commanded travel, every surface's
   sum of |delta_k - delta_k-1| per second (``cmd_travel_deg_s``);
+- the control law's own tracking, over the whole run from :data:`RUN_FROM_S` on: RMS of
+  its z1, its measured attitude against the command (``law_rms_err_<axis>_deg``; on
+  ``ideal`` the same as ``run_rms_err_<axis>_deg``), what the law achieves on what it
+  measures, apart from the navigation solution's own error;
 - manoeuvres, over the whole run from :data:`RUN_FROM_S` on (healthy runs too): RMS and max
   \\|e_i\\| (``run_rms_err_<axis>_deg``, ``run_max_err_<axis>_deg``), the max \\|e_β\\| while
   the bank command moves faster than :data:`REVERSAL_RATE_DEG_S` (``max_beta_reversal_deg``;
@@ -145,6 +149,7 @@ class RunMetrics:
         self.t_last = math.nan
         self.run_n = 0
         self.run_sq = [0.0, 0.0, 0.0]
+        self.law_sq = [0.0, 0.0, 0.0]
         self.run_peak = [0.0, 0.0, 0.0]
         self.beta_rev: float | None = None
         self.bank_cmd_prev = math.nan
@@ -166,7 +171,7 @@ class RunMetrics:
         t = log.t_s
         self.frames += 1
         self.t_last = t
-        z = log.z1
+        z = z1 = log.z1
         if self.truth:
             a, g = plant.true_attitude(), log.gamma_d
             z = (a[0] - g[0], a[1] - g[1], a[2] - g[2])
@@ -203,6 +208,10 @@ class RunMetrics:
         if t >= RUN_FROM_S - 1e-9:
             self.run_n += 1
             _accumulate(self.run_sq, self.run_peak, e0, e1, e2, a0, a1, a2)
+            ls = self.law_sq
+            ls[0] += (z1[0] * DEG) ** 2
+            ls[1] += (z1[1] * DEG) ** 2
+            ls[2] += (z1[2] * DEG) ** 2
             if dt > 0.0:
                 self._activity(log.delta_deg, dt, t)
         pk = self.peak_deflection
@@ -300,6 +309,7 @@ class RunMetrics:
         for i, ax in enumerate(("bank", "aoa", "beta")):
             out[f"run_rms_err_{ax}_deg"] = math.sqrt(self.run_sq[i] / n) if n else None
             out[f"run_max_err_{ax}_deg"] = self.run_peak[i] if n else None
+            out[f"law_rms_err_{ax}_deg"] = math.sqrt(self.law_sq[i] / n) if n else None
         out["max_beta_reversal_deg"] = self.beta_rev
         na, span = self.act_n, self.t_last - self.act_t0
         out["cmd_rate_rms_deg_s"] = (math.sqrt(max(self.rate_sq) / na)

@@ -8,7 +8,7 @@ TOML layout (every key optional; unknown keys are an error)::
     [reference]       bank_deg, aoa_deg, beta_deg
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
                       rho1, rho2, eta_bar, limit_deflections, allocation, wls_gamma,
-                      reconfigure, nominal_aero
+                      reconfigure, nominal_aero, shaping_rad_s, shaping_zeta
     [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps,
                       position_monitor, position_tolerance_deg, sensors, noise,
                       noise_sigmas, uncertainty, uncertainty_scale, applied
@@ -128,6 +128,16 @@ class ControllerParams:
     term; on the JSBSim plant the trim moment (~5e4 ft*lbf) is 25 x eta_bar, so without it
     the observer alarms at once. The rigid-body plant has no aerodynamics and runs with it
     off."""
+    shaping_rad_s: float = 15.0
+    """On a sensor profile with noise (``fdo.sensors`` other than ``ideal``): the corner
+    [rad/s] of the second-order low-pass on the demanded torque before its allocation
+    (x33ftc_ctrl.law.shaping), so that the sensors' noise above the rate loop's bandwidth
+    (2.9-7.2 rad/s) does not reach the surfaces. 15 rad/s takes the surface command rate
+    on ``tactical`` from 58 to about 4 deg/s with the tracking kept; 10 rad/s leaves too
+    little phase and the loop rings (docs/controller.md, "Command shaping"). 0: none, as
+    on ``ideal``, where the paper's law is flown unshaped."""
+    shaping_zeta: float = 0.7071067811865476
+    """The shaping filter's damping (Butterworth)."""
 
 
 @dataclass(frozen=True)
@@ -348,6 +358,9 @@ def validate(cfg: Config) -> None:
     _range("controller.k1", c.k1, 0.0, 1e3)
     _range("controller.k2", c.k2, 0.0, 1e12)
     _range("controller.eps2", c.eps2, 0.0, 10.0)
+    _range("controller.shaping_rad_s", c.shaping_rad_s, 0.0, 0.5 * math.pi * c.rate_hz,
+           lo_open=False)
+    _range("controller.shaping_zeta", c.shaping_zeta, 0.0, 10.0)
     _range("controller.c1", c.c1, 0.0, 1e9, lo_open=False)
     _range("controller.rho1", c.rho1, 0.0, 1e6)
     _range("controller.rho2", c.rho2, 0.0, 1e6)

@@ -14,6 +14,7 @@
 |             |          |              | fdi, tau_f, delta_f              | delta_f             |
 | delta_N     | 12-21/33 | dsc          | dsc                              | dsc                 |
 | delta_C     | 29-34    | ftc          | -                                | -                   |
+| shaping     | S1-S3    | shaping      | shaping                          | shaping             |
 | allocation  | 22, WLS  | reallocation | delta_prev, alloc, wls_active    | alloc, wls_active,  |
 |             |          |              |                                  | delta_prev          |
 | model       | 6        | actuator     | act                              | act, reached_prev,  |
@@ -109,6 +110,13 @@ from x33ftc_ctrl.law.reallocation import (
     position_isolation,
     realloc_init,
     with_position_fault,
+)
+from x33ftc_ctrl.law.shaping import (
+    ShapingParams,
+    ShapingState,
+    shaping_init,
+    shaping_params,
+    shaping_step,
 )
 from x33ftc_ctrl.law.steplog import StepLog, surface_bits
 from x33ftc_ctrl.law.vec import Mat3, Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
@@ -215,12 +223,16 @@ class ControllerParams:
     abs_jinv: Mat3
     jdj: Mat3
     """U4: |J^-1| dJ."""
+    shaped: bool
+    """S1: the demanded torque is shaped (a noisy profile, a corner set)."""
+    shaping: ShapingParams
 
 
 STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
                        "tau_f", "delta_f", "lp_started", "delta_prev", "act", "reached_prev",
                        "fdi", "tau0", "B_prev", "tau_prev", "M_prev", "alloc",
-                       "wls_active", "pos_prev", "u_prev", "act_prev", "lag_u")
+                       "wls_active", "pos_prev", "u_prev", "act_prev", "lag_u",
+                       "shaping")
 """The fields of :class:`ControllerState`, in order."""
 
 
@@ -267,6 +279,8 @@ class ControllerState:
     """R1: the actuator model's state before the previous frame's step."""
     lag_u: tuple[float, ...]
     """R1: the lag's previous input in that step (the command taken as applied before it)."""
+    shaping: ShapingState | None
+    """S3: the shaping filter's state (None before the first frame, or unshaped)."""
 
     def __init__(self, t_prev: float | None, cmd: CommandState | None, dsc: DscState | None,
                  fdo: FdoState | None, omega_prev: Vec3, f_prev: Vec3, lag_in: Vec3,
@@ -275,7 +289,8 @@ class ControllerState:
                  reached_prev: tuple[float, ...], fdi: FdiState, tau0: Vec3,
                  B_prev: BMatrix | None, tau_prev: Vec3, M_prev: Vec3, alloc: ReallocState,
                  wls_active: tuple[int, ...], pos_prev: tuple[float, ...],
-                 u_prev: Vec3, act_prev: ActuatorState, lag_u: tuple[float, ...]) -> None:
+                 u_prev: Vec3, act_prev: ActuatorState, lag_u: tuple[float, ...],
+                 shaping: ShapingState | None) -> None:
         self.t_prev = t_prev
         self.cmd = cmd
         self.dsc = dsc
@@ -300,6 +315,7 @@ class ControllerState:
         self.u_prev = u_prev
         self.act_prev = act_prev
         self.lag_u = lag_u
+        self.shaping = shaping
 
     def __repr__(self) -> str:
         items = [f"{n}={getattr(self, n)!r}" for n in STATE_FIELDS]
@@ -312,7 +328,8 @@ def with_command(s: ControllerState, cmd: CommandState | None, wls_active: tuple
     return ControllerState(s.t_prev, cmd, s.dsc, s.fdo, s.omega_prev, s.f_prev, s.lag_in,
                            s.tau_f, s.delta_f, s.lp_started, s.delta_prev, s.act,
                            s.reached_prev, s.fdi, s.tau0, s.B_prev, s.tau_prev, s.M_prev,
-                           s.alloc, wls_active, s.pos_prev, s.u_prev, s.act_prev, s.lag_u)
+                           s.alloc, wls_active, s.pos_prev, s.u_prev, s.act_prev, s.lag_u,
+                           s.shaping)
 
 
 class ControllerModels(NamedTuple):
@@ -383,6 +400,8 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         follow_applied=f.applied == "reported",
         uncertain=f.uncertainty == "documented", M_spread=un[0], inc=un[1], eps_b=un[2],
         abs_jinv=un[3], jdj=un[4],
+        shaped=c.shaping_rad_s > 0.0 and f.sensors != "ideal",
+        shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
     )
 
 
@@ -418,7 +437,7 @@ def controller_init(m: int) -> ControllerState:
         lag_in=_ZERO, tau_f=_ZERO, delta_f=(), lp_started=False, delta_prev=zero,
         act=actuator_init(m), reached_prev=zero, fdi=fdi_init(m), tau0=_ZERO, B_prev=None,
         tau_prev=_ZERO, M_prev=_ZERO, alloc=realloc_init(), wls_active=(0,) * m, pos_prev=(),
-        u_prev=_ZERO, act_prev=actuator_init(m), lag_u=zero,
+        u_prev=_ZERO, act_prev=actuator_init(m), lag_u=zero, shaping=None,
     )
 
 
@@ -591,6 +610,10 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     else:
         u_C = _ZERO
     u = add(d.u_N, u_C)
+    shaping = s.shaping
+    if p.shaped:  # S1-S3: the torque allocated is the demand low-passed
+        sh = shaping if shaping is not None else shaping_init(p.shaping, u)
+        shaping, u = shaping_step(p.shaping, sh, u)
     reconf = False
     probed: Allocation | None = None
     rp = p.realloc
@@ -629,7 +652,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
                             tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
                             fdi_state, tau0, B, tau_model, M_aero, ra, active, pos_prev,
-                            u_next, act_prev, lag_u)
+                            u_next, act_prev, lag_u, shaping)
     return state, tuple.__new__(StepLog, (
         t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
         u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,

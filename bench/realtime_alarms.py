@@ -1,0 +1,85 @@
+"""Benchmark: healthy real-time runs under load, counted for alarms and deadline misses.
+
+Each round flies two healthy real-time SITL runs at once (bridge and controller processes,
+``paper-healthy``, 8 s), each with a pymavlink ground station stepping REF_BANK_DEG and
+REF_AOA_DEG as the vehicle's time passes 2, 3.5 and 5 s (tests/test_applied.py's
+``_steps_run``), beside ``--busy`` busy loops. What a late frame must not do is raise an
+alarm: the figure is the count of runs that alarmed, with the deadline misses of every
+run (counted by the bridge, ``loop.json``) against its frames. ``--sensors`` flies a
+profile (aircraft/x33/sensors/).
+
+One JSON object on the last line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+from statistics import median
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.test_applied import _alarms, _steps_run  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=20, help="real-time runs, two at a time")
+    ap.add_argument("--busy", type=int, default=4, help="busy loops beside them")
+    ap.add_argument("--sensors", default="ideal")
+    args = ap.parse_args()
+    extra = [] if args.sensors == "ideal" else ["--sensors", args.sensors]
+    loops = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
+             for _ in range(args.busy)]
+    results: list[dict] = []
+    failed: list[str] = []
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            k = 0
+            while k < args.runs:
+                pair = [Path(tmp) / f"run{k + i}" for i in range(min(2, args.runs - k))]
+                done: dict[Path, dict] = {}
+
+                def fly(out: Path, done: dict[Path, dict] = done) -> None:
+                    try:
+                        loop = _steps_run(out, 0, extra)
+                        done[out] = {"misses": loop["deadline_misses"],
+                                     "frames": loop["control_cycles"],
+                                     "alarms": int(_alarms(out).size)}
+                    except (AssertionError, OSError, KeyError, ValueError) as exc:
+                        failed.append(f"{out.name}: {exc}")
+
+                threads = [threading.Thread(target=fly, args=(o,)) for o in pair]
+                for t in threads:
+                    t.start()
+                for t in threads:
+                    t.join()
+                results += [done[o] for o in pair if o in done]
+                k += len(pair)
+                print(f"{k} runs: {sum(r['alarms'] > 0 for r in results)} alarmed,"
+                      f" misses {[r['misses'] for r in results[-len(pair):]]}", flush=True)
+    finally:
+        for p in loops:
+            p.kill()
+            p.wait()
+    misses = [r["misses"] for r in results]
+    frames = [r["frames"] for r in results]
+    print(json.dumps({
+        "runs": len(results), "failed": failed, "sensors": args.sensors, "busy": args.busy,
+        "runs_alarmed": sum(r["alarms"] > 0 for r in results),
+        "deadline_misses_median": median(misses) if misses else None,
+        "deadline_misses_max": max(misses) if misses else None,
+        "miss_fraction_median": (median(m / f for m, f in zip(misses, frames, strict=True))
+                                 if misses else None),
+        "frames_per_run": median(frames) if frames else None,
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,180 @@
+"""The navigation solution as an aided INS gives it (aircraft/x33/sensors/profiles.toml,
+tools/sensor_profiles.py), and the command shaping that keeps the sensors' noise off the
+surfaces (x33ftc_ctrl.law.shaping)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import signal, stats
+
+from bridge.experiments.paper import run_case
+from bridge.flight.record import Sensors
+from bridge.flight.spec import paper_flight
+from bridge.plants.jsbsim import JSBSimPlant
+from x33ftc_ctrl.data.config import Config
+from x33ftc_ctrl.law.shaping import shaping_init, shaping_params, shaping_step
+
+ROOT = Path(__file__).resolve().parent.parent
+PROFILES = tomllib.loads((ROOT / "aircraft/x33/sensors/profiles.toml").read_text())
+DEG = math.pi / 180.0
+FT = 0.3048
+DT = 0.004
+
+
+def _walk(profile: str, kind: str) -> tuple[float, float]:
+    """(q, sigma) of the profile's attitude or velocity error, SI."""
+    p = PROFILES[profile]
+    if kind == "attitude":
+        return p["gyro_arw_deg_rt_h"] / 60.0 * DEG, p["attitude_sigma_deg"] * DEG
+    return p["accel_vrw_m_s_rt_s"], p["velocity_sigma_m_s"]
+
+
+def _errors(profile: str, seed: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """n frames of the attitude errors [rad] and the NED velocity errors [m/s], each frame's
+    navigation output less the truth (and the attitude's constant bias)."""
+    p = JSBSimPlant(sensors=profile, sensor_seed=seed)
+    bias = np.array(PROFILES[profile]["attitude_bias_deg"]) * DEG
+    att, vel = np.empty((n, 3)), np.empty((n, 3))
+    for k in range(n):
+        p.step(4)
+        att[k] = [p.property(f"sensors/nav-{a}-rad") - p.property(f"attitude/{a}-rad")
+                  for a in ("phi", "theta", "psi")]
+        vel[k] = [p.property(f"sensors/nav-{a}-fps") - p.property(f"velocities/{b}-fps")
+                  for a, b in (("vn", "v-north"), ("ve", "v-east"), ("vd", "v-down"))]
+    return att - bias, vel * FT
+
+
+def test_the_committed_profiles_are_what_the_tool_writes() -> None:
+    out = subprocess.run([sys.executable, str(ROOT / "tools/sensor_profiles.py"), "--check"],
+                         capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+
+
+@pytest.mark.parametrize("profile", ["navigation", "tactical", "mems"])
+def test_the_errors_change_by_what_the_imu_noise_integrates_to(profile: str) -> None:
+    """Frame to frame, each error moves by q sqrt(dt / 2) (Tustin's rule averages two
+    samples of the drive): within a factor 3 of the IMU noise integrated over one frame,
+    q sqrt(dt), and within 10 % of the model's own figure (15,000 samples per kind)."""
+    att, vel = _errors(profile, 3, 5000)
+    for kind, e in (("attitude", att), ("velocity", vel)):
+        q, _ = _walk(profile, kind)
+        step = float(np.diff(e, axis=0).std())
+        assert q * math.sqrt(DT) / 3.0 < step < 3.0 * q * math.sqrt(DT), kind
+        assert step == pytest.approx(q * math.sqrt(DT / 2.0), rel=0.1), kind
+
+
+@pytest.mark.parametrize("profile", ["navigation", "tactical"])
+def test_the_allan_deviation_is_the_profiles_random_walk(profile: str) -> None:
+    """The attitude error is the integral of white rate noise of density q (the gyro's
+    ARW): the overlapping Allan deviation of its rate is q / sqrt(T), here at T = 0.04 to
+    1 s, far below the aiding's tau (7,200 s and 46 s), over three axes of 20 s."""
+    att, _ = _errors(profile, 11, 5000)
+    q, _ = _walk(profile, "attitude")
+    for m in (10, 50, 250):
+        T = m * DT
+        devs = []
+        for ax in range(3):
+            th = att[:, ax]
+            d = th[2 * m:] - 2.0 * th[m:-m] + th[:-2 * m]
+            devs.append(math.sqrt(float(np.mean(d * d)) / 2.0) / T)
+        assert float(np.mean(devs)) == pytest.approx(q / math.sqrt(T), rel=0.25), T
+
+
+def test_each_run_starts_with_an_error_of_the_documented_sigma() -> None:
+    """The error is stationary: at t = 0 it is a draw of sigma (tactical, 40 runs, three
+    attitude axes: the sample variance inside its 99 % interval), and a run's own seed
+    gives it."""
+    _, sigma = _walk("tactical", "attitude")
+    first = []
+    for seed in range(40):
+        p = JSBSimPlant(sensors="tactical", sensor_seed=seed)
+        first += [p.property(f"sensors/ins-{a}-err") for a in ("phi", "theta", "psi")]
+    again = JSBSimPlant(sensors="tactical", sensor_seed=39)
+    assert again.property("sensors/ins-psi-err") == first[-1]
+    n = len(first)
+    lo, hi = stats.chi2.ppf([0.005, 0.995], n) / n
+    assert lo * sigma**2 < float(np.mean(np.square(first))) < hi * sigma**2
+
+
+def test_the_air_data_errors_are_relative_and_smooth() -> None:
+    p = JSBSimPlant(sensors="tactical", sensor_seed=2)
+    ratio = []
+    for _ in range(500):
+        p.step(4)
+        ratio.append(p.property("sensors/ad-qbar-psf") / p.property("aero/qbar-psf") - 1.0)
+    r = np.array(ratio)
+    sigma, tau = PROFILES["tactical"]["qbar_sigma"], PROFILES["tactical"]["aiding_s"]
+    assert float(np.abs(r).max()) < 5.0 * sigma
+    assert float(np.diff(r).std()) == pytest.approx(sigma * math.sqrt(DT / tau), rel=0.15)
+
+
+@settings(max_examples=40, deadline=None)
+@given(wc=st.floats(1.0, 300.0), zeta=st.floats(0.3, 2.0),
+       x=st.lists(st.floats(-1e5, 1e5), min_size=3, max_size=3))
+def test_the_shaping_filter_is_scipys_bilinear_low_pass(wc: float, zeta: float,
+                                                        x: list[float]) -> None:
+    """S2-S3 against scipy: the analog low-pass wc^2 / (s^2 + 2 zeta wc s + wc^2) through
+    the bilinear transform prewarped at wc, on a step from rest at x."""
+    p = shaping_params(wc, zeta, DT)
+    wp = 2.0 / DT * math.tan(wc * DT / 2.0)  # the analog corner that maps onto wc
+    num, den = signal.zpk2tf(*signal.bilinear_zpk(
+        [], np.roots([1.0, 2.0 * zeta * wp, wp * wp]), wp * wp, 1.0 / DT))
+    assert np.allclose([p.b0, p.b1, p.b2], num, rtol=1e-9, atol=1e-12)
+    assert np.allclose([1.0, p.a1, p.a2], den, rtol=1e-9, atol=1e-12)
+    s = shaping_init(p, (x[0], x[1], x[2]))
+    s, y = shaping_step(p, s, (x[0], x[1], x[2]))
+    assert np.allclose(y, x, rtol=1e-9, atol=1e-6)  # at rest: x held gives x
+    u = np.ones(50)
+    ref = signal.lfilter(num, den, u)
+    s = shaping_init(p, (0.0, 0.0, 0.0))
+    out = []
+    for v in u:
+        s, y = shaping_step(p, s, (v, 2.0 * v, -v))
+        out.append(y)
+    o = np.array(out)
+    assert np.allclose(o[:, 0], ref, atol=1e-9)
+    assert np.allclose(o[:, 1], 2.0 * ref, atol=1e-9)
+
+
+def _activity(profile: str, shaping: float) -> tuple[float, float, float]:
+    """A healthy paper case of 10 s: the busiest surface's command rate RMS [deg/s] from
+    5 s, and the law's RMS bank and alpha errors [deg] (its z1) from 5 s."""
+    cfg = Config().with_overrides(controller={"shaping_rad_s": shaping})
+    res = run_case("jsbsim", cfg, paper_flight(duration_s=10.0, sensors=Sensors(profile, 5)),
+                   "healthy", False, False)
+    t = res.col("t_s")
+    k = t >= 5.0
+    surfaces = [c.removesuffix("_cmd_deg") for c in res.columns if c.endswith("_cmd_deg")]
+    rate = max(float(np.sqrt(np.mean((np.diff(res.col(f"{s}_cmd_deg")[k]) / DT) ** 2)))
+               for s in surfaces)
+    return (rate, float(np.sqrt(np.mean(res.col("z1_bank_deg")[k] ** 2))),
+            float(np.sqrt(np.mean(res.col("z1_aoa_deg")[k] ** 2))))
+
+
+def test_the_shaping_quiets_the_surfaces_on_a_tactical_imu_and_keeps_the_tracking() -> None:
+    """Unshaped, the tactical IMU's noise drives the surfaces near their 60 deg/s limit;
+    shaped at the default corner the command rate falls by more than 5 times, and the law's
+    tracking stays within 0.005 deg of the unshaped law's."""
+    raw, bank_raw, aoa_raw = _activity("tactical", 0.0)
+    shaped, bank, aoa = _activity("tactical", Config().controller.shaping_rad_s)
+    assert raw > 30.0
+    assert shaped < raw / 5.0
+    assert abs(bank - bank_raw) < 0.005 and abs(aoa - aoa_raw) < 0.005
+
+
+def test_ideal_flies_the_paper_law_unshaped() -> None:
+    """On ideal the shaping is off whatever its corner: the same flight bit for bit."""
+    spec = paper_flight(duration_s=1.0)
+    a = run_case("jsbsim", Config(), spec, "healthy", False, False)
+    b = run_case("jsbsim", Config().with_overrides(controller={"shaping_rad_s": 40.0}), spec,
+                 "healthy", False, False)
+    assert np.array_equal(a.data, b.data)
