@@ -123,13 +123,13 @@ def test_the_air_data_errors_are_relative_and_smooth() -> None:
 def test_the_shaping_filter_is_scipys_bilinear_low_pass(wc: float, zeta: float,
                                                         x: list[float]) -> None:
     """S2-S3 against scipy: the analog low-pass wc^2 / (s^2 + 2 zeta wc s + wc^2) through
-    the bilinear transform prewarped at wc, on a step from rest at x."""
-    p = shaping_params(wc, zeta, DT)
+    the bilinear transform prewarped at wc, on a step from rest; at rest on x it stays x."""
+    p = shaping_params((wc, wc, 0.0), zeta, DT)
     wp = 2.0 / DT * math.tan(wc * DT / 2.0)  # the analog corner that maps onto wc
     num, den = signal.zpk2tf(*signal.bilinear_zpk(
         [], np.roots([1.0, 2.0 * zeta * wp, wp * wp]), wp * wp, 1.0 / DT))
-    assert np.allclose([p.b0, p.b1, p.b2], num, rtol=1e-9, atol=1e-12)
-    assert np.allclose([1.0, p.a1, p.a2], den, rtol=1e-9, atol=1e-12)
+    assert np.allclose([p.b0[0], p.b1[0], p.b2[0]], num, rtol=1e-9, atol=1e-12)
+    assert np.allclose([1.0, p.a1[1], p.a2[1]], den, rtol=1e-9, atol=1e-12)
     s = shaping_init(p, (x[0], x[1], x[2]))
     s, y = shaping_step(p, s, (x[0], x[1], x[2]))
     assert np.allclose(y, x, rtol=1e-9, atol=1e-6)  # at rest: x held gives x
@@ -143,12 +143,15 @@ def test_the_shaping_filter_is_scipys_bilinear_low_pass(wc: float, zeta: float,
     o = np.array(out)
     assert np.allclose(o[:, 0], ref, atol=1e-9)
     assert np.allclose(o[:, 1], 2.0 * ref, atol=1e-9)
+    assert np.array_equal(o[:, 2], -u)  # a corner of 0: that axis unshaped
 
 
-def _activity(profile: str, shaping: float) -> tuple[float, float, float]:
+def _activity(profile: str, shaping: float | None) -> tuple[float, float, float]:
     """A healthy paper case of 10 s: the busiest surface's command rate RMS [deg/s] from
-    5 s, and the law's RMS bank and alpha errors [deg] (its z1) from 5 s."""
-    cfg = Config().with_overrides(controller={"shaping_rad_s": shaping})
+    5 s, and the law's RMS bank and alpha errors [deg] (its z1) from 5 s. ``shaping``: one
+    corner on every axis (0: none), None: the default."""
+    cfg = Config().with_overrides(controller={"shaping_rad_s": [shaping] * 3}) if shaping \
+        is not None else Config()
     res = run_case("jsbsim", cfg, paper_flight(duration_s=10.0, sensors=Sensors(profile, 5)),
                    "healthy", False, False)
     t = res.col("t_s")
@@ -165,7 +168,7 @@ def test_the_shaping_quiets_the_surfaces_on_a_tactical_imu_and_keeps_the_trackin
     shaped at the default corner the command rate falls by more than 5 times, and the law's
     tracking stays within 0.005 deg of the unshaped law's."""
     raw, bank_raw, aoa_raw = _activity("tactical", 0.0)
-    shaped, bank, aoa = _activity("tactical", Config().controller.shaping_rad_s)
+    shaped, bank, aoa = _activity("tactical", None)
     assert raw > 30.0
     assert shaped < raw / 5.0
     assert abs(bank - bank_raw) < 0.005 and abs(aoa - aoa_raw) < 0.005
@@ -175,6 +178,6 @@ def test_ideal_flies_the_paper_law_unshaped() -> None:
     """On ideal the shaping is off whatever its corner: the same flight bit for bit."""
     spec = paper_flight(duration_s=1.0)
     a = run_case("jsbsim", Config(), spec, "healthy", False, False)
-    b = run_case("jsbsim", Config().with_overrides(controller={"shaping_rad_s": 40.0}), spec,
-                 "healthy", False, False)
+    b = run_case("jsbsim", Config().with_overrides(controller={"shaping_rad_s": [40.0] * 3}),
+                 spec, "healthy", False, False)
     assert np.array_equal(a.data, b.data)

@@ -128,14 +128,13 @@ class ControllerParams:
     term; on the JSBSim plant the trim moment (~5e4 ft*lbf) is 25 x eta_bar, so without it
     the observer alarms at once. The rigid-body plant has no aerodynamics and runs with it
     off."""
-    shaping_rad_s: float = 15.0
+    shaping_rad_s: tuple[float, float, float] = (15.0, 15.0, 10.0)
     """On a sensor profile with noise (``fdo.sensors`` other than ``ideal``): the corner
-    [rad/s] of the second-order low-pass on the demanded torque before its allocation
-    (x33ftc_ctrl.law.shaping), so that the sensors' noise above the rate loop's bandwidth
-    (2.9-7.2 rad/s) does not reach the surfaces. 15 rad/s takes the surface command rate
-    on ``tactical`` from 58 to about 4 deg/s with the tracking kept; 10 rad/s leaves too
-    little phase and the loop rings (docs/controller.md, "Command shaping"). 0: none, as
-    on ``ideal``, where the paper's law is flown unshaped."""
+    [rad/s] per axis (roll, pitch, yaw) of the second-order low-pass on the demanded torque
+    before its allocation (x33ftc_ctrl.law.shaping), so that the sensors' noise above the
+    rate loop's bandwidth (k2 / J: 7.2, 3.5 and 2.9 rad/s) does not reach the surfaces
+    (docs/controller.md, "Command shaping"). 0 on an axis: none there; 0 on all, as on
+    ``ideal``, where the paper's law is flown unshaped."""
     shaping_zeta: float = 0.7071067811865476
     """The shaping filter's damping (Butterworth)."""
 
@@ -358,8 +357,9 @@ def validate(cfg: Config) -> None:
     _range("controller.k1", c.k1, 0.0, 1e3)
     _range("controller.k2", c.k2, 0.0, 1e12)
     _range("controller.eps2", c.eps2, 0.0, 10.0)
-    _range("controller.shaping_rad_s", c.shaping_rad_s, 0.0, 0.5 * math.pi * c.rate_hz,
-           lo_open=False)
+    for i, v in enumerate(c.shaping_rad_s):
+        _range(f"controller.shaping_rad_s[{i}]", v, 0.0, 0.5 * math.pi * c.rate_hz,
+               lo_open=False)
     _range("controller.shaping_zeta", c.shaping_zeta, 0.0, 10.0)
     _range("controller.c1", c.c1, 0.0, 1e9, lo_open=False)
     _range("controller.rho1", c.rho1, 0.0, 1e6)

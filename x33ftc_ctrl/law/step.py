@@ -400,7 +400,7 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         follow_applied=f.applied == "reported",
         uncertain=f.uncertainty == "documented", M_spread=un[0], inc=un[1], eps_b=un[2],
         abs_jinv=un[3], jdj=un[4],
-        shaped=c.shaping_rad_s > 0.0 and f.sensors != "ideal",
+        shaped=max(c.shaping_rad_s) > 0.0 and f.sensors != "ideal",
         shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
     )
 
