@@ -90,9 +90,10 @@ def versions() -> dict[str, str]:
         name = p.relative_to(bridge_dir.parent).as_posix()
         h.update(name.encode() + b"\0" + p.read_bytes())
     a = hashlib.sha256()
-    for p in sorted((load_vehicle().root / "aircraft" / "x33").iterdir()):
+    data = load_vehicle().root / "aircraft" / "x33"
+    for p in sorted(data.rglob("*")):  # the sensor profiles' folders too
         if p.is_file():
-            a.update(p.name.encode() + b"\0" + p.read_bytes())
+            a.update(p.relative_to(data).as_posix().encode() + b"\0" + p.read_bytes())
     import jsbsim
 
     try:
