@@ -3,7 +3,8 @@
 Each round flies two healthy real-time SITL runs at once (bridge and controller processes,
 ``paper-healthy``, 8 s), each with a pymavlink ground station stepping REF_BANK_DEG and
 REF_AOA_DEG as the vehicle's time passes 2, 3.5 and 5 s (tests/test_applied.py's
-``_steps_run``), beside ``--busy`` busy loops. What a late frame must not do is raise an
+``_steps_run``), beside ``--busy`` busy loops. A run that fails is named with its error and
+the bridge's last words, and counted apart. What a late frame must not do is raise an
 alarm: the figure is the count of runs that alarmed, with the deadline misses of every
 run (counted by the bridge, ``loop.json``) against its frames. ``--sensors`` flies a
 profile (aircraft/x33/sensors/).
@@ -34,7 +35,12 @@ def main() -> None:
     ap.add_argument("--busy", type=int, default=4, help="busy loops beside them")
     ap.add_argument("--sensors", default="ideal")
     args = ap.parse_args()
-    extra = [] if args.sensors == "ideal" else ["--sensors", args.sensors]
+    tmpdir = tempfile.TemporaryDirectory()
+    extra: list[str] = []
+    if args.sensors != "ideal":  # the paper's healthy case on that profile (a scenario key)
+        sc = Path(tmpdir.name) / "healthy.toml"
+        sc.write_text(f'name = "healthy-{args.sensors}"\nsensors = "{args.sensors}"\n')
+        extra = ["--scenario", str(sc)]
     loops = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
              for _ in range(args.busy)]
     results: list[dict] = []
@@ -53,7 +59,9 @@ def main() -> None:
                                      "frames": loop["control_cycles"],
                                      "alarms": int(_alarms(out).size)}
                     except (AssertionError, OSError, KeyError, ValueError) as exc:
-                        failed.append(f"{out.name}: {exc}")
+                        err = out.parent / f"{out.name}.stderr"
+                        tail = err.read_text()[-300:] if err.is_file() else ""
+                        failed.append(f"{out.name}: {exc!r} {tail}")
 
                 threads = [threading.Thread(target=fly, args=(o,)) for o in pair]
                 for t in threads:
@@ -68,6 +76,7 @@ def main() -> None:
         for p in loops:
             p.kill()
             p.wait()
+        tmpdir.cleanup()
     misses = [r["misses"] for r in results]
     frames = [r["frames"] for r in results]
     print(json.dumps({
