@@ -8,7 +8,8 @@ ground station. In words, a frame advances the filter, adaptation and observer o
 time since the previous frame (with the inputs of that frame), then computes the attitude,
 the residual check (Eq. 7-8), the normal torque (Eq. 12-21/33), the compensation (Eq.
 31/34) once engaged at Td (Eq. 29), the fault isolation and estimation from Td on
-(x33ftc_ctrl.law.fdi, beyond the paper), the allocation with limits (with
+(x33ftc_ctrl.law.fdi, beyond the paper), on a noisy sensor profile the shaping of the
+demanded torque (x33ftc_ctrl.law.shaping, beyond the paper), the allocation with limits (with
 ``controller.reconfigure``, once a surface is isolated: that surface held and its
 estimated fault torque known, the others by WLS; while isolation names an ambiguous set of
 up to three like columns, those probed independently so that the fit can tell them apart;
