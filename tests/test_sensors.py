@@ -470,7 +470,9 @@ def test_isolation_on_navigation_needs_its_filter(filter_s: float, named: str) -
     """A full loss of rei on the navigation sensors, reconfiguring controller: with the
     fits' low-pass (fdi.noise_filter_s, the default 0.04 s) the surface is named and
     classed; with the fits taking the differentiated noisy rates as they are, the noise's
-    energy makes every hypothesis fit alike and nothing is named."""
+    energy makes every hypothesis fit alike and nothing is named. Named within 1 s: 0.54 s
+    with the command shaping of a noisy profile, whose low-pass slows the torque the fits
+    see (under 0.5 s before it)."""
     from bridge.campaign.plan import campaign_from_dict
     from bridge.campaign.runner import fly_run
 
@@ -483,7 +485,7 @@ def test_isolation_on_navigation_needs_its_filter(filter_s: float, named: str) -
     row, _, _ = fly_run(c.runs[0])
     assert row["detected"] and row["isolated_surface"] == named
     if named:
-        assert row["isolated_class"] == "loe" and row["isolation_s"] < 0.5
+        assert row["isolated_class"] == "loe" and row["isolation_s"] < 1.0
 
 
 def test_adding_a_sensor_leaves_the_others_noise_as_it_was(tmp_path: Path) -> None:
