@@ -105,7 +105,8 @@ def _imu(p: dict[str, Any], dt: float, loc: list[float]) -> list[str]:
 
 
 def _error(name: str, gm: GaussMarkov, unit: str) -> list[str]:
-    """The four components of one error ``sensors/ins-<name>-err`` [unit]."""
+    """The five components of one error ``sensors/ins-<name>-err`` [unit]: the walk, the
+    first draw and the sum."""
     b = f"sensors/ins-{name}"
     return [
         f"    <!-- {name}: sigma {_g(gm.sigma)} {unit}, tau {_g(gm.tau)} s -->",
