@@ -20,6 +20,7 @@ from bridge.experiments.paper import run_case
 from bridge.flight.record import Sensors
 from bridge.flight.spec import paper_flight
 from bridge.plants.jsbsim import JSBSimPlant
+from tests.test_sensors import allan_deviation
 from x33ftc_ctrl.data.config import Config
 from x33ftc_ctrl.law.shaping import shaping_init, shaping_params, shaping_step
 
@@ -81,11 +82,7 @@ def test_the_allan_deviation_is_the_profiles_random_walk(profile: str) -> None:
     q, _ = _walk(profile, "attitude")
     for m in (10, 50, 250):
         T = m * DT
-        devs = []
-        for ax in range(3):
-            th = att[:, ax]
-            d = th[2 * m:] - 2.0 * th[m:-m] + th[:-2 * m]
-            devs.append(math.sqrt(float(np.mean(d * d)) / 2.0) / T)
+        devs = [allan_deviation(att[:, ax], m, DT) for ax in range(3)]
         assert float(np.mean(devs)) == pytest.approx(q / math.sqrt(T), rel=0.25), T
 
 
@@ -154,12 +151,9 @@ def _activity(profile: str, shaping: float | None) -> tuple[float, float, float]
         is not None else Config()
     res = run_case("jsbsim", cfg, paper_flight(duration_s=10.0, sensors=Sensors(profile, 5)),
                    "healthy", False, False)
-    t = res.col("t_s")
-    k = t >= 5.0
-    surfaces = [c.removesuffix("_cmd_deg") for c in res.columns if c.endswith("_cmd_deg")]
-    rate = max(float(np.sqrt(np.mean((np.diff(res.col(f"{s}_cmd_deg")[k]) / DT) ** 2)))
-               for s in surfaces)
-    return (rate, float(np.sqrt(np.mean(res.col("z1_bank_deg")[k] ** 2))),
+    k = res.col("t_s") >= 5.0
+    return (float(res.summary["cmd_rate_rms_deg_s"]),  # from RUN_FROM_S = 5 s
+            float(np.sqrt(np.mean(res.col("z1_bank_deg")[k] ** 2))),
             float(np.sqrt(np.mean(res.col("z1_aoa_deg")[k] ** 2))))
 
 

@@ -54,6 +54,13 @@ def _gyro_error(plant: JSBSimPlant, n: int, axis: str = "x") -> np.ndarray:
     return out
 
 
+def allan_deviation(theta: np.ndarray, m: int, dt: float) -> float:
+    """The overlapping Allan deviation, at the averaging time m dt, of the rate whose
+    integral (an angle sampled every dt) is ``theta``."""
+    d = theta[2 * m:] - 2.0 * theta[m:-m] + theta[:-2 * m]
+    return math.sqrt(float(np.mean(d * d)) / 2.0) / (m * dt)
+
+
 def test_the_profiles_are_shipped_and_read() -> None:
     assert profiles() == ["ideal", "mems", "navigation", "tactical"]
     mems = load_profile("mems").gyros[0]
@@ -99,10 +106,7 @@ def test_the_allan_deviation_falls_as_angle_random_walk() -> None:
     # the lag (628 rad/s) shapes the noise below 2 samples: average from 4 samples on
     taus = np.array([4, 8, 16, 32, 64])
     theta = np.cumsum(e) * 0.004
-    adev = []
-    for m in taus:
-        d = theta[2 * m:] - 2 * theta[m:-m] + theta[:-2 * m]
-        adev.append(math.sqrt(np.mean(d * d) / 2.0) / (m * 0.004))
+    adev = [allan_deviation(theta, int(m), 0.004) for m in taus]
     slope = np.polyfit(np.log(taus), np.log(adev), 1)[0]
     assert slope == pytest.approx(-0.5, abs=0.08)
     assert adev[2] == pytest.approx(sigma / math.sqrt(16), rel=0.15)
