@@ -6,7 +6,7 @@ them, as it parses the moments), tested equal to JSBSim's ``forces/fw{x,y,z}-aer
 
 from __future__ import annotations
 
-from x33ftc_ctrl.law.vehicle import _DEG_PER_RAD, BasicMomentModel, Vehicle, _bracket
+from x33ftc_ctrl.law.vehicle import _DEG_PER_RAD, BasicMomentModel, Corners, Vehicle, _bracket
 
 
 class ForceModel:
@@ -32,7 +32,9 @@ class ForceModel:
             and tb.col_var == first.col_var for _, tb in lifts)
         self._rows: tuple[float, ...] = first.rows if first is not None else (0.0,)
         self._cols: tuple[float, ...] = first.cols if first is not None else (0.0,)
-        self._cells: list[list[list[tuple[int, float, float, float, float]]]] = []
+        self._cells: list[list[list[Corners]]] = []
+        """Per cell, each lifting surface's corners, in the order of ``_surface``."""
+        self._surface = [k for k, _ in lifts]
         if self._shared:
             nr, nc = len(self._rows), len(self._cols)
             for i in range(nr):
@@ -40,9 +42,9 @@ class ForceModel:
                 row_cells = []
                 for j in range(nc):
                     j1 = min(j + 1, nc - 1)
-                    row_cells.append([(k, area * tb.data[i][j], area * tb.data[i][j1],
-                                       area * tb.data[i1][j], area * tb.data[i1][j1])
-                                      for k, tb in lifts])
+                    row_cells.append([Corners(area * tb.data[i][j], area * tb.data[i][j1],
+                                              area * tb.data[i1][j], area * tb.data[i1][j1])
+                                      for _, tb in lifts])
                 self._cells.append(row_cells)
 
     def at(
@@ -66,8 +68,10 @@ class ForceModel:
             g = 1.0 - fr
             w0, w1 = g * (1.0 - fc) * qbar_psf, g * fc * qbar_psf
             w2, w3 = fr * (1.0 - fc) * qbar_psf, fr * fc * qbar_psf
-            for k, a, b, c, e in self._cells[i][j]:
-                lift += (w0 * a + w1 * b + w2 * c + w3 * e) * delta_deg[k]
+            cell = self._cells[i][j]
+            for n, k in enumerate(self._surface):
+                cr = cell[n]
+                lift += (w0 * cr.a + w1 * cr.b + w2 * cr.c + w3 * cr.d) * delta_deg[k]
         else:
             qs = qbar_psf * self._area
             for k, tab in self._tables:

@@ -16,7 +16,7 @@ from __future__ import annotations
 from bisect import bisect_right
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Final
+from typing import Final, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -216,6 +216,43 @@ class Vehicle:
         return hit[1].at(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
 
 
+@final
+class Corners:
+    """One table cell's four corner values (row i, col j), (i, j+1), (i+1, j), (i+1, j+1):
+    a native record, so that a lookup reads unboxed floats (a tuple's are boxed)."""
+
+    a: float
+    b: float
+    c: float
+    d: float
+
+    def __init__(self, a: float, b: float, c: float, d: float) -> None:
+        self.a, self.b, self.c, self.d = a, b, c, d
+
+
+@final
+class _Term:
+    """One moment or force term as :meth:`BasicMomentModel._sum` reads it: its axis, its
+    constant, its number of variables ``n`` and their indices (-1 past ``n``), its table
+    with the indices of its row and column variables (-1 none), and its spread weight."""
+
+    axis: int
+    const: float
+    n: int
+    k0: int
+    k1: int
+    k2: int
+    table: Table | None
+    row: int
+    col: int
+    weight: float
+
+    def __init__(self, axis: int, const: float, n: int, k0: int, k1: int, k2: int,
+                 table: Table | None, row: int, col: int, weight: float) -> None:
+        self.axis, self.const, self.n, self.k0, self.k1, self.k2 = axis, const, n, k0, k1, k2
+        self.table, self.row, self.col, self.weight = table, row, col, weight
+
+
 class EffectivenessLookup:
     """Fast B [ft*lbf/deg] as three row tuples, for the control loop.
 
@@ -238,16 +275,15 @@ class EffectivenessLookup:
         self._m = len(vehicle.surfaces)
         self._rows, self._cols = rows, cols
         nr, nc = len(rows), len(cols)
-        self._cells: list[list[list[tuple[float, float, float, float]]]] = []
+        self._cells: list[list[tuple[list[Corners], list[Corners], list[Corners]]]] = []
         for i in range(nr):
             i1 = min(i + 1, nr - 1)
             row_cells = []
             for j in range(nc):
                 j1 = min(j + 1, nc - 1)
-                row_cells.append([
-                    (d[a][k][i][j], d[a][k][i][j1], d[a][k][i1][j], d[a][k][i1][j1])
-                    for a in range(3) for k in range(self._m)
-                ])
+                ax = [[Corners(d[a][k][i][j], d[a][k][i][j1], d[a][k][i1][j], d[a][k][i1][j1])
+                       for k in range(self._m)] for a in range(3)]
+                row_cells.append((ax[0], ax[1], ax[2]))
             self._cells.append(row_cells)
 
     def at(self, qbar_psf: float, mach: float, aoa_deg: float) -> tuple[
@@ -258,9 +294,10 @@ class EffectivenessLookup:
         g = 1.0 - fr
         w0, w1 = g * (1.0 - fc) * qbar_psf, g * fc * qbar_psf
         w2, w3 = fr * (1.0 - fc) * qbar_psf, fr * fc * qbar_psf
-        flat = [w0 * a + w1 * b + w2 * c + w3 * e for a, b, c, e in self._cells[i][j]]
-        m = self._m
-        return (tuple(flat[:m]), tuple(flat[m : 2 * m]), tuple(flat[2 * m :]))
+        L, M, N = self._cells[i][j]
+        return (tuple([w0 * k.a + w1 * k.b + w2 * k.c + w3 * k.d for k in L]),
+                tuple([w0 * k.a + w1 * k.b + w2 * k.c + w3 * k.d for k in M]),
+                tuple([w0 * k.a + w1 * k.b + w2 * k.c + w3 * k.d for k in N]))
 
 
 class BasicMomentModel:
@@ -294,11 +331,10 @@ class BasicMomentModel:
                     (axis, t.constant, tuple(index[v] for v in t.variables), tab, r, c)
                 )
         self._short = all(len(idx) <= 3 for _, _, idx, _, _, _ in self._terms)
-        self._fast: list[tuple[int, float, int, int, int, int, Table | None, int, int,
-                               float]] = []
+        self._fast: list[_Term] = []
         for (axis, const, idx, tab, r, c), wt in zip(self._terms, self._weights, strict=True):
             k = (*idx, -1, -1, -1)
-            self._fast.append((axis, const, len(idx), k[0], k[1], k[2], tab, r, c, wt))
+            self._fast.append(_Term(axis, const, len(idx), k[0], k[1], k[2], tab, r, c, wt))
 
     def at(
         self,
@@ -341,21 +377,25 @@ class BasicMomentModel:
         bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
         p, q, r = omega_rad_s
         out0 = out1 = out2 = 0.0
-        for axis, const, n, k0, k1, k2, tab, tr, tc, wt in self._fast:
-            v = const
+        for t in self._fast:
+            v = t.const
+            n = t.n
             if n > 0:
-                v *= _variable(k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             if n > 1:
-                v *= _variable(k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             if n > 2:
-                v *= _variable(k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            tab = t.table
             if tab is not None:
-                x = _variable(tr, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                x = _variable(t.row, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                tc = t.col
                 y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
                      if tc >= 0 else 0.0)
                 v *= tab.at(x, y)
             if spread:
-                v = wt * abs(v)
+                v = t.weight * abs(v)
+            axis = t.axis
             if axis == 0:
                 out0 += v
             elif axis == 1:
