@@ -175,3 +175,47 @@ def test_ideal_flies_the_paper_law_unshaped() -> None:
     b = run_case("jsbsim", Config().with_overrides(controller={"shaping_rad_s": [40.0] * 3}),
                  spec, "healthy", False, False)
     assert np.array_equal(a.data, b.data)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.3, 5.0), st.floats(-3.0, 3.0), st.floats(4.0, 10.0), st.floats(0.0, 6.3),
+       st.floats(0.0, 1.0))
+def test_the_navigation_share_bounds_the_moment_an_angle_error_moves(
+        aoa_deg: float, beta_deg: float, mach: float, theta: float, frac: float) -> None:
+    """N3's dM (without q-bar's share) bounds |M(alpha + da, beta + db) - M(alpha, beta)| for
+    every error (da, db) of length up to d_ang, at states across the reentry's range."""
+    from x33ftc_ctrl.data.aircraft import load_vehicle
+    from x33ftc_ctrl.law.fdo import navigation_bound
+    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+
+    M = BasicMomentModel(load_vehicle())
+    eye = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    a, b, w, q, vt = math.radians(aoa_deg), math.radians(beta_deg), (0.01, -0.02, 0.005), \
+        200.0, mach * 1000.0
+    d = math.radians(1.25)  # the mems profile's d_ang
+    at = lambda x, y: M.at(q, mach, x, y, w, vt)  # noqa: E731
+    m0 = at(a, b)
+    bound = navigation_bound(m0, at(a + d, b), at(a - d, b), at(a, b + d), at(a, b - d),
+                             (0.0, 0.0, 0.0), 0.0, eye)
+    da, db = frac * d * math.cos(theta), frac * d * math.sin(theta)
+    moved = at(a + da, b + db)
+    for i in range(3):
+        assert abs(moved[i] - m0[i]) <= bound[i] * (1.0 + 1e-9) + 1e-9, (i, moved, m0, bound)
+
+
+def _first_alarm(noise: str) -> float | None:
+    """A healthy paper case of 20 s on the mems profile (sensor seed 5): the first alarm."""
+    res = run_case("jsbsim", Config().with_overrides(fdo={"noise": noise}),
+                   paper_flight(duration_s=20.0, sensors=Sensors("mems", 5)), "healthy",
+                   False, False)
+    alarm = res.col("alarm") > 0.5
+    return float(res.col("t_s")[np.argmax(alarm)]) if np.any(alarm) else None
+
+
+def test_the_navigation_share_keeps_a_mems_heading_bias_from_reading_as_a_fault() -> None:
+    """The mems profile's 1 deg heading bias reads as sideslip and moves the observer's yaw
+    model: with the gyros' terms alone (``fdo.noise = "gyros"``) the healthy flight alarms
+    (at 17.2 s), with N3 (the default) it does not."""
+    t_gyros = _first_alarm("gyros")
+    assert t_gyros is not None and t_gyros > 1.0
+    assert _first_alarm("bound") is None

@@ -175,9 +175,11 @@ class FdoParams:
     reads its rate gyros' noise, quantisation and drift from the same file as the flight
     model. The rig sets it to the profile it flies; ``ideal`` (the truth) has none."""
     noise: str = "bound"
-    """'bound': the threshold (Eq. 7) gains the measurement-noise term of x33ftc_ctrl.law.fdo
-    (N1), the gyros' noise bound passed through the observer; 'paper': Eq. 7 as printed,
-    which assumes a perfect measurement."""
+    """'bound': the threshold (Eq. 7) gains the measurement's terms of x33ftc_ctrl.law.fdo:
+    the gyros' noise bound passed through the observer (N1), their lag (N2), and what the
+    navigation solution's and the air data's errors move the observer's model by (N3);
+    'gyros': N1 and N2 alone (the form before N3); 'paper': Eq. 7 as printed, which assumes
+    a perfect measurement."""
     noise_sigmas: float = 3.0
     """k of N1: the noise bound is k sigma per sample (plus the quantisation step). With
     k = 3 the residual's noise alone crosses the threshold with probability 2e-9 per axis
@@ -383,8 +385,8 @@ def validate(cfg: Config) -> None:
         raise ConfigError("`fdo.actuator_substeps` must be an integer in [1, 1000], got"
                           f" {f.actuator_substeps!r}")
     _range("fdo.position_tolerance_deg", f.position_tolerance_deg, 0.0, 90.0)
-    if f.noise not in ("bound", "paper"):
-        raise ConfigError(f"`fdo.noise` must be 'bound' or 'paper', got {f.noise!r}")
+    if f.noise not in ("bound", "gyros", "paper"):
+        raise ConfigError(f"`fdo.noise` must be 'bound', 'gyros' or 'paper', got {f.noise!r}")
     _range("fdo.noise_sigmas", f.noise_sigmas, 0.0, 100.0, lo_open=False)
     if f.uncertainty not in ("none", "documented"):
         raise ConfigError(f"`fdo.uncertainty` must be 'none' or 'documented', got"

@@ -142,3 +142,59 @@ def _load(path: Path, profile: str) -> SensorProfile:
                 gyros[ax] = _gyro(el, f"{path}: {nm}")
     g = tuple(gyros[a] for a in GYRO_AXES)
     return SensorProfile(profile, (g[0], g[1], g[2]), tuple(noisy), tuple(comps))
+
+
+PROFILES_FILE = "profiles.toml"
+
+
+class NavSpec(NamedTuple):
+    """A profile's navigation and air-data errors as the observer bounds them (N3), from
+    ``aircraft/<name>/sensors/profiles.toml``, the file its XML is written from (each
+    error a stationary Gauss-Markov process of this sigma, on a constant alignment bias);
+    zero for a profile the file does not list (``ideal``)."""
+
+    attitude_sigma_rad: float
+    attitude_bias_rad: tuple[float, float, float]
+    velocity_sigma_m_s: float
+    qbar_sigma: float
+    """Relative."""
+
+
+IDEAL_NAV = NavSpec(0.0, (0.0, 0.0, 0.0), 0.0, 0.0)
+
+
+def load_navigation(profile: str, root: Path | None = None, name: str = "x33") -> NavSpec:
+    """The navigation errors of ``profile``; a malformed entry is a VehicleDataError."""
+    return _navigation(sensors_dir(root, name) / PROFILES_FILE, profile)
+
+
+@lru_cache(maxsize=16)
+def _navigation(path: Path, profile: str) -> NavSpec:
+    import tomllib
+
+    if not path.is_file():
+        return IDEAL_NAV
+    try:
+        table = tomllib.loads(path.read_text()).get(profile)
+    except tomllib.TOMLDecodeError as exc:
+        raise VehicleDataError(f"{path}: not valid TOML ({exc})") from None
+    if not isinstance(table, dict):
+        return IDEAL_NAV
+
+    def number(key: str, x: object) -> float:
+        if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x) \
+                or x < 0.0 and key != "attitude_bias_deg":
+            raise VehicleDataError(f"{path}: [{profile}] {key} = {x!r} is not a finite"
+                                   " number (>= 0 but for a bias)")
+        return float(x)
+
+    bias = table.get("attitude_bias_deg", [0.0, 0.0, 0.0])
+    if not isinstance(bias, list) or len(bias) != 3:
+        raise VehicleDataError(f"{path}: [{profile}] attitude_bias_deg = {bias!r} is not"
+                               " three numbers (roll, pitch, yaw)")
+    b = [math.radians(number("attitude_bias_deg", x)) for x in bias]
+    return NavSpec(math.radians(number("attitude_sigma_deg",
+                                       table.get("attitude_sigma_deg", 0.0))),
+                   (b[0], b[1], b[2]),
+                   number("velocity_sigma_m_s", table.get("velocity_sigma_m_s", 0.0)),
+                   number("qbar_sigma", table.get("qbar_sigma", 0.0)))

@@ -12,6 +12,9 @@
 | sigma, q, d | N1  | gyro noise sigma per sample, quantisation step, drift     | rad/s   | (3,)  |
 | tau         | N2  | gyro lag time constant (1 / bandwidth)                    | s       | (3,)  |
 | U           | U1-4 | what the documented uncertainty can put into the moment  | ft*lbf  | (3,)  |
+| d_ang       | N3  | bound on the navigation's error in alpha and in beta      | rad     | -     |
+| e_q         | N3  | bound on the air data's relative error in q-bar           | -       | -     |
+| n3          | N3  | what they put into the threshold filter's input           | rad/s^2 | (3,)  |
 | u           | U5  | its share of the threshold filter's input                 | rad/s^2 | (3,)  |
 
 Observer (Eq. 6): omega_hat_dot = -lam (omega_hat - omega) + f, with the model
@@ -57,6 +60,25 @@ tau_i (|f_i| + bound_i) now, and the threshold's filter is driven by
 bound_i + lam_i tau_i (|f_i| + bound_i) (the controller passes both; f of the previous
 frame). A 1.6 ms lag (628 rad/s) read 9e-5 rad/s less than the truth while the initial
 command pitched the vehicle at 0.056 rad/s^2, above the navigation profile's N1 term.
+
+Navigation and air-data errors (N3, beyond the paper; ``fdo.noise = "bound"`` on a profile
+with a navigation solution): the gyros measure omega, but the model f is evaluated at the
+navigation solution's alpha and beta and the air data's q-bar. An INS's attitude error
+(sigma per axis on a constant alignment bias b) turns the body velocity, and its velocity
+error turns it by up to sigma_v / V, so the error (d_alpha, d_beta) has a length of at most
+    d_ang = |k sigma_att + |b||_2 + k sigma_v / V     (k = ``noise_sigmas``)
+M_aero and B delta both scale with q-bar, so its relative error e_q = k sigma_q moves the
+model by e_q |M_aero + B delta| (the two nearly cancel in trim, so this is small there).
+Per axis, with M(alpha, beta) the basic moment at this frame's state,
+    dM_a,i = max_+- |M_i(alpha +- d_ang, beta) - M_i|,  dM_b,i the same in beta,
+    dM_i   = sqrt(dM_a,i^2 + dM_b,i^2) + e_q |M_i + (B delta)_i|
+(|M_a d_alpha + M_b d_beta| <= |(M_a, M_b)| |(d_alpha, d_beta)|, with the slopes M_a and
+M_b taken over d_ang on either side: the tables are linear between breakpoints)
+    n3   = |J^-1| dM, added to bound_i like U5 (the previous frame's, as U5).
+A constant error of 1 deg in beta (a MEMS heading bias) moved the yaw model by more than the
+paper's eta_bar and raised false alarms on healthy flights. Left out: the Mach error (from
+the temperature's, 0.1-0.4 %), B's own slope in alpha, and the damping terms' share of
+the gyro noise.
 
 Model uncertainty (U1-U5, beyond the paper, ``fdo.uncertainty = "documented"``): the
 paper's eta_bar is a constant, while the plant's moments differ from the model's by
@@ -124,6 +146,19 @@ def noise_term(sigma: Sequence[float], step: Sequence[float], drift: Sequence[fl
     out = [2.0 * (k * abs(sigma[i]) + abs(step[i])) + abs(drift[i]) / lam[i]
            for i in range(3)]
     return (out[0], out[1], out[2])
+
+
+def navigation_bound(m0: Vec3, a_hi: Vec3, a_lo: Vec3, b_hi: Vec3, b_lo: Vec3, tau: Vec3,
+                     e_q: float, abs_jinv: Mat3) -> Vec3:
+    """N3: |J^-1| dM [rad/s^2], with ``m0`` the basic moment at this frame's alpha and beta,
+    ``a_hi``/``a_lo`` at alpha +- d_ang, ``b_hi``/``b_lo`` at beta +- d_ang, ``tau`` the
+    model's B delta and ``e_q`` the relative q-bar bound."""
+    d = [0.0, 0.0, 0.0]
+    for i in range(3):
+        da = max(abs(a_hi[i] - m0[i]), abs(a_lo[i] - m0[i]))
+        db = max(abs(b_hi[i] - m0[i]), abs(b_lo[i] - m0[i]))
+        d[i] = math.sqrt(da * da + db * db) + e_q * abs(m0[i] + tau[i])
+    return matvec(abs_jinv, (d[0], d[1], d[2]))
 
 
 def lag_times(lag_rad_s: Sequence[float]) -> Vec3:

@@ -20,6 +20,7 @@
 | model       | 6        | actuator     | act                              | act, reached_prev,  |
 |             |          |              |                                  | f_prev              |
 | uncertainty | U1-U5    | fdo, vehicle | u_prev                           | u_prev              |
+| navigation  | N3       | fdo, vehicle | u_prev                           | u_prev              |
 | applied     | R1       | actuator     | act_prev, lag_u, B_prev, M_prev, | act, reached_prev,  |
 |             |          |              | omega_prev                       | tau_prev, f_prev    |
 
@@ -93,6 +94,7 @@ from x33ftc_ctrl.law.fdo import (
     fdo_init,
     fdo_propagate,
     lag_times,
+    navigation_bound,
     noise_term,
     threshold_bound,
     uncertainty_bound,
@@ -226,6 +228,17 @@ class ControllerParams:
     shaped: bool
     """S1: the demanded torque is shaped (a noisy profile, a corner set)."""
     shaping: ShapingParams
+    nav: bool
+    """N3: the threshold also bounds the navigation and air-data errors (a profile with a
+    navigation solution, ``fdo.noise = "bound"``)."""
+    nav_angle: float
+    """N3: |k sigma_att + |b||_2, the attitude's share of d_ang [rad]."""
+    nav_vel: float
+    """N3: k sigma_v [m/s], divided by the speed for its share of d_ang."""
+    nav_q: float
+    """N3: e_q = k sigma_q."""
+    nav_jinv: Mat3
+    """|J^-1|, for N3."""
 
 
 STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
@@ -364,9 +377,16 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
     eb = c.eta_bar
     floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
     noise, tau = _ZERO, _ZERO
-    if f.noise == "bound" and f.sensors != "ideal":
-        from x33ftc_ctrl.data.sensorspec import load_profile
+    nav_angle = nav_vel = nav_q = 0.0
+    if f.noise != "paper" and f.sensors != "ideal":
+        from x33ftc_ctrl.data.sensorspec import load_navigation, load_profile
 
+        if f.noise == "bound":
+            ns = load_navigation(f.sensors, vehicle.root)
+            k = f.noise_sigmas
+            nav_angle = math.sqrt(sum((k * ns.attitude_sigma_rad + abs(b)) ** 2
+                                      for b in ns.attitude_bias_rad))
+            nav_vel, nav_q = k * ns.velocity_sigma_m_s, k * ns.qbar_sigma
         g = load_profile(f.sensors, vehicle.root).gyros
         noise = noise_term([x.sigma for x in g], [x.step for x in g],
                            [x.drift_rate for x in g], f.lambda_obs, f.noise_sigmas)
@@ -402,6 +422,9 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         abs_jinv=un[3], jdj=un[4],
         shaped=max(c.shaping_rad_s) > 0.0 and f.sensors != "ideal",
         shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
+        nav=nav_angle > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_angle=nav_angle,
+        nav_vel=nav_vel, nav_q=nav_q,
+        nav_jinv=as_mat3([[abs(x) for x in row] for row in Jinv]),
     )
 
 
@@ -525,7 +548,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
             )
         dsc_state = dsc_prev
         bound = p.bound
-        if p.uncertain:  # U5: the model uncertainty of the previous frame's state
+        if p.uncertain or p.nav:  # U5, N3: the model's errors at the previous frame's state
             u0 = s.u_prev
             bound = (bound[0] + u0[0], bound[1] + u0[1], bound[2] + u0[2])
         if p.lagged:  # N2: the lag's error also drives the threshold's filter
@@ -649,6 +672,16 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         u_next = uncertainty_bound(
             p.M_spread.spread(qbar_psf, m.mach, aoa, beta, omega, vt_fps) if p.nominal_aero
             else _ZERO, qbar_psf, p.inc, B, reached, p.eps_b, p.abs_jinv, p.jdj, f_next)
+    if p.nav and p.nominal_aero:  # N3 at this frame's state, for the next frame's threshold
+        da = p.nav_angle + p.nav_vel / vt if vt > 0.0 else p.nav_angle
+        Ma = p.M_aero
+        n3 = navigation_bound(
+            M_aero, Ma.at(qbar_psf, m.mach, aoa + da, beta, omega, vt_fps),
+            Ma.at(qbar_psf, m.mach, aoa - da, beta, omega, vt_fps),
+            Ma.at(qbar_psf, m.mach, aoa, beta + da, omega, vt_fps),
+            Ma.at(qbar_psf, m.mach, aoa, beta - da, omega, vt_fps), tau_model, p.nav_q,
+            p.nav_jinv)
+        u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
     state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
                             tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
                             fdi_state, tau0, B, tau_model, M_aero, ra, active, pos_prev,
