@@ -5,8 +5,9 @@ minutes apart cannot say whether one step is slower than another by a few per ce
 both revisions run at once, each in its own process (its own compiled law), and take turns:
 one replay of the same recorded flight each (``bench/controller_step.py``'s ``record``:
 7,500 frames of the 30 s fault_ftc run on JSBSim), then the other, in the order ABBA, so
-that each pair of replays sees the machine of that moment, both on the same core. A replay's figure is the median
-microseconds of its steps; a pair's ratio is this tree's over the base's.
+that each pair of replays sees the machine of that moment, both on the same core (two cores
+of a shared machine differ in speed). A replay's figure is the median microseconds of its
+steps; a pair's ratio is this tree's over the base's.
 
 - ``<config>_ratio_median``: the median of the pair ratios (1.0 is as fast; below is faster);
 - ``<config>_ratio_lo`` / ``_hi``: the order statistics around that median that hold it

@@ -237,3 +237,43 @@ def test_the_documented_bound_holds_where_the_paper_threshold_alarms() -> None:
     # a hard-over still reads as a fault (a loss of effectiveness mostly does not yet:
     # docs/results.md, "A plant that is not its model")
     assert alarms("documented", draw(1.0, 1), (Fault("rft", "hardover", 6.0),))[0] > 0
+
+
+@given(st.lists(st.tuples(st.floats(0.05, 1.0), st.booleans()), min_size=1, max_size=40))
+def test_the_smallest_detectable_loss_is_its_definition(runs: list[tuple[float, bool]]) -> None:
+    """smallest_detectable against the definition, by brute force: the smallest magnitude
+    m flown with at least 90 % of the runs of a loss >= m detected."""
+    from bridge.campaign.report_dispersion import smallest_detectable
+
+    rows = [{"magnitude": m, "detected": d} for m, d in runs]
+    m, n = smallest_detectable(rows)
+    ok = []
+    for x, _ in runs:
+        above = [d for y, d in runs if y >= x]
+        if sum(above) >= 0.9 * len(above):
+            ok.append((x, len(above)))
+    if not ok:
+        assert (m, n) == (None, 0)
+    else:
+        x, k = min(ok)
+        assert m == x and n == k
+
+
+def test_the_report_reads_the_smallest_loss_per_surface_and_scale() -> None:
+    """The report's dispersed section: per surface and scale, the smallest loss detected 90 %
+    of the time from there up, and '-' where even the largest one is not."""
+    from bridge.campaign.report_dispersion import dispersion_blocks
+
+    def run(surface: str, m: float, s: float, detected: bool) -> dict:
+        return {"variant": f"documented~{s:g}x", "surface": surface, "kind": "loe",
+                "magnitude": m, "disp_scale": s, "detected": detected, "false_alarm": False}
+
+    faults = [run("rft", m, 1.0, m >= 0.6) for m in (0.2, 0.4, 0.6, 0.8, 1.0)] + \
+        [run("rvr", m, 1.0, False) for m in (0.5, 1.0)] + \
+        [run("rft", m, 0.0, m >= 0.2) for m in (0.2, 0.4)]
+    healthy = [{"variant": "documented~1x", "disp_scale": 1.0, "false_alarm": False}]
+    base_of = {"documented~1x": "documented", "documented~0x": "documented"}
+    blocks = dispersion_blocks(faults, healthy, "documented", base_of, lambda k, n: f"{k}/{n}")
+    table = [b for b in blocks if b[0] == "table"][-1]
+    assert table[1] == ["surface", "scale 0", "scale 1"]
+    assert table[2] == [["rft", "20 % (2 runs)", "60 % (3 runs)"], ["rvr", "-", "-"]]

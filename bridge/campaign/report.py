@@ -14,6 +14,8 @@ the first one. Intervals are 95 % Clopper-Pearson (exact binomial, scipy's
   over healthy runs, one point per scale s;
 - a vehicle that manoeuvres (bridge.campaign.report_manoeuvres): false alarms and
   detection per drawn profile and per flight condition, and each variant's tracking;
+- dispersed plants (bridge.campaign.report_dispersion): false alarms and detection per
+  variant and dispersion scale, and the smallest detectable loss per surface;
 - the recovered fraction per fault kind and variant;
 - error distributions (max \\|error\\| after onset, worst axis) per variant;
 - the worst cases, each with its ``rerun`` command; runs that errored or timed out.
@@ -36,6 +38,7 @@ import numpy as np
 from scipy.stats import binomtest
 
 from bridge.campaign.plotting import roc_axes, save
+from bridge.campaign.report_dispersion import dispersed, dispersion_blocks
 from bridge.campaign.report_manoeuvres import manoeuvre_blocks, manoeuvring
 from bridge.campaign.report_sensors import activity_blocks, relabel, sensor_blocks, with_rig
 from bridge.campaign.store import Store
@@ -157,6 +160,8 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         rec = isolation_variant(meta, det_base, iso_bases, {})
         iso_bases = [b for b in iso_bases if b != rec] + ([rec] if rec in iso_bases else [])
         out += sensor_blocks(fault_ok, healthy_ok, det_base, iso_bases, base_of, figs, _rate)
+    if dispersed(rows):
+        out += dispersion_blocks(fault_ok, healthy_ok, det_base, base_of, _rate)
     out += activity_blocks(healthy_ok)
     # recovery and errors per variant
     out += [("h2", "Recovered fraction"),

@@ -183,7 +183,7 @@ def _navigation(path: Path, profile: str) -> NavSpec:
 
     def number(key: str, x: object) -> float:
         if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x) \
-                or x < 0.0 and key != "attitude_bias_deg":
+                or (x < 0.0 and key != "attitude_bias_deg"):
             raise VehicleDataError(f"{path}: [{profile}] {key} = {x!r} is not a finite"
                                    " number (>= 0 but for a bias)")
         return float(x)
