@@ -88,8 +88,11 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
     if s == 0.0:
         s = 1.0
     inv = 1.0 / s
-    # A's torque column i and W_d's weight are formed where used (_column, _weight), not
-    # kept in lists: compiled, that is arithmetic on C doubles, where a list boxes each
+    # A's torque column i and W_d's weight are formed where used (as _column and _weight
+    # give them, the same products in the same order), not kept in lists: compiled, that is
+    # arithmetic on C doubles, where a list boxes each; B's rows and W_u are read once
+    B0, B1, B2 = B[0], B[1], B[2]
+    wu0, wu1, wu2 = w_u[0], w_u[1], w_u[2]
     b0, b1, b2 = w_u[0] * u[0] * inv, w_u[1] * u[1] * inv, w_u[2] * u[2] * inv
     # a feasible start (clipped into the bounds) and its active set
     x = [0.0] * m
@@ -115,7 +118,8 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
         r0, r1, r2 = b0, b1, b2
         m00 = m01 = m02 = m11 = m12 = m22 = 0.0
         for i in range(m):
-            c0, c1, c2 = _column(B, w_u, kk, inv, i)
+            ki = kk[i]
+            c0, c1, c2 = wu0 * B0[i] * ki * inv, wu1 * B1[i] * ki * inv, wu2 * B2[i] * ki * inv
             if W[i] != 0:
                 xi = x[i]
             else:
@@ -137,7 +141,8 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
         feasible = True
         for i in range(m):
             if W[i] == 0:
-                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                ki = kk[i]
+                c0, c1, c2 = wu0 * B0[i] * ki * inv, wu1 * B1[i] * ki * inv, wu2 * B2[i] * ki * inv
                 target = dp[i] + (c0 * y0 + c1 * y1 + c2 * y2) / _weight(gamma, wd, i)
                 p[i] = target - x[i]
                 if target < lo[i] or target > hi[i]:
@@ -151,7 +156,8 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
             # multipliers of the active bounds: the gradient, signed by the bound
             e0, e1, e2 = -b0, -b1, -b2
             for i in range(m):
-                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                ki = kk[i]
+                c0, c1, c2 = wu0 * B0[i] * ki * inv, wu1 * B1[i] * ki * inv, wu2 * B2[i] * ki * inv
                 e0 += c0 * x[i]
                 e1 += c1 * x[i]
                 e2 += c2 * x[i]
@@ -159,7 +165,8 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
             for i in range(m):
                 if W[i] == 0 or lo[i] == hi[i]:
                     continue
-                c0, c1, c2 = _column(B, w_u, kk, inv, i)
+                ki = kk[i]
+                c0, c1, c2 = wu0 * B0[i] * ki * inv, wu1 * B1[i] * ki * inv, wu2 * B2[i] * ki * inv
                 grad = (c0 * e0 + c1 * e1 + c2 * e2
                         + _weight(gamma, wd, i) * (x[i] - dp[i]))
                 lam = grad if W[i] < 0 else -grad  # >= 0 at the optimum
