@@ -11,6 +11,9 @@
 - ``uncertainty_terms_us``: what the documented uncertainty's share of the threshold
   (``fdo.uncertainty = "documented"``, x33ftc_ctrl.law.fdo U1-U5) adds to a step, paired
   on the same frames; target <= 2 us;
+- ``navigation_terms_us``: what the navigation and air-data share of the threshold
+  (N3, ``fdo.noise = "bound"`` against ``"gyros"``, on the mems profile's figures) adds to
+  a step, paired on the same frames;
 - ``manoeuvre_terms_us``: what the actuator model, the flight-path terms and the command
   filter add to the step: the default controller against the paper's form of each
   (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``):
@@ -113,6 +116,9 @@ def main() -> dict[str, float]:
     terms = statistics.median(diff)
     documented = Config().with_overrides(fdo={"uncertainty": "documented"})
     _, udiff = paired_us(Controller, lambda: Controller(documented), frames, 3)
+    gyros = Config().with_overrides(fdo={"sensors": "mems", "noise": "gyros"})
+    nav = Config().with_overrides(fdo={"sensors": "mems", "noise": "bound"})
+    _, ndiff = paired_us(lambda: Controller(gyros), lambda: Controller(nav), frames, 3)
     vehicle = load_vehicle()
     spec = paper_flight()
     wall0 = time.perf_counter()
@@ -133,6 +139,7 @@ def main() -> dict[str, float]:
         "controller_step_us_median_paper_form": round(statistics.median(plain), 2),
         "manoeuvre_terms_us": round(terms, 2),
         "uncertainty_terms_us": round(statistics.median(udiff), 2),
+        "navigation_terms_us": round(statistics.median(ndiff), 2),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
         "experiment_jsbsim_wall_s": round(wall, 3),
         "calibration_us": round(cal, 3),
