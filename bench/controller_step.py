@@ -116,8 +116,12 @@ def main() -> dict[str, float]:
     terms = statistics.median(diff)
     documented = Config().with_overrides(fdo={"uncertainty": "documented"})
     _, udiff = paired_us(Controller, lambda: Controller(documented), frames, 3)
-    gyros = Config().with_overrides(fdo={"sensors": "mems", "noise": "gyros"})
-    nav = Config().with_overrides(fdo={"sensors": "mems", "noise": "bound"})
+    # without the compensation, so that both take the same path after Td whatever N3 does
+    # to the detection
+    gyros = Config().with_overrides(fdo={"sensors": "mems", "noise": "gyros"},
+                                    ftc={"enabled": False})
+    nav = Config().with_overrides(fdo={"sensors": "mems", "noise": "bound"},
+                                  ftc={"enabled": False})
     _, ndiff = paired_us(lambda: Controller(gyros), lambda: Controller(nav), frames, 3)
     vehicle = load_vehicle()
     spec = paper_flight()

@@ -19,9 +19,11 @@ Configurations: ``step`` (the default controller), ``wls`` (``allocation = "wls"
 
 Usage: ``python bench/controller_step_against.py [--base REV] [--head REV] [--pairs N]``.
 The base (and the head, if given; this tree otherwise) is exported from git into a temporary
-folder and compiled there with this environment's mypyc (``tools/build_native.py``), so both
-sides have the same compiler. Prints one JSON object on
-the last line.
+folder and compiled there with this environment's mypyc (``tools/build_native.py``); this
+tree is taken as compiled by ``make native`` (a stale build is refused on import), so both
+sides have the same compiler. Each side records the flight with its own law, and the two
+recordings must hash alike (the same flight, bit for bit), or the run stops. Prints one
+JSON object on the last line.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ CONFIGS = ("step", "wls", "reconfig")
 # Runs in each side's process with that side's tree first on sys.path; it uses only what
 # both layouts' bench/controller_step.py give (record, Config, Controller, step_times_us).
 WORKER = r"""
-import statistics, sys
+import hashlib, statistics, struct, sys
 root = sys.argv[1]
 sys.path[:0] = [root, root + "/bench"]
 import x33ftc_ctrl
@@ -59,7 +61,11 @@ configs = {
                                  ftc={"enabled": False}),
 }
 frames = cs.record()
-print("ready", len(frames), flush=True)
+h = hashlib.sha256()
+for m, t in frames:  # what both layouts' Measurement has
+    h.update(struct.pack("<15d", *m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa, m.mach,
+                         m.alt_m, t))
+print("ready", len(frames), h.hexdigest()[:16], flush=True)
 for line in sys.stdin:
     cfg = configs[line.strip()]
     us = cs.step_times_us(lambda: cs.Controller(cfg), frames, 1)
@@ -95,6 +101,8 @@ class Side:
         if not ready or ready[0] != "ready":
             raise SystemExit(f"the worker in {tree} did not start (exit {self.proc.wait()})")
         self.frames = int(ready[1])
+        self.digest = ready[2]
+        """A hash of the recorded frames: both sides must replay the same flight."""
 
     def replay(self, config: str) -> float:
         assert self.proc.stdin is not None and self.proc.stdout is not None
@@ -132,14 +140,16 @@ def main() -> dict[str, object]:
     ap.add_argument("--base", default=DEFAULT_BASE, help="git revision to compare against")
     ap.add_argument("--head", default=None,
                     help="git revision to measure (default: this tree, as it is)")
-    ap.add_argument("--pairs", type=int, default=24, help="ABBA pairs per configuration")
+    ap.add_argument("--pairs", type=int, default=30, help="ABBA pairs per configuration")
     args = ap.parse_args()
     base_sha = short(args.base)
     with tempfile.TemporaryDirectory(prefix="x33-base-") as tmp:
         base = Side(export(base_sha, Path(tmp)))
         head = Side(ROOT if args.head is None else export(short(args.head), Path(tmp)))
-        if base.frames != head.frames:
-            raise SystemExit(f"the two record {base.frames} and {head.frames} frames")
+        if (base.frames, base.digest) != (head.frames, head.digest):
+            raise SystemExit(f"the two sides recorded different flights ({base.frames} frames,"
+                             f" {base.digest}; {head.frames}, {head.digest}): their laws"
+                             " differ, so their steps are not comparable on these frames")
         result: dict[str, object] = {"base": base_sha, "head": args.head and short(args.head),
                                      "pairs": args.pairs,
                                      "frames": head.frames}

@@ -4,9 +4,9 @@ kind; and the smallest detectable loss of effectiveness per surface and scale.
 
 The smallest detectable loss of a surface at a scale is read from the loss runs of the
 detection variant, sorted by magnitude from the largest down: the smallest magnitude m such
-that at least ``SHARE`` of the runs with a loss of m or more were detected (so every
-larger loss is detected that often too). "-" when even the largest loss flown is detected
-less often; the number of runs above m is given with it, since a figure from three runs is
+that at least ``SHARE`` of the runs with a loss of m or more were detected (all of them
+together: a larger loss missed now and then is inside that share). "-" when no magnitude
+qualifies; the number of runs above m is given with it, since a figure from three runs is
 not one from thirty. It is read at the threshold as it runs, beside the false alarms of the
 same variant and scale: a smallest loss "at zero false alarms" only where those are 0."""
 

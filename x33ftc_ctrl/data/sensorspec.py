@@ -149,9 +149,11 @@ PROFILES_FILE = "profiles.toml"
 
 class NavSpec(NamedTuple):
     """A profile's navigation and air-data errors as the observer bounds them (N3), from
-    ``aircraft/<name>/sensors/profiles.toml``, the file its XML is written from (each
-    error a stationary Gauss-Markov process of this sigma, on a constant alignment bias);
-    zero for a profile the file does not list (``ideal``)."""
+    ``aircraft/<name>/sensors/profiles.toml``, the file its XML is written from
+    (tools/sensor_profiles.py; a test checks that the committed XML is what it writes), so
+    the plant and the observer still read one description. Each error is a stationary
+    Gauss-Markov process of this sigma, on a constant alignment bias. A profile the file
+    does not list (``ideal``, or a hand-written XML) has none: zero."""
 
     attitude_sigma_rad: float
     attitude_bias_rad: tuple[float, float, float]
@@ -161,6 +163,8 @@ class NavSpec(NamedTuple):
 
 
 IDEAL_NAV = NavSpec(0.0, (0.0, 0.0, 0.0), 0.0, 0.0)
+NAV_KEYS = ("attitude_sigma_deg", "attitude_bias_deg", "velocity_sigma_m_s", "qbar_sigma")
+"""What a profile's table in profiles.toml must give for N3."""
 
 
 def load_navigation(profile: str, root: Path | None = None, name: str = "x33") -> NavSpec:
@@ -188,13 +192,16 @@ def _navigation(path: Path, profile: str) -> NavSpec:
                                    " number (>= 0 but for a bias)")
         return float(x)
 
-    bias = table.get("attitude_bias_deg", [0.0, 0.0, 0.0])
+    missing = [k for k in NAV_KEYS if k not in table]
+    if missing:
+        raise VehicleDataError(f"{path}: [{profile}] lacks {', '.join(missing)} (the"
+                               " navigation errors the observer bounds)")
+    bias = table["attitude_bias_deg"]
     if not isinstance(bias, list) or len(bias) != 3:
         raise VehicleDataError(f"{path}: [{profile}] attitude_bias_deg = {bias!r} is not"
                                " three numbers (roll, pitch, yaw)")
     b = [math.radians(number("attitude_bias_deg", x)) for x in bias]
-    return NavSpec(math.radians(number("attitude_sigma_deg",
-                                       table.get("attitude_sigma_deg", 0.0))),
+    return NavSpec(math.radians(number("attitude_sigma_deg", table["attitude_sigma_deg"])),
                    (b[0], b[1], b[2]),
-                   number("velocity_sigma_m_s", table.get("velocity_sigma_m_s", 0.0)),
-                   number("qbar_sigma", table.get("qbar_sigma", 0.0)))
+                   number("velocity_sigma_m_s", table["velocity_sigma_m_s"]),
+                   number("qbar_sigma", table["qbar_sigma"]))

@@ -64,17 +64,27 @@ command pitched the vehicle at 0.056 rad/s^2, above the navigation profile's N1 
 Navigation and air-data errors (N3, beyond the paper; ``fdo.noise = "bound"`` on a profile
 with a navigation solution): the gyros measure omega, but the model f is evaluated at the
 navigation solution's alpha and beta and the air data's q-bar. An INS's attitude error
-(sigma per axis on a constant alignment bias b) turns the body velocity, and its velocity
-error turns it by up to sigma_v / V, so the error (d_alpha, d_beta) has a length of at most
-    d_ang = |k sigma_att + |b||_2 + k sigma_v / V     (k = ``noise_sigmas``)
+(sigma on each Euler angle on a constant alignment bias b: e_i = k sigma_att + |b_i|,
+k = ``noise_sigmas``) turns the body velocity by the rotation it makes in body axes,
+(d_phi - sin(theta) d_psi, cos(phi) d_theta + sin(phi) cos(theta) d_psi, ...), whose size
+is at most sqrt(e_phi^2 + e_theta^2 + e_psi^2 + 2 |sin theta| e_phi e_psi) (the roll and
+yaw axes of Euler angles are not orthogonal);
+its velocity error, k sigma_v on each axis, turns it by up to sqrt(3) k sigma_v / V. So
+the error (d_alpha, d_beta) has a length of at most
+    d_ang = sqrt(e_phi^2 + e_theta^2 + e_psi^2 + 2 |sin theta| e_phi e_psi)
+            + sqrt(3) k sigma_v / V
 M_aero and B delta both scale with q-bar, so its relative error e_q = k sigma_q moves the
 model by e_q |M_aero + B delta| (the two nearly cancel in trim, so this is small there).
 Per axis, with M(alpha, beta) the basic moment at this frame's state,
     dM_a,i = max_+- |M_i(alpha +- d_ang, beta) - M_i|,  dM_b,i the same in beta,
     dM_i   = sqrt(dM_a,i^2 + dM_b,i^2) + e_q |M_i + (B delta)_i|
 (|M_a d_alpha + M_b d_beta| <= |(M_a, M_b)| |(d_alpha, d_beta)|, with the slopes M_a and
-M_b taken over d_ang on either side: the tables are linear between breakpoints)
+M_b taken over d_ang on either side: exact while no table breakpoint lies within d_ang of
+the state, since the tables are linear between breakpoints; a table that turns inside the
+span can move the moment a little further than its ends show)
     n3   = |J^-1| dM, added to bound_i like U5 (the previous frame's, as U5).
+Without the moment model (``controller.nominal_aero`` false) only q-bar's share of B delta
+remains.
 A constant error of 1 deg in beta (a MEMS heading bias) moved the yaw model by more than the
 paper's eta_bar and raised false alarms on healthy flights. Left out: the Mach error (from
 the temperature's, 0.1-0.4 %), B's own slope in alpha, and the damping terms' share of

@@ -231,10 +231,12 @@ class ControllerParams:
     nav: bool
     """N3: the threshold also bounds the navigation and air-data errors (a profile with a
     navigation solution, ``fdo.noise = "bound"``)."""
-    nav_angle: float
-    """N3: |k sigma_att + |b||_2, the attitude's share of d_ang [rad]."""
+    nav_a: float
+    """N3: e_phi^2 + e_theta^2 + e_psi^2 (e = k sigma_att + |b| per Euler angle) [rad^2]."""
+    nav_b: float
+    """N3: 2 e_phi e_psi [rad^2], times |sin theta| in the attitude's share of d_ang."""
     nav_vel: float
-    """N3: k sigma_v [m/s], divided by the speed for its share of d_ang."""
+    """N3: sqrt(3) k sigma_v [m/s], divided by the speed for its share of d_ang."""
     nav_q: float
     """N3: e_q = k sigma_q."""
     nav_jinv: Mat3
@@ -377,16 +379,16 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
     eb = c.eta_bar
     floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
     noise, tau = _ZERO, _ZERO
-    nav_angle = nav_vel = nav_q = 0.0
+    nav_a = nav_b = nav_vel = nav_q = 0.0
     if f.noise != "paper" and f.sensors != "ideal":
         from x33ftc_ctrl.data.sensorspec import load_navigation, load_profile
 
         if f.noise == "bound":
             ns = load_navigation(f.sensors, vehicle.root)
             k = f.noise_sigmas
-            nav_angle = math.sqrt(sum((k * ns.attitude_sigma_rad + abs(b)) ** 2
-                                      for b in ns.attitude_bias_rad))
-            nav_vel, nav_q = k * ns.velocity_sigma_m_s, k * ns.qbar_sigma
+            e = [k * ns.attitude_sigma_rad + abs(b) for b in ns.attitude_bias_rad]
+            nav_a, nav_b = e[0] ** 2 + e[1] ** 2 + e[2] ** 2, 2.0 * e[0] * e[2]
+            nav_vel, nav_q = math.sqrt(3.0) * k * ns.velocity_sigma_m_s, k * ns.qbar_sigma
         g = load_profile(f.sensors, vehicle.root).gyros
         noise = noise_term([x.sigma for x in g], [x.step for x in g],
                            [x.drift_rate for x in g], f.lambda_obs, f.noise_sigmas)
@@ -422,7 +424,7 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         abs_jinv=un[3], jdj=un[4],
         shaped=max(c.shaping_rad_s) > 0.0 and f.sensors != "ideal",
         shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
-        nav=nav_angle > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_angle=nav_angle,
+        nav=nav_a > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_a=nav_a, nav_b=nav_b,
         nav_vel=nav_vel, nav_q=nav_q,
         nav_jinv=as_mat3([[abs(x) for x in row] for row in Jinv]),
     )
@@ -672,15 +674,21 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         u_next = uncertainty_bound(
             p.M_spread.spread(qbar_psf, m.mach, aoa, beta, omega, vt_fps) if p.nominal_aero
             else _ZERO, qbar_psf, p.inc, B, reached, p.eps_b, p.abs_jinv, p.jdj, f_next)
-    if p.nav and p.nominal_aero:  # N3 at this frame's state, for the next frame's threshold
-        da = p.nav_angle + p.nav_vel / vt if vt > 0.0 else p.nav_angle
-        Ma = p.M_aero
-        n3 = navigation_bound(
-            M_aero, Ma.at(qbar_psf, m.mach, aoa + da, beta, omega, vt_fps),
-            Ma.at(qbar_psf, m.mach, aoa - da, beta, omega, vt_fps),
-            Ma.at(qbar_psf, m.mach, aoa, beta + da, omega, vt_fps),
-            Ma.at(qbar_psf, m.mach, aoa, beta - da, omega, vt_fps), tau_model, p.nav_q,
-            p.nav_jinv)
+    if p.nav:  # N3 at this frame's state, for the next frame's threshold
+        if p.nominal_aero:
+            qw, qx, qy, qz = q
+            s_theta = abs(2.0 * (qw * qy - qz * qx)) / (qw * qw + qx * qx + qy * qy + qz * qz)
+            da = math.sqrt(p.nav_a + p.nav_b * s_theta) + p.nav_vel / vt
+            Ma = p.M_aero
+            n3 = navigation_bound(
+                M_aero, Ma.at(qbar_psf, m.mach, aoa + da, beta, omega, vt_fps),
+                Ma.at(qbar_psf, m.mach, aoa - da, beta, omega, vt_fps),
+                Ma.at(qbar_psf, m.mach, aoa, beta + da, omega, vt_fps),
+                Ma.at(qbar_psf, m.mach, aoa, beta - da, omega, vt_fps), tau_model, p.nav_q,
+                p.nav_jinv)
+        else:  # no moment model: only q-bar's share of B delta
+            n3 = navigation_bound(_ZERO, _ZERO, _ZERO, _ZERO, _ZERO, tau_model, p.nav_q,
+                                  p.nav_jinv)
         u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
     state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
                             tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
