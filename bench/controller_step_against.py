@@ -63,7 +63,7 @@ configs = {
 frames = cs.record()
 h = hashlib.sha256()
 for m, t in frames:  # what both layouts' Measurement has
-    h.update(struct.pack("<15d", *m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa, m.mach,
+    h.update(struct.pack("<14d", *m.q_nb, *m.v_body_m_s, *m.omega_rad_s, m.qbar_pa, m.mach,
                          m.alt_m, t))
 print("ready", len(frames), h.hexdigest()[:16], flush=True)
 for line in sys.stdin:
