@@ -22,12 +22,12 @@ SHARE = 0.9
 """The share of runs at and above the smallest detectable loss that are detected."""
 
 
-def dispersed(rows: Sequence[dict[str, Any]]) -> bool:
-    return any((r.get("disp_scale") or 0.0) > 0.0 for r in rows)
-
-
 def scale_of(r: dict[str, Any]) -> float:
     return float(r.get("disp_scale") or 0.0)
+
+
+def dispersed(rows: Sequence[dict[str, Any]]) -> bool:
+    return any(scale_of(r) > 0.0 for r in rows)
 
 
 def smallest_detectable(runs: Sequence[dict[str, Any]], share: float = SHARE
