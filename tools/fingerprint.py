@@ -45,13 +45,21 @@ LEFT_OUT = ("cmd_rate_rms_deg_s", "cmd_at_rate_limit", "cmd_travel_deg_s",
 """Figures added after the hashes were first taken (the actuator activity): left out, so
 that a hash still says whether what was flown changed."""
 
+LEFT_OUT_COLUMNS = "learned_"
+"""Log columns added after the hashes were first taken (the learned test's, x33ftc_ctrl.law
+.learning): left out of the histories and of the controller log, for the same reason."""
+
+
+def _kept(names: list[str]) -> list[int]:
+    return [i for i, n in enumerate(names) if not n.startswith(LEFT_OUT_COLUMNS)]
+
 
 def _h(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()[:16]
 
 
 def in_process() -> dict[str, str]:
-    from bridge.experiments.loop import History, build_case, fly
+    from bridge.experiments.loop import History, build_case, columns, fly
     from bridge.flight.record import Sensors
     from bridge.flight.spec import paper_flight
     from x33ftc_ctrl.data.aircraft import load_vehicle
@@ -66,7 +74,9 @@ def in_process() -> dict[str, str]:
         hist = History("rft")
         n = round(spec.duration_s * ccfg.controller.rate_hz)
         fly(ctrl, plant, injector, n, spec.physics_ratio, [hist])
-        out[name] = _h(np.ascontiguousarray(hist.table(vehicle.surface_names)).tobytes())
+        keep = _kept(columns(vehicle.surface_names))
+        out[name] = _h(np.ascontiguousarray(
+            hist.table(vehicle.surface_names)[:, keep]).tobytes())
     return out
 
 
@@ -98,7 +108,11 @@ def sitl() -> dict[str, str]:
         # the truth log without its two wall-clock columns (period error, latency)
         truth = [",".join(line.split(",")[:-2])
                  for line in (out / "truth.csv").read_text().splitlines()]
-        return {"controller_csv": _h((out / "controller.csv").read_bytes()),
+        lines = (out / "controller.csv").read_bytes().split(b"\n")
+        keep = _kept(lines[0].decode().split(","))
+        ctrl = b"\n".join(b",".join(row.split(b",")[i] for i in keep) if row else row
+                          for row in lines)
+        return {"controller_csv": _h(ctrl),
                 "truth_csv": _h("\n".join(truth).encode())}
 
 

@@ -8,7 +8,8 @@ against each other).
 | t_f | fault onset [s]; a healthy run has none, its whole run after T0 is "before onset" |
 | T0 | the FDO's arm time (Eq. 8) |
 | e_i | attitude error z1 = γ − γd per axis (bank, α, β) [deg] |
-| ρ(t) | max_i \\|ω̃_i\\| / threshold_i: the residual against the adaptive threshold (Eq. 7) |
+| ρ(t) | max_i \\|ω̃_i\\| / threshold_i: the residual against the adaptive threshold (Eq. 7); |
+| | with ``fdo.learn_s`` the larger of that and L5's (x33ftc_ctrl.law.learning) |
 | s | threshold scale: the FDO would alarm at ρ > s |
 
 - detection: Td (the controller's alarm, Eq. 8), delay Td − t_f, false alarm = an alarm
@@ -227,6 +228,13 @@ class RunMetrics:
         r = _ratio(res[2], thr[2])
         if r > rho:
             rho = r
+        lthr = log.learned_threshold
+        if lthr[0] > 0.0:  # the learned test (L5) is the other way to alarm
+            lres = log.learned_residual
+            for i in range(3):
+                r = _ratio(lres[i], lthr[i])
+                if r > rho:
+                    rho = r
         onset = self.onset
         if onset is None or t < onset - 1e-9:
             if t > self.arm and rho > self.peak_ratio_before:

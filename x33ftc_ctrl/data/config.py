@@ -11,7 +11,7 @@ TOML layout (every key optional; unknown keys are an error)::
                       reconfigure, nominal_aero, shaping_rad_s, shaping_zeta
     [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps,
                       position_monitor, position_tolerance_deg, sensors, noise,
-                      noise_sigmas, uncertainty, uncertainty_scale, applied
+                      noise_sigmas, uncertainty, uncertainty_scale, learn_s, applied
     [fdi]             enabled, baseline_s, memory_s, noise_filter_s, min_time_s, fit_min, ambiguity,
                       c_min_deg, ridge, collinear, tie, apart, theta_min, floor, near,
                       probe_deg, probe_s, probe_hz
@@ -193,6 +193,12 @@ class FdoParams:
     uncertainty_scale: float = 1.0
     """The scale of the documented set the threshold bounds ('documented' only): 1 covers
     every plant within the documented 3-sigma spreads."""
+    learn_s: float = 0.0
+    """T_L [s] of x33ftc_ctrl.law.learning (L1-L5, 'documented' only; 0: off): the observer
+    learns the model error it sees as a low-pass of the residual over T_L, and a second
+    test, beside Eq. 8's, takes only what the documented set lets the error move since,
+    so that a fault need not exceed the whole documented error to be seen. A fault that
+    grows over much longer than T_L is learned too, and left to Eq. 8's test."""
     applied: str = "reported"
     """'reported': the observer's model and the isolation fits take the command the flight
     model reports it held over the last frame (x33ftc_ctrl.law.step R1), so a command that
@@ -394,6 +400,13 @@ def validate(cfg: Config) -> None:
     if f.applied not in ("reported", "own"):
         raise ConfigError(f"`fdo.applied` must be 'reported' or 'own', got {f.applied!r}")
     _range("fdo.uncertainty_scale", f.uncertainty_scale, 0.0, 10.0, lo_open=False)
+    _range("fdo.learn_s", f.learn_s, 0.0, 1e4, lo_open=False)
+    if f.learn_s > 0.0 and f.uncertainty != "documented":
+        raise ConfigError("`fdo.learn_s` learns the documented model error: it needs"
+                          f" `fdo.uncertainty = \"documented\"`, got {f.uncertainty!r}")
+    if 0.0 < f.learn_s < 1.0 / c.rate_hz:
+        raise ConfigError(f"`fdo.learn_s` must be 0 (off) or at least one control period"
+                          f" (1/rate_hz = {1 / c.rate_hz:g} s), got {f.learn_s!r}")
     from x33ftc_ctrl.data.sensorspec import profiles
 
     known = profiles()

@@ -21,6 +21,8 @@
 |             |          |              |                                  | f_prev              |
 | uncertainty | U1-U5    | fdo, vehicle | u_prev                           | u_prev              |
 | navigation  | N3       | fdo, vehicle | u_prev                           | u_prev              |
+| learning    | L1-L5    | learning,    | learn                            | learn (Td)          |
+|             |          | vehicle      |                                  |                     |
 | applied     | R1       | actuator     | act_prev, lag_u, B_prev, M_prev, | act, reached_prev,  |
 |             |          |              | omega_prev                       | tau_prev, f_prev    |
 
@@ -102,6 +104,14 @@ from x33ftc_ctrl.law.fdo import (
 from x33ftc_ctrl.law.forces import ForceModel
 from x33ftc_ctrl.law.ftc import compensation_torque
 from x33ftc_ctrl.law.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.law.learning import (
+    LearnState,
+    initial_term,
+    learn_check,
+    learn_frame,
+    learn_propagate,
+    model_change,
+)
 from x33ftc_ctrl.law.path import PathParams, path_params, path_rates
 from x33ftc_ctrl.law.reallocation import (
     ReallocParams,
@@ -241,13 +251,17 @@ class ControllerParams:
     """N3: e_q = k sigma_q."""
     nav_jinv: Mat3
     """|J^-1|, for N3."""
+    learn: bool
+    """L1-L5: the observer learns the model error, and a second test takes the rest."""
+    learn_a: float
+    """L1: a = dt / T_L."""
 
 
 STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
                        "tau_f", "delta_f", "lp_started", "delta_prev", "act", "reached_prev",
                        "fdi", "tau0", "B_prev", "tau_prev", "M_prev", "alloc",
                        "wls_active", "pos_prev", "u_prev", "act_prev", "lag_u",
-                       "shaping")
+                       "shaping", "learn")
 """The fields of :class:`ControllerState`, in order."""
 
 
@@ -296,6 +310,8 @@ class ControllerState:
     """R1: the lag's previous input in that step (the command taken as applied before it)."""
     shaping: ShapingState | None
     """S3: the shaping filter's state (None before the first frame, or unshaped)."""
+    learn: LearnState | None
+    """L1-L5's state (None before the first frame, or without learning)."""
 
     def __init__(self, t_prev: float | None, cmd: CommandState | None, dsc: DscState | None,
                  fdo: FdoState | None, omega_prev: Vec3, f_prev: Vec3, lag_in: Vec3,
@@ -305,7 +321,7 @@ class ControllerState:
                  B_prev: BMatrix | None, tau_prev: Vec3, M_prev: Vec3, alloc: ReallocState,
                  wls_active: tuple[int, ...], pos_prev: tuple[float, ...],
                  u_prev: Vec3, act_prev: ActuatorState, lag_u: tuple[float, ...],
-                 shaping: ShapingState | None) -> None:
+                 shaping: ShapingState | None, learn: LearnState | None) -> None:
         self.t_prev = t_prev
         self.cmd = cmd
         self.dsc = dsc
@@ -331,6 +347,7 @@ class ControllerState:
         self.act_prev = act_prev
         self.lag_u = lag_u
         self.shaping = shaping
+        self.learn = learn
 
     def __repr__(self) -> str:
         items = [f"{n}={getattr(self, n)!r}" for n in STATE_FIELDS]
@@ -344,7 +361,7 @@ def with_command(s: ControllerState, cmd: CommandState | None, wls_active: tuple
                            s.tau_f, s.delta_f, s.lp_started, s.delta_prev, s.act,
                            s.reached_prev, s.fdi, s.tau0, s.B_prev, s.tau_prev, s.M_prev,
                            s.alloc, wls_active, s.pos_prev, s.u_prev, s.act_prev, s.lag_u,
-                           s.shaping)
+                           s.shaping, s.learn)
 
 
 class ControllerModels(NamedTuple):
@@ -427,6 +444,8 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         nav=nav_a > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_a=nav_a, nav_b=nav_b,
         nav_vel=nav_vel, nav_q=nav_q,
         nav_jinv=as_mat3([[abs(x) for x in row] for row in Jinv]),
+        learn=f.uncertainty == "documented" and f.learn_s > 0.0,
+        learn_a=period / f.learn_s if f.learn_s > 0.0 else 0.0,
     )
 
 
@@ -462,7 +481,7 @@ def controller_init(m: int) -> ControllerState:
         lag_in=_ZERO, tau_f=_ZERO, delta_f=(), lp_started=False, delta_prev=zero,
         act=actuator_init(m), reached_prev=zero, fdi=fdi_init(m), tau0=_ZERO, B_prev=None,
         tau_prev=_ZERO, M_prev=_ZERO, alloc=realloc_init(), wls_active=(0,) * m, pos_prev=(),
-        u_prev=_ZERO, act_prev=actuator_init(m), lag_u=zero, shaping=None,
+        u_prev=_ZERO, act_prev=actuator_init(m), lag_u=zero, shaping=None, learn=None,
     )
 
 
@@ -522,7 +541,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         s.reached_prev
     fdi_state, tau0, B_prev, tau_prev, M_prev, ra = s.fdi, s.tau0, s.B_prev, s.tau_prev, \
         s.M_prev, s.alloc
-    active, pos_prev = s.wls_active, s.pos_prev
+    active, pos_prev, learn = s.wls_active, s.pos_prev, s.learn
     omega = w
     lag_u = delta_prev
     fs: tuple[Vec3, ...] = ()
@@ -564,6 +583,13 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                 fdo_state = fdo_propagate(fdo_state, omega_prev, fk, p.lam, bound, h)
         else:
             fdo_state = fdo_propagate(fdo_prev, omega_prev, f_prev, p.lam, bound, dt)
+        if learn is not None:  # L3 and Eq. 7's filter without U5
+            bo, n3p, lam = p.bound, learn.n3, p.lam
+            bo = (bo[0] + n3p[0], bo[1] + n3p[1], bo[2] + n3p[2])
+            if p.lagged:
+                bo = (bo[0] + lam[0] * lag_in[0], bo[1] + lam[1] * lag_in[1],
+                      bo[2] + lam[2] * lag_in[2])
+            learn = learn_propagate(learn, bo, lam, dt)
     x1 = attitude(p, m)
     u_, v_, w_ = v
     aoa = math.atan2(w_, u_)
@@ -589,6 +615,17 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                   ta[2] * (abs(f_prev[2]) + bd[2]))
         noise = (noise[0] + lag_in[0], noise[1] + lag_in[1], noise[2] + lag_in[2])
     fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, p.lam, p.arm_s, noise)
+    l_res = l_thr = _ZERO
+    if learn is not None:  # L1, L4, L5
+        learn, lt = learn_check(
+            learn, fdo_terms.residual,
+            initial_term(p.lam, t_s - fdo_state.t0_s, fdo_state.residual0), noise,
+            p.learn_a, t_s > p.arm_s)
+        l_res, l_thr = lt.residual, lt.threshold
+        if lt.exceeded:
+            if fdo_state.td_s is None:
+                fdo_state = fdo_state._replace(td_s=t_s)
+            fdo_terms = fdo_terms._replace(exceeded=True, alarm=True)
     if p.monitor:  # A5: the measured positions against the actuator model's
         pos = m.surface_pos_deg
         if len(pos) != len(delta_prev):
@@ -670,10 +707,19 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         reached, tau_model = alloc.delta_deg, alloc.torque
     f_next = model_derivative(p, tau_model, omega, M_aero)
     u_next = _ZERO
-    if p.uncertain:  # U1-U5 at this frame's state, for the next frame's threshold
+    terms: tuple[float, ...] = ()
+    if p.learn:  # U1 from its terms, which L2 compares frame to frame
+        if p.nominal_aero:
+            terms = p.M_spread.weighted_terms(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
+        u_next = uncertainty_bound(
+            p.M_spread.spread_of(terms) if p.nominal_aero else _ZERO, qbar_psf, p.inc, B,
+            reached, p.eps_b, p.abs_jinv, p.jdj, f_next)
+    elif p.uncertain:  # U1-U5 at this frame's state, for the next frame's threshold
         u_next = uncertainty_bound(
             p.M_spread.spread(qbar_psf, m.mach, aoa, beta, omega, vt_fps) if p.nominal_aero
             else _ZERO, qbar_psf, p.inc, B, reached, p.eps_b, p.abs_jinv, p.jdj, f_next)
+    u5 = u_next
+    n3 = _ZERO
     if p.nav:  # N3 at this frame's state, for the next frame's threshold
         if p.nominal_aero:
             qw, qx, qy, qz = q
@@ -690,15 +736,23 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
             n3 = navigation_bound(_ZERO, _ZERO, _ZERO, _ZERO, _ZERO, tau_model, p.nav_q,
                                   p.nav_jinv)
         u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
+    if p.learn:  # L2 at this frame's state, for the next frame's L3
+        dx = _ZERO
+        if learn is not None and B_prev is not None:
+            dx = model_change(
+                p.M_spread.spread_change(terms, learn.terms) if p.nominal_aero else _ZERO,
+                abs(qbar_psf - learn.qbar_psf), p.inc, B, reached, B_prev, reached_prev,
+                p.eps_b, p.abs_jinv, p.jdj, f_next, f_prev)
+        learn = learn_frame(learn, p.learn_a, u5, n3, dx, terms, qbar_psf)
     state = ControllerState(t_s, cmd_state, dsc_next, fdo_state, omega, f_next, lag_in,
                             tau_f, delta_f, lp_started, alloc.delta_deg, act_state, reached,
                             fdi_state, tau0, B, tau_model, M_aero, ra, active, pos_prev,
-                            u_next, act_prev, lag_u, shaping)
+                            u_next, act_prev, lag_u, shaping, learn)
     return state, tuple.__new__(StepLog, (
         t_s, x1, gamma_d, omega, d.x2d, d.alpha2, d.z1, d.z2, d.eta_hat, d.u_N, u_C,
         u, M_aero, alloc.delta_deg, alloc.delta_unlimited_deg, alloc.saturated,
         fdo_terms.residual, fdo_terms.threshold, fdo_terms.exceeded, fdo_terms.alarm,
         engaged, fdi.isolated, surface_bits(fdi.candidates), fdi.fault_class, fdi.k_hat,
         fdi.offset_deg, fdi.shift_deg, fdi.confidence, fdi.fit,
-        fdi.t_iso_s if finite(fdi.t_iso_s) else -1.0, reconf,
+        fdi.t_iso_s if finite(fdi.t_iso_s) else -1.0, reconf, l_res, l_thr,
     ))

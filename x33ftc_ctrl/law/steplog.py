@@ -9,7 +9,8 @@ binary logs.
 | torques              | ft*lbf                | eta_hat, u_N, u_C, u, M_aero    |
 | deflections          | deg                   | delta, delta_unlimited          |
 | FDO                  | rad/s                 | residual, threshold             |
-| FDI                  | -, deg                | fdi_* (x33ftc_ctrl.law.fdi)         |
+| FDI                  | -, deg                | fdi_* (x33ftc_ctrl.law.fdi)     |
+| learned test (L5)    | rad/s                 | learned_residual, _threshold    |
 """
 
 from __future__ import annotations
@@ -66,6 +67,11 @@ class StepLog(NamedTuple):
     reconfigured: bool
     """The reconfiguring allocation is in use (controller.reconfigure: after isolation, or
     while an ambiguous set of like columns is probed)."""
+    learned_residual: Vec3
+    """L5's residual, omega_tilde less the learned error (x33ftc_ctrl.law.learning); 0 with
+    ``fdo.learn_s`` = 0."""
+    learned_threshold: Vec3
+    """L5's threshold; 0 with ``fdo.learn_s`` = 0."""
 
 
 _DEG_TERMS = ("gamma", "gamma_d", "omega", "x2d", "alpha2", "z1", "z2")
@@ -103,6 +109,7 @@ def log_columns(surfaces: tuple[str, ...]) -> list[str]:
     cols += [f"fdi_k_{s}" for s in surfaces]
     cols += ["fdi_offset_deg", "fdi_shift_deg", "fdi_confidence", "fdi_fit", "fdi_t_iso_s",
              "reconfigured"]
+    cols += v3("learned_residual", "rad_s") + v3("learned_threshold", "rad_s")
     return cols
 
 

@@ -360,6 +360,75 @@ class BasicMomentModel:
         uncertainty (``weights``) can move each axis's moment."""
         return self._sum(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps, True)
 
+    def weighted_terms(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> tuple[float, ...]:
+        """Each term times its weight, signed, in the order of :meth:`spread`'s sum: L2 of
+        x33ftc_ctrl.law.fdo (:meth:`spread` is :meth:`spread_of` these)."""
+        ad, bd = aoa_rad * _DEG_PER_RAD, beta_rad * _DEG_PER_RAD
+        bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
+        p, q, r = omega_rad_s
+        env = (qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+        out: list[float] = []
+        for t in self._fast:
+            v = t.const
+            if t.n > 3:  # past the fast path's three variables: the general loop's product
+                for k in self._terms[len(out)][2]:
+                    v *= env[k]
+            else:
+                if t.n > 0:
+                    v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
+                                   p, q, r)
+                if t.n > 1:
+                    v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
+                                   p, q, r)
+                if t.n > 2:
+                    v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
+                                   p, q, r)
+            tab = t.table
+            if tab is not None:
+                tc = t.col
+                v *= tab.at(env[t.row], env[tc] if tc >= 0 else 0.0)
+            out.append(t.weight * v)
+        return tuple(out)
+
+    def spread_of(self, terms: tuple[float, ...]) -> tuple[float, float, float]:
+        """U1 from :meth:`weighted_terms`: the sum of their sizes per axis."""
+        out0 = out1 = out2 = 0.0
+        for i, t in enumerate(self._fast):
+            v = abs(terms[i])
+            axis = t.axis
+            if axis == 0:
+                out0 += v
+            elif axis == 1:
+                out1 += v
+            else:
+                out2 += v
+        return (out0, out1, out2)
+
+    def spread_change(self, terms: tuple[float, ...], prev: tuple[float, ...]
+                      ) -> tuple[float, float, float]:
+        """L2's first part: the sum per axis of how far each weighted term moved since
+        ``prev`` (both from :meth:`weighted_terms`), the most the terms' uncertainty can
+        have moved each axis's moment error."""
+        out0 = out1 = out2 = 0.0
+        for i, t in enumerate(self._fast):
+            v = abs(terms[i] - prev[i])
+            axis = t.axis
+            if axis == 0:
+                out0 += v
+            elif axis == 1:
+                out1 += v
+            else:
+                out2 += v
+        return (out0, out1, out2)
+
     def _sum(
         self,
         qbar_psf: float,

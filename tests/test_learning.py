@@ -1,0 +1,170 @@
+"""The observer learns the model error (x33ftc_ctrl.law.learning, L1-L5): its threshold
+bounds what a model error that moves by at most dx a frame leaves in the learned residual,
+U1's terms give U1 and their changes, a bad ``fdo.learn_s`` is refused, and on a plant
+dispersed at the documented 1x the paper's fault, which the documented bound alone hides,
+is detected while the healthy flight stays quiet."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bridge.experiments.loop import History, build_case, fly
+from bridge.flight.dispersion import draw
+from bridge.flight.record import Flight
+from bridge.plants.faults import Fault
+from x33ftc_ctrl.data.aircraft import load_vehicle
+from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.learning import (
+    LearnState,
+    learn_check,
+    learn_frame,
+    learn_propagate,
+    model_change,
+)
+
+LAM, DT = 5.0, 0.004
+
+
+def _learned(x: list[float], y: list[float], dx: list[float], z: list[float], u0: float,
+             a: float) -> tuple[np.ndarray, np.ndarray]:
+    """One axis of Eq. 7's residual H[x] + y (Euler, as the observer), and L5's residual
+    and threshold for it, with Z given per frame (as N1's noise term) and no other input."""
+    res, thr = [], []
+    w = 0.0  # H[x]
+    ls: LearnState | None = None
+    zero = (0.0, 0.0, 0.0)
+    for k in range(len(x)):
+        if ls is not None:
+            ls = learn_propagate(ls, zero, (LAM, LAM, LAM), DT)
+            w += DT * (-LAM * w + x[k - 1])
+            ls, t = learn_check(ls, (w + y[k], 0.0, 0.0), zero, (z[k], 0.0, 0.0), a, True)
+            res.append(t.residual[0])
+            thr.append(t.threshold[0])
+        ls = learn_frame(ls, a, (u0, 0.0, 0.0), zero, (dx[k], 0.0, 0.0), (), 0.0)
+    return np.array(res), np.array(thr)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.01, 0.5), st.floats(0.0, 2.0),
+       st.floats(0.0, 1.0), st.booleans())
+def test_the_learned_threshold_bounds_any_error_within_its_moves(
+        seed: int, a: float, z_size: float, x0_share: float, monotone: bool) -> None:
+    """Any model error with |x_0| <= u_0 and |x_k - x_k-1| <= dx_k, and any rest |y_k| <= Z_k,
+    leave |omega_tilde - bias| <= L5's threshold on every frame (L1-L5's proof, run)."""
+    rng = np.random.default_rng(seed)
+    n, u0 = 400, 3.0
+    dx = list(rng.random(n) * rng.choice([0.0, 0.05, 0.5], n))
+    x = [x0_share * u0 * rng.choice([-1.0, 1.0])]
+    for k in range(1, n):  # moves at its bound or below, of either sign
+        x.append(x[-1] + dx[k] * (1.0 if monotone else rng.choice([-1.0, 1.0,
+                                                                    rng.uniform(-1, 1)])))
+    z = list(z_size * (0.5 + rng.random(n)))
+    y = [zk * rng.choice([-1.0, 1.0]) for zk in z]
+    r, thr = _learned(x, y, dx, z, u0, a)
+    assert np.all(np.abs(r) <= thr * (1 + 1e-12) + 1e-15)
+
+
+def test_the_learned_threshold_is_reached_and_needs_each_term() -> None:
+    """The bound is not loose where it counts: a rest that flips sign at its bound reaches
+    2 Z (so L4's low-pass is needed), and an error that keeps moving at dx reaches what
+    L3's filter of b gives (so L2 is needed)."""
+    n, a = 2000, 0.02
+    z = [1.0] * n
+    y = [1.0] * 1000 + [-1.0] * 1000
+    r, thr = _learned([0.0] * n, y, [0.0] * n, z, 0.0, a)
+    peak = np.max(np.abs(r) / thr)
+    assert 0.99 < peak <= 1.0 and np.max(np.abs(r)) > 1.9  # beyond Z alone
+    dx = [0.01] * n
+    x = list(np.cumsum(dx))
+    r, thr = _learned(x, [0.0] * n, dx, [0.0] * n, dx[0], a)
+    peak = np.max(np.abs(r) / np.maximum(thr, 1e-30))
+    assert 0.95 < peak <= 1.0 + 1e-12
+
+
+def test_a_model_change_is_its_formula() -> None:
+    """L2's dx = |J^-1| (dU1 + dU2 + dU3) + |J^-1| dJ |f - f_prev|, against numpy."""
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        ds, inc, f, fp = rng.random(3), rng.random(3), rng.normal(size=3), rng.normal(size=3)
+        B, Bp = rng.normal(size=(3, 8)), rng.normal(size=(3, 8))
+        d, dp, eps = rng.normal(size=8), rng.normal(size=8), rng.random(8)
+        aj, jdj = np.abs(rng.normal(size=(3, 3))), np.abs(rng.normal(size=(3, 3)))
+        dq = float(rng.random() * 10)
+        got = model_change(tuple(ds), dq, tuple(inc), [tuple(r) for r in B], tuple(d),
+                           [tuple(r) for r in Bp], tuple(dp), tuple(eps),
+                           tuple(map(tuple, aj)), tuple(map(tuple, jdj)), tuple(f), tuple(fp))
+        u = ds + dq * inc + np.abs(B * d - Bp * dp) @ eps
+        assert np.allclose(got, aj @ u + jdj @ np.abs(f - fp), rtol=1e-12)
+
+
+_STATE = st.tuples(st.floats(50.0, 800.0), st.floats(3.0, 12.0), st.floats(-0.1, 0.5),
+                   st.floats(-0.1, 0.1), st.tuples(*[st.floats(-0.3, 0.3)] * 3),
+                   st.floats(3000.0, 12000.0))
+
+
+@settings(max_examples=50, deadline=None)
+@given(_STATE, _STATE)
+def test_u1s_terms_give_u1_and_bound_its_change(s1: tuple, s2: tuple) -> None:
+    """spread_of(weighted_terms) is U1 (BasicMomentModel.spread) bit for bit, and
+    spread_change bounds how far the moment error of any weights within them moves."""
+    from x33ftc_ctrl.data.uncertainty import spreads
+    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+
+    v = load_vehicle()
+    m = BasicMomentModel(v, weights=spreads(v.root))
+    t1, t2 = m.weighted_terms(*s1), m.weighted_terms(*s2)
+    assert m.spread_of(t1) == m.spread(*s1) and m.spread_of(t2) == m.spread(*s2)
+    ch = m.spread_change(t1, t2)
+    assert m.spread_change(t1, t1) == (0.0, 0.0, 0.0)
+    # any relative errors within the weights: sum_k c_k (t1_k - t2_k) per axis
+    assert len(t1) == len(m._fast)
+    rng = np.random.default_rng(0)
+    axes = np.array([t.axis for t in m._fast])
+    for _ in range(20):
+        c = rng.uniform(-1.0, 1.0, len(t1))
+        moved = np.bincount(axes, c * (np.array(t1) - np.array(t2)), minlength=3)
+        assert np.all(np.abs(moved) <= np.array(ch) * (1 + 1e-12) + 1e-9)
+
+
+@pytest.mark.parametrize(("fdo", "message"), [
+    ({"learn_s": 2.0}, "fdo.learn_s"),
+    ({"learn_s": 2.0, "uncertainty": "none"}, "documented"),
+    ({"learn_s": 0.001, "uncertainty": "documented"}, "control period"),
+    ({"learn_s": -1.0, "uncertainty": "documented"}, "fdo.learn_s"),
+    ({"learn_s": math.nan, "uncertainty": "documented"}, "fdo.learn_s"),
+])
+def test_a_bad_learning_time_is_refused_naming_it(fdo: dict, message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        Config().with_overrides(fdo=fdo)
+
+
+def _fly(learn_s: float, faults: tuple[Fault, ...], seed: int = 2) -> tuple[float | None, float]:
+    """Td and the learned test's peak ratio before 10 s, on a plant dispersed at 1x."""
+    v = load_vehicle()
+    cfg = Config().with_overrides(ftc={"enabled": False},
+                                  fdo={"uncertainty": "documented", "learn_s": learn_s})
+    flight = Flight(duration_s=12.0, dispersion=draw(1.0, seed), faults=faults)
+    _, ctrl, plant, inj = build_case(cfg, flight, v)
+    h = History("rft")
+    fly(ctrl, plant, inj, 3000, 4, [h])
+    peak = max((abs(r) / t for lg in h.logs if lg.t_s < 10.0
+                for r, t in zip(lg.learned_residual, lg.learned_threshold, strict=True)
+                if t > 0), default=0.0)
+    return ctrl.detection_time_s, peak
+
+
+def test_learning_finds_the_papers_fault_the_documented_bound_hides() -> None:
+    """The right body flap losing half its effectiveness at 10 s, on a plant dispersed at
+    the documented 1x: the documented bound alone does not see it; with the error learned
+    over 2 s it is detected within 0.5 s; the same plant healthy raises nothing."""
+    paper = (Fault("rft", "loe", 10.0, magnitude=0.5),)
+    assert _fly(0.0, paper)[0] is None
+    td, _ = _fly(2.0, paper)
+    assert td is not None and 10.0 < td < 10.5, td
+    td, peak = _fly(2.0, ())
+    assert td is None and 0.0 < peak < 1.0, peak

@@ -1,0 +1,154 @@
+"""The observer learns the model error it sees in healthy flight (L1-L5, beyond the paper;
+``fdo.learn_s`` > 0 with ``fdo.uncertainty = "documented"``).
+
+| symbol  | eq. | meaning                                                        | unit    | shape |
+|---------|-----|----------------------------------------------------------------|---------|-------|
+| T_L, a  | L1  | learning time constant, a = dt / T_L                           | s, -    | -     |
+| bias    | L1  | the residual's low-pass: the model error learned so far        | rad/s   | (3,)  |
+| dx      | L2  | bound on how far the model error moved over one frame          | rad/s^2 | (3,)  |
+| b       | L2  | bound on the model error's part not yet learned                | rad/s^2 | (3,)  |
+| lfilt   | L3  | 1/(s + lam) driven by b                                        | rad/s   | (3,)  |
+| Z, lz   | L4  | Eq. 7's threshold without U5, and its low-pass                 | rad/s   | (3,)  |
+| thr_l   | L5  | the learned test's threshold                                   | rad/s   | (3,)  |
+
+Why: the documented bound (x33ftc_ctrl.law.fdo U1-U5) must cover the whole model error a
+plant within the documented set can have, about 10 % of each moment; at the reentry point
+that is as much as a 20 % loss of one body flap, so a loss hides under it. But the error of
+one vehicle is not any error of the set: it is one draw, and it moves only as the flight
+condition moves. So the observer learns it, and tests only what it has not learned.
+
+The residual of Eq. 7 is omega_tilde = H[x] + y, with H = 1/(s + lam) (Euler, as fdo), x
+the model error J^-1 (eta) the documented set bounds (|x| <= U5's u) and y the rest, which
+Eq. 7's other terms bound (|y| <= Z: eta_bar, N1-N3). Per axis, on the frames k:
+    L1  bias_{k+1} = bias_k + a (omega_tilde_k - bias_k),  bias_0 = 0,  a = dt / T_L
+        (lam J bias is the moment error learned: a first-order low-pass of the residual)
+    L2  |x_k - x_{k-1}| <= dx_k = |J^-1| (dU1 + dU2 + dU3) + |J^-1| dJ |f_k - f_{k-1}|, with
+            dU1_i = sum_k e_k |M_k,i(k) - M_k,i(k-1)|          (the terms of U1)
+            dU2_i = sum_j e_j |B_ij delta_j (k) - B_ij delta_j (k-1)|
+            dU3_i = S l_i dC_i |qbar(k) - qbar(k-1)|
+        b_k = (1 - a) b_{k-1} + dx_k,  b_0 = u_0
+    L3  lfilt_{k+1} = (1 - lam dt) lfilt_k + dt b_k,  lfilt_0 = 0
+    L4  Z_k = exp(-lam t) |omega_tilde(0)| + (Eq. 7's filter without U5) + N1-N2's noise,
+        lz_{k+1} = lz_k + a (Z_k - lz_k),  lz_0 = 0
+    L5  |omega_tilde_k - bias_k| > lfilt_k + Z_k + lz_k on some axis, after T0: a detection,
+        beside Eq. 8's (either one sets Td).
+The bound holds because omega_tilde - bias = HP[omega_tilde], HP = 1 - (the low-pass of
+L1), a linear filter that commutes with H: HP[H[x]] = H[HP[x]], and HP[x]_k =
+(x_k - x_{k-1}) + (1 - a) HP[x]_{k-1} with HP[x]_0 = x_0, so |HP[x]_k| <= b_k (L2), and
+H's impulse response is >= 0, so |H[HP[x]]| <= H[b] (L3); and |HP[y]_k| <= |y_k| +
+LP[|y|]_k <= Z_k + lz_k (L4). What the documented set allows is then what the error can
+have moved within about T_L of now, not the error itself: b_k falls from u_0 by
+(1 - a)^k while the condition holds still (at the paper's 10 s with T_L = 2 s, to
+exp(-5) = 0.7 % of it), and grows again as the moments move.
+
+What it costs: a fault is learned too. A step is seen whole for about T_L (the observer's
+1/lam = 0.2 s is far shorter) before L5's residual decays; a fault that grows over R >>
+T_L is seen at about T_L / R of its size by L5, and whole by Eq. 8's test, which still
+runs beside it. T_L = 2 s keeps 1 - 1/(lam T_L) = 90 % of a step's residual and forgets the
+start's error to 0.7 % by 10 s (docs/controller.md gives the probe that chose it).
+The changes are those of the model's own terms at the measured state, as U1's terms are;
+over a gap in the frames (R1) the learning steps once for the gap.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from x33ftc_ctrl.law.vec import Mat3, Vec3, matvec
+
+
+class LearnState(NamedTuple):
+    filt_o: Vec3
+    """Eq. 7's threshold filter driven by its input without U5 (eta_bar, N2, N3)."""
+    lfilt: Vec3
+    """L3."""
+    lz: Vec3
+    """L4's low-pass of Z."""
+    bias: Vec3
+    """L1: the learned residual."""
+    b: Vec3
+    """L2's b of the latest frame (the input of the next frame's L3)."""
+    n3: Vec3
+    """N3 of the latest frame (the next frame's filt_o takes it)."""
+    terms: tuple[float, ...]
+    """U1's weighted terms of the latest frame (L2's dU1)."""
+    qbar_psf: float
+    """The latest frame's q-bar (L2's dU3)."""
+
+
+class LearnTerms(NamedTuple):
+    residual: Vec3
+    """omega_tilde - bias."""
+    threshold: Vec3
+    """L5's lfilt + Z + lz."""
+    exceeded: bool
+
+
+def learn_propagate(ls: LearnState, bound_o: Vec3, lam: Vec3, dt: float) -> LearnState:
+    """Advance Eq. 7's filter without U5 (input ``bound_o``) and L3 over dt."""
+    fo, lf, b = ls.filt_o, ls.lfilt, ls.b
+    fo_next = (fo[0] + dt * (-lam[0] * fo[0] + bound_o[0]),
+               fo[1] + dt * (-lam[1] * fo[1] + bound_o[1]),
+               fo[2] + dt * (-lam[2] * fo[2] + bound_o[2]))
+    lf_next = (lf[0] + dt * (-lam[0] * lf[0] + b[0]), lf[1] + dt * (-lam[1] * lf[1] + b[1]),
+               lf[2] + dt * (-lam[2] * lf[2] + b[2]))
+    # built whole: a NamedTuple's _replace is an interpreted call, compiled or not
+    return tuple.__new__(LearnState, (fo_next, lf_next, ls.lz, ls.bias, b, ls.n3, ls.terms,
+                                      ls.qbar_psf))
+
+
+def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, a: float,
+                armed: bool) -> tuple[LearnState, LearnTerms]:
+    """L1, L4, L5 at this frame: ``residual`` is Eq. 7's omega_tilde, ``initial`` its first
+    term exp(-lam t) |omega_tilde(0)|, ``noise`` N1-N2's term."""
+    fo, bias, lz, lf = ls.filt_o, ls.bias, ls.lz, ls.lfilt
+    z = (initial[0] + fo[0] + noise[0], initial[1] + fo[1] + noise[1],
+         initial[2] + fo[2] + noise[2])
+    r = (residual[0] - bias[0], residual[1] - bias[1], residual[2] - bias[2])
+    thr = (lf[0] + z[0] + lz[0], lf[1] + z[1] + lz[1], lf[2] + z[2] + lz[2])
+    exceeded = armed and (abs(r[0]) > thr[0] or abs(r[1]) > thr[1] or abs(r[2]) > thr[2])
+    bias_next = (bias[0] + a * r[0], bias[1] + a * r[1], bias[2] + a * r[2])
+    lz_next = (lz[0] + a * (z[0] - lz[0]), lz[1] + a * (z[1] - lz[1]),
+               lz[2] + a * (z[2] - lz[2]))
+    ls = tuple.__new__(LearnState, (fo, lf, lz_next, bias_next, ls.b, ls.n3, ls.terms,
+                                    ls.qbar_psf))
+    return ls, tuple.__new__(LearnTerms, (r, thr, exceeded))
+
+
+def model_change(d_spread: Vec3, d_qbar_psf: float, inc: Vec3, B: Sequence[Sequence[float]],
+                 delta: Sequence[float], B_prev: Sequence[Sequence[float]],
+                 delta_prev: Sequence[float], eps_b: Sequence[float], abs_jinv: Mat3,
+                 jdj: Mat3, f: Vec3, f_prev: Vec3) -> Vec3:
+    """L2's dx: ``d_spread`` is dU1 (BasicMomentModel.spread_change), the rest as U5's
+    arguments, at this frame and the previous one."""
+    u = [0.0, 0.0, 0.0]
+    for i in range(3):
+        row, row_p = B[i], B_prev[i]
+        s = 0.0
+        for j in range(len(delta)):
+            s += eps_b[j] * abs(row[j] * delta[j] - row_p[j] * delta_prev[j])
+        u[i] = d_spread[i] + d_qbar_psf * inc[i] + s
+    x = matvec(abs_jinv, (u[0], u[1], u[2]))
+    y = matvec(jdj, (abs(f[0] - f_prev[0]), abs(f[1] - f_prev[1]), abs(f[2] - f_prev[2])))
+    return (x[0] + y[0], x[1] + y[1], x[2] + y[2])
+
+
+def learn_frame(ls: LearnState | None, a: float, u5: Vec3, n3: Vec3, dx: Vec3,
+                terms: tuple[float, ...], qbar_psf: float) -> LearnState:
+    """L2's b at this frame (u5 itself at the first), with what the next frame needs."""
+    if ls is None:
+        z = (0.0, 0.0, 0.0)
+        return LearnState(z, z, z, z, u5, n3, terms, qbar_psf)
+    g = 1.0 - a
+    b = ls.b
+    return tuple.__new__(LearnState, (ls.filt_o, ls.lfilt, ls.lz, ls.bias,
+                                      (g * b[0] + dx[0], g * b[1] + dx[1], g * b[2] + dx[2]),
+                                      n3, terms, qbar_psf))
+
+
+def initial_term(lam: Vec3, elapsed_s: float, r0: Vec3) -> Vec3:
+    """Eq. 7's first term, exp(-lam t) |omega_tilde(0)|."""
+    return (math.exp(-lam[0] * elapsed_s) * r0[0], math.exp(-lam[1] * elapsed_s) * r0[1],
+            math.exp(-lam[2] * elapsed_s) * r0[2])
