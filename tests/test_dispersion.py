@@ -277,3 +277,49 @@ def test_the_report_reads_the_smallest_loss_per_surface_and_scale() -> None:
     table = [b for b in blocks if b[0] == "table"][-1]
     assert table[1] == ["surface", "scale 0", "scale 1"]
     assert table[2] == [["rft", "20 % (2 runs)", "60 % (3 runs)"], ["rvr", "-", "-"]]
+
+
+def test_the_report_reads_detection_against_the_ramp() -> None:
+    """Losses on a few ramps get a table per variant and ramp (detected, median delay); a
+    campaign whose ramps are a range does not."""
+    from bridge.campaign.report_dispersion import dispersion_blocks
+
+    def run(v: str, ramp: float, detected: bool, delay: float | None) -> dict:
+        return {"variant": v, "surface": "rft", "kind": "loe", "magnitude": 0.5,
+                "disp_scale": 1.0, "ramp_s": ramp, "detected": detected,
+                "delay_s": delay, "false_alarm": False}
+
+    faults = [run("learned", 0.0, True, 0.2), run("learned", 0.0, True, 0.4),
+              run("learned", 10.0, False, None), run("learned", 10.0, True, 3.0),
+              run("documented", 0.0, False, None), run("documented", 10.0, False, None)]
+    blocks = dispersion_blocks(faults, [], "learned", {}, lambda k, n: f"{k}/{n}")
+    ramp = [b for b in blocks if b[0] == "table" and b[1][1] == "ramp"]
+    assert ramp and ramp[0][2] == [["learned", "0 s", "2/2", "300 ms"],
+                                   ["learned", "10 s", "1/2", "3000 ms"],
+                                   ["documented", "0 s", "0/1", "-"],
+                                   ["documented", "10 s", "0/1", "-"]]
+    spread = [dict(r, ramp_s=0.1 * i) for i, r in enumerate(faults * 2)]
+    blocks = dispersion_blocks(spread, [], "learned", {}, lambda k, n: f"{k}/{n}")
+    assert not [b for b in blocks if b[0] == "table" and b[1][1] == "ramp"]
+
+
+def test_the_report_gives_the_roc_per_variant() -> None:
+    """With two variants, each one's P(detect) / P(false alarm) at each threshold scale,
+    from its own runs only."""
+    from bridge.campaign.report import _roc_by_variant
+    from bridge.flight.run_metrics import SCALES, scale_key
+
+    def fault(v: str, cross: float | None) -> dict:
+        return {"variant": v, **{scale_key(s): (None if cross is None or s > cross else 0.1)
+                                 for s in SCALES}}
+
+    faults = [fault("a", 2.0), fault("a", 0.75), fault("b", None)]
+    healthy = [{"variant": "a", "peak_ratio_before": 0.6},
+               {"variant": "b", "peak_ratio_before": 1.2}]
+    blocks = _roc_by_variant(faults, healthy, ["a", "b"])
+    rows = {r[0]: r[1:] for r in blocks[-1][2]}
+    assert blocks[-1][1] == ["scale s", "a", "b"]
+    assert rows["0.5"] == ["2/2 / 1/1", "0/1 / 1/1"]
+    assert rows["1"] == ["1/2 / 0/1", "0/1 / 1/1"]
+    assert rows["2"] == ["1/2 / 0/1", "0/1 / 0/1"]
+    assert _roc_by_variant(faults, healthy, ["a"]) == []

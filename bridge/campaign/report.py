@@ -150,6 +150,7 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
         f = sum((r["peak_ratio_before"] or 0.0) > s for r in det_h)
         roc_rows.append([f"{s:g}", _rate(k, len(det)), _rate(f, len(det_h))])
     out.append(("table", ["scale s", "P(detect)", "P(false alarm)"], roc_rows))
+    out += _roc_by_variant(fault_ok, healthy_ok, variants)
     if manoeuvring(rows):
         out += manoeuvre_blocks(det, det_h, fault_ok, healthy_ok, variants, det_v, _rate)
     iso = isolating_variants(meta, variants, base_of)
@@ -201,6 +202,30 @@ def build(meta: dict[str, Any], rows: list[dict[str, Any]], d: Path, figs: Path)
                                                                "status", "why"],
                 [[r["run_id"], r["variant"], _fault(r), r["status"], r["error"]] for r in bad])]
     return out
+
+
+def _roc_by_variant(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],
+                    variants: list[str]) -> list[Block]:
+    """The ROC's points per variant (each with its own faults and healthy runs), when the
+    campaign has more than one: P(detect) / P(false alarm) at each threshold scale."""
+    if len(variants) < 2:
+        return []
+    rows = []
+    for s in SCALES:
+        cells = [f"{s:g}"]
+        for v in variants:
+            f = [r for r in fault_ok if r["variant"] == v]
+            h = [r for r in healthy_ok if r["variant"] == v]
+            k = sum(r[scale_key(s)] is not None for r in f)
+            a = sum((r["peak_ratio_before"] or 0.0) > s for r in h)
+            cells.append(f"{_share(k, len(f))} / {_share(a, len(h))}")
+        rows.append(cells)
+    return [("p", "Per variant: P(detect) / P(false alarm, healthy runs) at each scale."),
+            ("table", ["scale s", *variants], rows)]
+
+
+def _share(k: int, n: int) -> str:
+    return f"{k}/{n}" if n else "-"
 
 
 def _detection_by_variant(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str, Any]],

@@ -12,6 +12,7 @@ same variant and scale: a smallest loss "at zero false alarms" only where those 
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -75,6 +76,7 @@ def dispersion_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str,
     out.append(("table", ["variant", "scale", "false alarms, healthy",
                           "alarms before the onset", *[f"detected: {k}" for k in kinds]],
                 rows))
+    out += ramp_blocks([r for r in fault_ok if r["kind"] == "loe"], base, rate)
     loss = [r for r in fault_ok if r["kind"] == "loe" and base(r) == det_base
             and r["magnitude"] is not None]
     if len({r["magnitude"] for r in loss}) < 2:
@@ -86,7 +88,8 @@ def dispersion_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str,
         for s in scales:
             m, n = smallest_detectable([r for r in loss if r["surface"] == sf
                                         and scale_of(r) == s])
-            cells.append("-" if m is None else f"{100.0 * m:.0f} % ({n} runs)")
+            runs = "1 run" if n == 1 else f"{n} runs"
+            cells.append("-" if m is None else f"{100.0 * m:.0f} % ({runs})")
         table.append(cells)
     fa = []
     for s in scales:
@@ -98,3 +101,29 @@ def dispersion_blocks(fault_ok: list[dict[str, Any]], healthy_ok: list[dict[str,
                   f" alarms of healthy runs at each scale: {'; '.join(fa)}."),
             ("table", ["surface", *[f"scale {s:g}" for s in scales]], table)]
     return out
+
+
+MAX_RAMPS = 8
+"""A campaign whose losses take at most this many ramps (a list, not a range) gets the
+table of detection against the ramp."""
+
+
+def ramp_blocks(loss: list[dict[str, Any]], base: Callable[[dict[str, Any]], str],
+                rate: Rate) -> list[Block]:
+    """Detection and the median delay of the losses per variant and ramp, when the ramps
+    are a few values: what a test that learns the model error absorbs of a slow loss."""
+    ramps = sorted({float(r.get("ramp_s") or 0.0) for r in loss})
+    if not 2 <= len(ramps) <= MAX_RAMPS:
+        return []
+    rows = []
+    for b in dict.fromkeys(base(r) for r in loss):
+        for x in ramps:
+            rs = [r for r in loss if base(r) == b and float(r.get("ramp_s") or 0.0) == x]
+            delays = [float(r["delay_s"]) for r in rs
+                      if r["detected"] and r["delay_s"] is not None]
+            med = f"{1000.0 * statistics.median(delays):.0f} ms" if delays else "-"
+            rows.append([b, f"{x:g} s", rate(sum(bool(r["detected"]) for r in rs), len(rs)),
+                         med])
+    return [("p", "Losses of effectiveness against the time they take to build up (the"
+                  " ramp): the runs detected, and their median delay from the onset."),
+            ("table", ["variant", "ramp", "detected", "median delay"], rows)]
