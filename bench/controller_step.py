@@ -14,6 +14,9 @@
 - ``navigation_terms_us``: what the navigation and air-data share of the threshold
   (N3, ``fdo.noise = "bound"`` against ``"gyros"``, on the mems profile's figures) adds to
   a step, paired on the same frames;
+- ``learning_terms_us``: what learning the model error (``fdo.learn_s = 2``,
+  x33ftc_ctrl.law.learning L1-L5) adds to a step under the documented bound, paired on
+  the same frames, both without the compensation (so that an earlier Td changes no path);
 - ``manoeuvre_terms_us``: what the actuator model, the flight-path terms and the command
   filter add to the step: the default controller against the paper's form of each
   (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``):
@@ -123,6 +126,11 @@ def main() -> dict[str, float]:
     nav = Config().with_overrides(fdo={"sensors": "mems", "noise": "bound"},
                                   ftc={"enabled": False})
     _, ndiff = paired_us(lambda: Controller(gyros), lambda: Controller(nav), frames, 3)
+    plain_doc = Config().with_overrides(fdo={"uncertainty": "documented"},
+                                        ftc={"enabled": False})
+    learned = Config().with_overrides(fdo={"uncertainty": "documented", "learn_s": 2.0},
+                                      ftc={"enabled": False})
+    _, ldiff = paired_us(lambda: Controller(plain_doc), lambda: Controller(learned), frames, 3)
     vehicle = load_vehicle()
     spec = paper_flight()
     wall0 = time.perf_counter()
@@ -144,6 +152,7 @@ def main() -> dict[str, float]:
         "manoeuvre_terms_us": round(terms, 2),
         "uncertainty_terms_us": round(statistics.median(udiff), 2),
         "navigation_terms_us": round(statistics.median(ndiff), 2),
+        "learning_terms_us": round(statistics.median(ldiff), 2),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
         "experiment_jsbsim_wall_s": round(wall, 3),
         "calibration_us": round(cal, 3),
