@@ -42,9 +42,10 @@ def _learned(x: list[float], y: list[float], dx: list[float], z: list[float], u0
         if ls is not None:
             ls = learn_propagate(ls, zero, (LAM, LAM, LAM), DT)
             w += DT * (-LAM * w + x[k - 1])
-            ls, t = learn_check(ls, (w + y[k], 0.0, 0.0), zero, (z[k], 0.0, 0.0), a, True)
-            res.append(t.residual[0])
-            thr.append(t.threshold[0])
+            ls, r, t, _ = learn_check(ls, (w + y[k], 0.0, 0.0), zero, (z[k], 0.0, 0.0), a,
+                                      True)
+            res.append(r[0])
+            thr.append(t[0])
         ls = learn_frame(ls, a, (u0, 0.0, 0.0), zero, (dx[k], 0.0, 0.0), (), 0.0)
     return np.array(res), np.array(thr)
 

@@ -54,12 +54,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import final
 
 from x33ftc_ctrl.law.vec import Mat3, Vec3, matvec
 
 
-class LearnState(NamedTuple):
+@final
+class LearnState:
+    """L1-L5's state, a record never changed once built (a compiled class, so that its
+    vectors stay native: x33ftc_ctrl.law.step's note on the step's records)."""
+
     filt_o: Vec3
     """Eq. 7's threshold filter driven by its input without U5 (eta_bar, N2, N3)."""
     lfilt: Vec3
@@ -77,13 +81,15 @@ class LearnState(NamedTuple):
     qbar_psf: float
     """The latest frame's q-bar (L2's dU3)."""
 
+    def __init__(self, filt_o: Vec3, lfilt: Vec3, lz: Vec3, bias: Vec3, b: Vec3, n3: Vec3,
+                 terms: tuple[float, ...], qbar_psf: float) -> None:
+        self.filt_o, self.lfilt, self.lz, self.bias = filt_o, lfilt, lz, bias
+        self.b, self.n3, self.terms, self.qbar_psf = b, n3, terms, qbar_psf
 
-class LearnTerms(NamedTuple):
-    residual: Vec3
-    """omega_tilde - bias."""
-    threshold: Vec3
-    """L5's lfilt + Z + lz."""
-    exceeded: bool
+    def __repr__(self) -> str:
+        return (f"LearnState(filt_o={self.filt_o!r}, lfilt={self.lfilt!r}, lz={self.lz!r},"
+                f" bias={self.bias!r}, b={self.b!r}, n3={self.n3!r}, terms={self.terms!r},"
+                f" qbar_psf={self.qbar_psf!r})")
 
 
 def learn_propagate(ls: LearnState, bound_o: Vec3, lam: Vec3, dt: float) -> LearnState:
@@ -94,15 +100,15 @@ def learn_propagate(ls: LearnState, bound_o: Vec3, lam: Vec3, dt: float) -> Lear
                fo[2] + dt * (-lam[2] * fo[2] + bound_o[2]))
     lf_next = (lf[0] + dt * (-lam[0] * lf[0] + b[0]), lf[1] + dt * (-lam[1] * lf[1] + b[1]),
                lf[2] + dt * (-lam[2] * lf[2] + b[2]))
-    # built whole: a NamedTuple's _replace is an interpreted call, compiled or not
-    return tuple.__new__(LearnState, (fo_next, lf_next, ls.lz, ls.bias, b, ls.n3, ls.terms,
-                                      ls.qbar_psf))
+    return LearnState(fo_next, lf_next, ls.lz, ls.bias, b, ls.n3, ls.terms, ls.qbar_psf)
 
 
 def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, a: float,
-                armed: bool) -> tuple[LearnState, LearnTerms]:
+                armed: bool) -> tuple[LearnState, Vec3, Vec3, bool]:
     """L1, L4, L5 at this frame: ``residual`` is Eq. 7's omega_tilde, ``initial`` its first
-    term exp(-lam t) |omega_tilde(0)|, ``noise`` N1-N2's term."""
+    term exp(-lam t) |omega_tilde(0)|, ``noise`` N1-N2's term. Returns the next state, L5's
+    residual (omega_tilde - bias) and threshold (lfilt + Z + lz), and whether it is
+    exceeded."""
     fo, bias, lz, lf = ls.filt_o, ls.bias, ls.lz, ls.lfilt
     z = (initial[0] + fo[0] + noise[0], initial[1] + fo[1] + noise[1],
          initial[2] + fo[2] + noise[2])
@@ -112,9 +118,8 @@ def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, a: f
     bias_next = (bias[0] + a * r[0], bias[1] + a * r[1], bias[2] + a * r[2])
     lz_next = (lz[0] + a * (z[0] - lz[0]), lz[1] + a * (z[1] - lz[1]),
                lz[2] + a * (z[2] - lz[2]))
-    ls = tuple.__new__(LearnState, (fo, lf, lz_next, bias_next, ls.b, ls.n3, ls.terms,
-                                    ls.qbar_psf))
-    return ls, tuple.__new__(LearnTerms, (r, thr, exceeded))
+    return (LearnState(fo, lf, lz_next, bias_next, ls.b, ls.n3, ls.terms, ls.qbar_psf), r,
+            thr, exceeded)
 
 
 def model_change(d_spread: Vec3, d_qbar_psf: float, inc: Vec3, B: Sequence[Sequence[float]],
@@ -143,9 +148,9 @@ def learn_frame(ls: LearnState | None, a: float, u5: Vec3, n3: Vec3, dx: Vec3,
         return LearnState(z, z, z, z, u5, n3, terms, qbar_psf)
     g = 1.0 - a
     b = ls.b
-    return tuple.__new__(LearnState, (ls.filt_o, ls.lfilt, ls.lz, ls.bias,
-                                      (g * b[0] + dx[0], g * b[1] + dx[1], g * b[2] + dx[2]),
-                                      n3, terms, qbar_psf))
+    return LearnState(ls.filt_o, ls.lfilt, ls.lz, ls.bias,
+                      (g * b[0] + dx[0], g * b[1] + dx[1], g * b[2] + dx[2]), n3, terms,
+                      qbar_psf)
 
 
 def initial_term(lam: Vec3, elapsed_s: float, r0: Vec3) -> Vec3:

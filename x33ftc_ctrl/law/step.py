@@ -92,6 +92,7 @@ from x33ftc_ctrl.law.fdi import (
 )
 from x33ftc_ctrl.law.fdo import (
     FdoState,
+    FdoTerms,
     fdo_check,
     fdo_init,
     fdo_propagate,
@@ -617,15 +618,15 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     fdo_state, fdo_terms = fdo_check(fdo_state, omega, t_s, p.lam, p.arm_s, noise)
     l_res = l_thr = _ZERO
     if learn is not None:  # L1, L4, L5
-        learn, lt = learn_check(
+        learn, l_res, l_thr, l_exc = learn_check(
             learn, fdo_terms.residual,
             initial_term(p.lam, t_s - fdo_state.t0_s, fdo_state.residual0), noise,
             p.learn_a, t_s > p.arm_s)
-        l_res, l_thr = lt.residual, lt.threshold
-        if lt.exceeded:
+        if l_exc:
             if fdo_state.td_s is None:
                 fdo_state = fdo_state._replace(td_s=t_s)
-            fdo_terms = fdo_terms._replace(exceeded=True, alarm=True)
+            fdo_terms = tuple.__new__(FdoTerms, (fdo_terms.residual, fdo_terms.threshold,
+                                                 True, True))
     if p.monitor:  # A5: the measured positions against the actuator model's
         pos = m.surface_pos_deg
         if len(pos) != len(delta_prev):

@@ -369,34 +369,45 @@ class BasicMomentModel:
         omega_rad_s: tuple[float, float, float],
         vt_fps: float,
     ) -> tuple[float, ...]:
-        """Each term times its weight, signed, in the order of :meth:`spread`'s sum: L2 of
-        x33ftc_ctrl.law.fdo (:meth:`spread` is :meth:`spread_of` these)."""
+        """Each term times its weight, signed, in the order of :meth:`spread`'s sum, for L2 of
+        x33ftc_ctrl.law.learning (:meth:`spread` is :meth:`spread_of` these)."""
+        if not self._short:  # the general loop's products, one term at a time
+            env = (qbar_psf, mach, aoa_rad, aoa_rad * _DEG_PER_RAD, beta_rad,
+                   beta_rad * _DEG_PER_RAD, self._span / (2.0 * vt_fps),
+                   self._chord / (2.0 * vt_fps), omega_rad_s[0], omega_rad_s[1],
+                   omega_rad_s[2])
+            out: list[float] = []
+            for (_, const, idx, tab, ri, cj), wt in zip(self._terms, self._weights,
+                                                         strict=True):
+                v = const
+                for k in idx:
+                    v *= env[k]
+                if tab is not None:
+                    v *= tab.at(env[ri], env[cj] if cj >= 0 else 0.0)
+                out.append(wt * v)
+            return tuple(out)
         ad, bd = aoa_rad * _DEG_PER_RAD, beta_rad * _DEG_PER_RAD
         bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
         p, q, r = omega_rad_s
-        env = (qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-        out: list[float] = []
+        fast: list[float] = []
         for t in self._fast:
             v = t.const
-            if t.n > 3:  # past the fast path's three variables: the general loop's product
-                for k in self._terms[len(out)][2]:
-                    v *= env[k]
-            else:
-                if t.n > 0:
-                    v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
-                                   p, q, r)
-                if t.n > 1:
-                    v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
-                                   p, q, r)
-                if t.n > 2:
-                    v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci,
-                                   p, q, r)
+            n = t.n
+            if n > 0:
+                v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            if n > 1:
+                v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+            if n > 2:
+                v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             tab = t.table
             if tab is not None:
+                x = _variable(t.row, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
                 tc = t.col
-                v *= tab.at(env[t.row], env[tc] if tc >= 0 else 0.0)
-            out.append(t.weight * v)
-        return tuple(out)
+                y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
+                     if tc >= 0 else 0.0)
+                v *= tab.at(x, y)
+            fast.append(t.weight * v)
+        return tuple(fast)
 
     def spread_of(self, terms: tuple[float, ...]) -> tuple[float, float, float]:
         """U1 from :meth:`weighted_terms`: the sum of their sizes per axis."""
