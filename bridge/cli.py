@@ -89,7 +89,8 @@ def _experiment(args: argparse.Namespace) -> int:
         from bridge.experiments.margin import delay_margin
         from bridge.experiments.margin import table as margin_table
 
-        print(margin_table(delay_margin(cfg, Path(args.out), args.duration, args.sensors)))
+        print(margin_table(delay_margin(cfg, Path(args.out), args.duration, args.sensors,
+                                        fault=args.fault)))
         return 0
     if args.name == "faults":
         from bridge.experiments.fault_sweep import run_fault_experiment, table
@@ -212,6 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-actuator-limits", action="store_true",
                    help="rigid plant without position/rate limits (the paper's model)")
     p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--fault", action="store_true",
+                   help="delay-margin: fly the paper's fault (rft 50 %% at 10 s) in each case")
     p.set_defaults(func=_experiment)
     p = sub.add_parser("run", help="SITL: bridge and controller as two processes over UDP")
     p.add_argument("--scenario", default="paper-fault-ftc",

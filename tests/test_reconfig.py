@@ -16,7 +16,7 @@ from bridge.scenarios import load_scenario
 from bridge.sitl.orchestrator import resolve_config, run
 from tests.test_sitl import _csv
 from x33ftc_ctrl.data.aircraft import load_vehicle
-from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.data.config import Config
 from x33ftc_ctrl.law.controller import Controller
 from x33ftc_ctrl.law.reallocation import allocate_reconfigured
 
@@ -98,8 +98,29 @@ def test_estimates_that_are_not_finite_never_reach_the_allocation() -> None:
     assert s_good.refused == 3
     _, _, refused = allocate_reconfigured(p, s, act, B, u, 2, math.nan, 0.0, prev)
     assert good.delta_deg == refused.delta_deg  # refused = no shift
-    with pytest.raises(ConfigError, match=r"reconfigure.*needs.*wls"):
-        Config().with_overrides(controller={"reconfigure": True})
+
+
+def test_reconfiguring_on_the_pseudo_inverse_allocates_as_delta_n_until_it_holds() -> None:
+    """``reconfigure`` with the default allocation: every command before the isolation is
+    delta_N's (with isolation on), bit for bit; from it the surface is held and the rest
+    allocated by WLS, as the reconfiguring controller on WLS does."""
+    fault = Fault("rft", "floating", 10.0)
+    pinv = _fly(fault, Config().with_overrides(controller={"reconfigure": True},
+                                               ftc={"enabled": False}))
+    ref = _fly(fault, Config().with_overrides(ftc={"enabled": False}, **ISOLATE))
+    on = pinv.col("reconfigured") > 0.5
+    first = int(np.argmax(on))
+    assert on.any() and not on[:first].any() and pinv.col("t_s")[first] > 10.0
+    cmds = [f"{n}_cmd_deg" for n in NAMES]
+    before = np.stack([pinv.col(c)[:first] for c in cmds])
+    assert np.array_equal(before, np.stack([ref.col(c)[:first] for c in cmds]))
+    assert not np.array_equal(np.stack([pinv.col(c)[first:] for c in cmds]),
+                              np.stack([ref.col(c)[first:] for c in cmds]))
+    wls = _fly(fault, Config().with_overrides(**RECONF))
+    assert max(pinv.summary["rms_error_deg_after_fault"]) < 0.5 * max(
+        ref.summary["rms_error_deg_after_fault"])
+    assert NAMES[int(pinv.col("fdi_isolated")[-1])] == "rft" == NAMES[
+        int(wls.col("fdi_isolated")[-1])]
 
 
 def test_the_reconfiguring_controller_over_mavlink_equals_the_in_process_run(

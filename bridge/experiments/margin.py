@@ -1,14 +1,16 @@
 """``x33-sitl experiment delay-margin``: the largest link delay each controller holds.
 
-For each controller (delta_N, the paper's delta_F, the reconfiguring one) the healthy
-paper case (30 s, the paper's disturbance, the reentry condition, ideal sensors unless
-``--sensors``) is flown in process through the link model of :mod:`bridge.flight.link`
-with the same delay each way, d whole frames, no jitter or loss. The run holds at d when
-the true attitude stays within ``max_error_deg`` (1 deg) of the command on every axis
-after ``settle_s`` (5 s) and nothing diverges. The margin is the largest d that holds,
-found by bisection between 0 and ``max_frames`` (each d's run is deterministic, and the
-error grows with d over the range searched; the table lists every d flown, so a
-non-monotone case would show). Written to ``margin.json`` and printed.
+For each controller (delta_N, the paper's delta_F, the reconfiguring one with WLS from
+the start and with the pseudo-inverse until it holds a surface) the healthy paper case
+(30 s, the paper's disturbance, the reentry condition, ideal sensors unless ``--sensors``;
+with ``--fault`` the paper's fault, the right body flap losing 50 % at 10 s) is flown in
+process through the link model of :mod:`bridge.flight.link` with the same delay each way,
+d whole frames, no jitter or loss. The run holds at d when the true attitude stays within
+``max_error_deg`` (1 deg) of the command on every axis after ``settle_s`` (5 s) and
+nothing diverges. The margin is the largest d that holds, found by bisection between 0
+and ``max_frames`` (each d's run is deterministic, and the error grows with d over the
+range searched; the table lists every d flown, so a non-monotone case would show).
+Written to ``margin.json`` and printed.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from bridge.files import write_json
 from bridge.flight.link import LinkSpec
 from bridge.flight.record import Flight, Sensors
 from bridge.flight.run_metrics import RunMetrics
+from bridge.flight.spec import PAPER_FAULT
 from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.data.config import Config
 from x33ftc_ctrl.law.controller import NonFiniteMeasurementError
@@ -30,16 +33,20 @@ CONTROLLERS: dict[str, tuple[dict[str, dict[str, Any]], bool]] = {
     "delta_N": ({}, False),
     "delta_F": ({}, True),
     "reconfiguring": ({"controller": {"reconfigure": True, "allocation": "wls"}}, True),
+    "reconfiguring_pinv": ({"controller": {"reconfigure": True}}, True),
 }
+"""``reconfiguring``: WLS from the first frame; ``reconfiguring_pinv``: the pseudo-inverse
+until a surface is held, then WLS (``controller.reconfigure`` with the default allocation)."""
 
 
 def worst_error(cfg: Config, ftc: bool, frames: int, duration_s: float, sensors: str,
-                settle_s: float = 5.0) -> tuple[float, float | None]:
+                settle_s: float = 5.0, fault: bool = False) -> tuple[float, float | None]:
     """The largest true |error| after ``settle_s`` [deg] (inf on divergence), and the
-    alarm time, for a delay of ``frames`` each way."""
+    alarm time, for a delay of ``frames`` each way; ``fault``: with the paper's fault."""
     vehicle = load_vehicle()
     spec = Flight(duration_s=duration_s, sensors=Sensors(sensors),
-                  link=LinkSpec(down_frames=frames, up_frames=frames))
+                  link=LinkSpec(down_frames=frames, up_frames=frames),
+                  faults=(PAPER_FAULT,) if fault else ())
     ccfg, ctrl, plant, inj = build_case(cfg, spec, vehicle, ftc)
     m = RunMetrics(0.0, ccfg.fdo.arm_time_s, settle_s, 1.0, 90.0, vehicle.surface_names,
                    truth=True)
@@ -54,10 +61,12 @@ def worst_error(cfg: Config, ftc: bool, frames: int, duration_s: float, sensors:
 
 
 def delay_margin(base: Config, out: Path, duration_s: float = 30.0, sensors: str = "ideal",
-                 max_frames: int = 64, max_error_deg: float = 1.0) -> dict[str, Any]:
+                 max_frames: int = 64, max_error_deg: float = 1.0, fault: bool = False
+                 ) -> dict[str, Any]:
     rate = base.controller.rate_hz
     result: dict[str, Any] = {"rate_hz": rate, "duration_s": duration_s, "sensors": sensors,
-                              "max_error_deg": max_error_deg, "controllers": {}}
+                              "max_error_deg": max_error_deg, "fault": fault,
+                              "controllers": {}}
     for name, (over, ftc) in CONTROLLERS.items():
         cfg = base.with_overrides(**over)
         flown: dict[int, tuple[float, float | None]] = {}
@@ -65,7 +74,7 @@ def delay_margin(base: Config, out: Path, duration_s: float = 30.0, sensors: str
         def holds(d: int, cfg: Config = cfg, ftc: bool = ftc,
                   flown: dict[int, tuple[float, float | None]] = flown) -> bool:
             if d not in flown:
-                flown[d] = worst_error(cfg, ftc, d, duration_s, sensors)
+                flown[d] = worst_error(cfg, ftc, d, duration_s, sensors, fault=fault)
             return flown[d][0] <= max_error_deg
 
         lo, hi = 0, max_frames
@@ -94,7 +103,8 @@ def delay_margin(base: Config, out: Path, duration_s: float = 30.0, sensors: str
 
 
 def table(result: dict[str, Any]) -> str:
-    lines = [f"delay margin, healthy paper case, {result['sensors']} sensors, the same delay"
+    case = "the paper's fault" if result.get("fault") else "healthy paper case"
+    lines = [f"delay margin, {case}, {result['sensors']} sensors, the same delay"
              f" each way (error within {result['max_error_deg']:g} deg after 5 s):"]
     for name, c in result["controllers"].items():
         flown = ", ".join(

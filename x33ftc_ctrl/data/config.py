@@ -119,9 +119,13 @@ class ControllerParams:
     reconfigure: bool = False
     """The reconfiguring controller (beyond the paper): once fault isolation
     (x33ftc_ctrl.law.fdi) names one surface, its command is held where it was, the fault torque
-    the isolation estimates there counts as known, and the 'wls' allocation (required)
-    spreads the rest over the other surfaces. The paper's delta_C can be combined
-    ([ftc] enabled)."""
+    the isolation estimates there counts as known, and the WLS allocation spreads the rest
+    over the other surfaces. With ``allocation = "wls"`` it allocates by WLS from the first
+    frame; with 'pseudo-inverse' it allocates as delta_N does until it holds a surface (or
+    probes a set), then by WLS: under a link delay the WLS, which keeps the torque where
+    clipping would give some up, holds 72 ms where the pseudo-inverse holds 84
+    (``x33-sitl experiment delay-margin``). The paper's delta_C can be combined ([ftc]
+    enabled)."""
     nominal_aero: bool = True
     """Include the clean-configuration aerodynamic moment of aircraft/x33 in the model
     (Eq. 2 becomes J w_dot = -w x J w + M_aero(x) + B delta + eta). The paper has no such
@@ -354,10 +358,6 @@ def validate(cfg: Config) -> None:
         raise ConfigError(
             f"`controller.switching` must be 'boundary_layer' or 'sign', got {c.switching!r}"
         )
-    if c.reconfigure and c.allocation != "wls":
-        raise ConfigError("`controller.reconfigure` needs `controller.allocation = \"wls\"`"
-                          " (the held surface and the known fault torque are constraints of"
-                          f" the WLS allocation), got {c.allocation!r}")
     if c.allocation not in ("pseudo-inverse", "wls"):
         raise ConfigError(
             f"`controller.allocation` must be 'pseudo-inverse' or 'wls', got {c.allocation!r}")
