@@ -32,11 +32,15 @@ from x33ftc_ctrl.law.kinematics import KinematicsSingularError
 CONTROLLERS: dict[str, tuple[dict[str, dict[str, Any]], bool]] = {
     "delta_N": ({}, False),
     "delta_F": ({}, True),
-    "reconfiguring": ({"controller": {"reconfigure": True, "allocation": "wls"}}, True),
-    "reconfiguring_pinv": ({"controller": {"reconfigure": True}}, True),
+    "reconfiguring": ({"controller": {"reconfigure": True, "allocation": "wls"},
+                       "ftc": {"enabled": False}}, False),
+    "reconfiguring_pinv": ({"controller": {"reconfigure": True}, "ftc": {"enabled": False}},
+                           False),
 }
 """``reconfiguring``: WLS from the first frame; ``reconfiguring_pinv``: the pseudo-inverse
-until a surface is held, then WLS (``controller.reconfigure`` with the default allocation)."""
+until a surface is held, then WLS (``controller.reconfigure`` with the default allocation).
+Both without the paper's compensation, as the faults experiment and the campaigns fly the
+reconfiguring controller (with it, after the paper's fault, it held 17 frames)."""
 
 
 def worst_error(cfg: Config, ftc: bool, frames: int, duration_s: float, sensors: str,
