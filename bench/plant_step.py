@@ -4,7 +4,10 @@ Prints a few human-readable lines, then one JSON object on the last line
 (key ``plant_step_us_median``; target <= 20 us here). ``sensors_over_none_<profile>``:
 JSBSim's step with each sensor profile over the same aircraft with an empty sensor system
 (a copy of aircraft/x33 in a temporary folder), the median of paired ratios in the same run
-(target <= 1.10).
+(target <= 1.10). ``dispersed_over_nominal``: JSBSim's step on a plant dispersed at the
+documented 1x (one draw) over the nominal plant's, the median of paired ratios in the same
+run (target <= 1.05); ``nominal_over_nominal`` is the control, the nominal plant against a
+second one.
 """
 
 from __future__ import annotations
@@ -56,6 +59,28 @@ def sensor_costs(rounds: int = 80, steps: int = 250) -> dict[str, float]:
     return out
 
 
+def dispersion_cost(rounds: int = 80, steps: int = 250) -> dict[str, float]:
+    """The median over ``rounds`` of a paired ratio: ``steps`` JSBSim steps of a plant
+    dispersed at 1x over the same steps, just before, of the nominal plant; and the
+    nominal plant over a second nominal one (the control)."""
+    from bridge.flight.dispersion import draw
+
+    nominal, other = JSBSimPlant(), JSBSimPlant()
+    dispersed = JSBSimPlant(dispersion=draw(1.0, 7))
+    ratios: dict[str, list[float]] = {"dispersed_over_nominal": [],
+                                      "nominal_over_nominal": []}
+    for _ in range(rounds):
+        for key, p in (("dispersed_over_nominal", dispersed),
+                       ("nominal_over_nominal", other)):
+            t0 = time.perf_counter()
+            nominal.step(steps)
+            t1 = time.perf_counter()
+            p.step(steps)
+            t2 = time.perf_counter()
+            ratios[key].append((t2 - t1) / (t1 - t0))
+    return {k: round(statistics.median(v), 3) for k, v in ratios.items()}
+
+
 def main(batches: int = 30, steps_per_batch: int = 1000) -> dict[str, float]:
     cal = calibration_us()
     plant = JSBSimPlant(physics_hz=1000.0)
@@ -84,9 +109,12 @@ def main(batches: int = 30, steps_per_batch: int = 1000) -> dict[str, float]:
     }
     result["plant_step_over_calibration"] = round(result["plant_step_us_median"] / cal, 3)
     result.update(sensor_costs())
+    result.update(dispersion_cost())
     print("sensor profiles, JSBSim step over the empty sensor system's: " + ", ".join(
         f"{k.removeprefix('sensors_over_none_')} {v}" for k, v in result.items()
         if k.startswith("sensors_over_none_")))
+    print(f"a plant dispersed at 1x over the nominal: {result['dispersed_over_nominal']}"
+          f" (the nominal over itself: {result['nominal_over_nominal']})")
     print(f"physics step + command write + state read: {result['plant_step_us_median']} us"
           f" (JSBSim run alone {result['jsbsim_run_only_us_median']} us)")
     print(json.dumps(result))
