@@ -234,6 +234,7 @@ class ControllerParams:
     eps_b: tuple[float, ...]
     """U2: each surface's relative spread."""
     abs_jinv: Mat3
+    """|J^-1| (U5, N3, L2)."""
     jdj: Mat3
     """U4: |J^-1| dJ."""
     shaped: bool
@@ -250,8 +251,6 @@ class ControllerParams:
     """N3: sqrt(3) k sigma_v [m/s], divided by the speed for its share of d_ang."""
     nav_q: float
     """N3: e_q = k sigma_q."""
-    nav_jinv: Mat3
-    """|J^-1|, for N3."""
     learn: bool
     """L1-L5: the observer learns the model error, and a second test takes the rest."""
     learn_a: float
@@ -444,7 +443,6 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
         nav=nav_a > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_a=nav_a, nav_b=nav_b,
         nav_vel=nav_vel, nav_q=nav_q,
-        nav_jinv=as_mat3([[abs(x) for x in row] for row in Jinv]),
         learn=f.uncertainty == "documented" and f.learn_s > 0.0,
         learn_a=period / f.learn_s if f.learn_s > 0.0 else 0.0,
     )
@@ -452,13 +450,15 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
 
 def _uncertainty(vehicle: Vehicle, M_aero: BasicMomentModel, Jinv: Mat3, scale: float
                  ) -> tuple[BasicMomentModel, Vec3, tuple[float, ...], Mat3, Mat3]:
-    """U1-U4's constants at ``scale`` times aircraft/x33's documented spreads; at scale 0
-    (the bound off) zeros, and the vehicle's own moment model in U1's place, unused."""
+    """U1-U4's constants at ``scale`` times aircraft/x33's documented spreads, and |J^-1|
+    (N3 takes it too); at scale 0 (the bound off) zeros, and the vehicle's own moment model
+    in U1's place, unused."""
     from x33ftc_ctrl.data.uncertainty import spreads
 
+    a = [[abs(x) for x in row] for row in Jinv]
     if scale == 0.0:
         zero = as_mat3([[0.0] * 3] * 3)
-        return (M_aero, _ZERO, (0.0,) * len(vehicle.surfaces), zero, zero)
+        return (M_aero, _ZERO, (0.0,) * len(vehicle.surfaces), as_mat3(a), zero)
 
     e = {k: scale * v for k, v in spreads(vehicle.root).items()}
     S, b, c = vehicle.wing_area_ft2, vehicle.span_ft, vehicle.chord_ft
@@ -467,9 +467,8 @@ def _uncertainty(vehicle: Vehicle, M_aero: BasicMomentModel, Jinv: Mat3, scale: 
            S * b * e.get("dispersion/cn-increment", 0.0))
     eps_b = tuple(e.get(f"dispersion/{s.name}-factor", 0.0) for s in vehicle.surfaces)
     J = vehicle.inertia_slugft2
-    dj = [e.get(f"dispersion/i{a}{a}-delta-slugft2", 0.0) * float(J[i][i])
-          for i, a in enumerate("xyz")]
-    a = [[abs(x) for x in row] for row in Jinv]
+    dj = [e.get(f"dispersion/i{ax}{ax}-delta-slugft2", 0.0) * float(J[i][i])
+          for i, ax in enumerate("xyz")]
     jdj = as_mat3([[a[i][k] * dj[k] for k in range(3)] for i in range(3)])
     return (BasicMomentModel(vehicle, weights=e), inc, eps_b, as_mat3(a), jdj)
 
@@ -732,10 +731,10 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                 Ma.at(qbar_psf, m.mach, aoa - da, beta, omega, vt_fps),
                 Ma.at(qbar_psf, m.mach, aoa, beta + da, omega, vt_fps),
                 Ma.at(qbar_psf, m.mach, aoa, beta - da, omega, vt_fps), tau_model, p.nav_q,
-                p.nav_jinv)
+                p.abs_jinv)
         else:  # no moment model: only q-bar's share of B delta
             n3 = navigation_bound(_ZERO, _ZERO, _ZERO, _ZERO, _ZERO, tau_model, p.nav_q,
-                                  p.nav_jinv)
+                                  p.abs_jinv)
         u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
     if p.learn:  # L2 at this frame's state, for the next frame's L3
         dx = _ZERO
