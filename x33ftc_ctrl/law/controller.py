@@ -25,16 +25,14 @@ from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.data.config import Config, ConfigError
 from x33ftc_ctrl.data.profile import ProfileError, check_tables
 from x33ftc_ctrl.law.command import command_override
+from x33ftc_ctrl.law.params import ControllerParams, controller_models, controller_params
 from x33ftc_ctrl.law.step import (
     ControllerError,
-    ControllerParams,
     ControllerState,
     Measurement,
     NonFiniteMeasurementError,
     attitude,
     controller_init,
-    controller_models,
-    controller_params,
     controller_step,
     with_command,
 )

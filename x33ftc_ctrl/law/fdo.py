@@ -107,8 +107,12 @@ coefficient, e_J,i on each principal inertia):
          uncertain nonlinear systems do (Zhang, Polycarpou, Parisini): the healthy residual
          of any plant within the documented set stays below the threshold.
 The density is not in it: the observer uses the measured dynamic pressure. A wind is not
-either: it turns the air-relative angles the controller measures by W/V (0.7 deg for
-30 m/s at 2,500 m/s), and the moment that moves is inside U1 and U3 at these slopes.
+either. On ideal sensors the angles are air-relative, so it moves nothing the model reads;
+on a navigation solution they come from the inertial velocity and are off the
+air-relative ones by up to W/V (0.8 deg for the documented 42 m/s at 3,000 m/s), which no
+term here bounds: it was measured, not bounded (campaign dispersed-navigation: 200
+healthy and 100 faulty runs on the navigation INS in the documented wind, no alarm before
+a fault). Bounding it would add W/V to N3's angle, 16 times navigation's own.
 
 """
 

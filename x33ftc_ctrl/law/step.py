@@ -43,9 +43,9 @@ move.) ``"own"`` takes the controller's own command as applied, as before.
 
 The observer, filter and adaptation are advanced over the time since the previous frame
 with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
-gives the order in words). :class:`ControllerParams` is what the configuration and the
-vehicle fix for a run, :class:`ControllerState` everything one frame hands the next; time
-is passed in, never read; the same inputs give the same outputs.
+gives the order in words). :class:`ControllerParams` (x33ftc_ctrl.law.params) is what the
+configuration and the vehicle fix for a run, :class:`ControllerState` everything one frame
+hands the next; time is passed in, never read; the same inputs give the same outputs.
 
 The parameters are frozen dataclasses and the two state records (this one and the
 reallocation's) final classes never changed once built, where the law's smaller records are
@@ -59,33 +59,25 @@ for the reconfiguring controller, what building one record a frame costs.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Final, NamedTuple, final
 
-from x33ftc_ctrl.data.config import Config
 from x33ftc_ctrl.law.actuator import (
-    ActuatorParams,
     ActuatorState,
     actuator_init,
-    actuator_params,
     actuator_step,
     position_error,
 )
 from x33ftc_ctrl.law.allocation import Allocation, BMatrix, allocate, torque
 from x33ftc_ctrl.law.command import (
     CommandState,
-    ProfileParams,
     command_init,
     command_step,
 )
-from x33ftc_ctrl.law.dsc import DscParams, DscState, dsc_init, dsc_step
+from x33ftc_ctrl.law.dsc import DscState, dsc_init, dsc_step
 from x33ftc_ctrl.law.fdi import (
     ISOLATED_AMBIGUOUS,
-    FdiParams,
     FdiState,
-    FdiTerms,
     fdi_baseline,
-    fdi_idle,
     fdi_init,
     fdi_step,
     torque_residual,
@@ -96,15 +88,11 @@ from x33ftc_ctrl.law.fdo import (
     fdo_check,
     fdo_init,
     fdo_propagate,
-    lag_times,
     navigation_bound,
-    noise_term,
-    threshold_bound,
     uncertainty_bound,
 )
-from x33ftc_ctrl.law.forces import ForceModel
 from x33ftc_ctrl.law.ftc import compensation_torque
-from x33ftc_ctrl.law.kinematics import Kinematics, Quat, quat_to_euler, reentry_attitude
+from x33ftc_ctrl.law.kinematics import Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.law.learning import (
     LearnState,
     initial_term,
@@ -113,9 +101,11 @@ from x33ftc_ctrl.law.learning import (
     learn_propagate,
     model_change,
 )
-from x33ftc_ctrl.law.path import PathParams, path_params, path_rates
+from x33ftc_ctrl.law.params import (
+    ControllerParams,
+)
+from x33ftc_ctrl.law.path import path_rates
 from x33ftc_ctrl.law.reallocation import (
-    ReallocParams,
     ReallocState,
     allocate_probing,
     allocate_reconfigured,
@@ -125,20 +115,16 @@ from x33ftc_ctrl.law.reallocation import (
     with_position_fault,
 )
 from x33ftc_ctrl.law.shaping import (
-    ShapingParams,
     ShapingState,
     shaping_init,
-    shaping_params,
     shaping_step,
 )
 from x33ftc_ctrl.law.steplog import StepLog, surface_bits
-from x33ftc_ctrl.law.vec import Mat3, Vec3, add, as_mat3, cross, finite, inv3, matvec, sub
-from x33ftc_ctrl.law.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
+from x33ftc_ctrl.law.vec import Vec3, add, cross, finite, matvec, sub
 
 _PA_TO_PSF: Final = 0.3048**2 / 4.4482216152605
 _M_TO_FT: Final = 1.0 / 0.3048
 _LBF_TO_N: Final = 4.4482216152605
-_LB_TO_KG: Final = 0.45359237
 _DEG: Final = 180.0 / math.pi
 _ZERO: Final[Vec3] = (0.0, 0.0, 0.0)
 _GAP_FRAMES: Final = 256
@@ -177,84 +163,6 @@ class ControllerError(ValueError):
 
 class NonFiniteMeasurementError(ControllerError):
     """A measurement with a NaN or infinite value (a diverged or broken plant)."""
-
-
-@final
-@dataclass(frozen=True)
-class ControllerParams:
-    """What the configuration and the vehicle fix for a run (:func:`controller_params`)."""
-
-    period: float
-    J: Mat3
-    Jinv: Mat3
-    B: EffectivenessLookup
-    M_aero: BasicMomentModel
-    F_aero: ForceModel
-    pp: PathParams
-    prof: ProfileParams
-    gamma_d: Vec3
-    """The reference attitude (``[reference]``); ground-station targets replace it."""
-    nominal_aero: bool
-    r2: bool
-    path: bool
-    dsc: DscParams
-    lam: Vec3
-    bound: Vec3
-    """|J^-1| eta_bar (Eq. 7), the threshold filter's input."""
-    noise: Vec3
-    """The sensor noise's share of the threshold (N1); zero on ``ideal``."""
-    tau: Vec3
-    """The gyros' lag times (N2); ``lagged`` when one is not zero."""
-    lagged: bool
-    arm_s: float
-    monitor: bool
-    pos_tol: float
-    act: ActuatorParams
-    model_actuators: bool
-    isolate: bool
-    fdi: FdiParams
-    fdi_idle: FdiTerms
-    lp_s: float
-    lp_on: bool
-    ftc_on: bool
-    lambda_ftc: float
-    sigma_bar: float
-    rho2: float
-    wls: bool
-    reconfigure: bool
-    realloc: ReallocParams
-    follow_applied: bool
-    """R1: the observer's model follows the command the plant reports it applied."""
-    uncertain: bool
-    """U1-U5: the threshold also bounds the documented model uncertainty."""
-    M_spread: BasicMomentModel
-    """U1: the basic moment's terms weighted by their relative spreads."""
-    inc: Vec3
-    """U3: S l_i dC_i per axis [ft^3], to multiply by q-bar."""
-    eps_b: tuple[float, ...]
-    """U2: each surface's relative spread."""
-    abs_jinv: Mat3
-    """|J^-1| (U5, N3, L2)."""
-    jdj: Mat3
-    """U4: |J^-1| dJ."""
-    shaped: bool
-    """S1: the demanded torque is shaped (a noisy profile, a corner set)."""
-    shaping: ShapingParams
-    nav: bool
-    """N3: the threshold also bounds the navigation and air-data errors (a profile with a
-    navigation solution, ``fdo.noise = "bound"``)."""
-    nav_a: float
-    """N3: e_phi^2 + e_theta^2 + e_psi^2 (e = k sigma_att + |b| per Euler angle) [rad^2]."""
-    nav_b: float
-    """N3: 2 e_phi e_psi [rad^2], times |sin theta| in the attitude's share of d_ang."""
-    nav_vel: float
-    """N3: sqrt(3) k sigma_v [m/s], divided by the speed for its share of d_ang."""
-    nav_q: float
-    """N3: e_q = k sigma_q."""
-    learn: bool
-    """L1-L5: the observer learns the model error, and a second test takes the rest."""
-    learn_a: float
-    """L1: a = dt / T_L."""
 
 
 STATE_FIELDS: Final = ("t_prev", "cmd", "dsc", "fdo", "omega_prev", "f_prev", "lag_in",
@@ -362,115 +270,6 @@ def with_command(s: ControllerState, cmd: CommandState | None, wls_active: tuple
                            s.reached_prev, s.fdi, s.tau0, s.B_prev, s.tau_prev, s.M_prev,
                            s.alloc, wls_active, s.pos_prev, s.u_prev, s.act_prev, s.lag_u,
                            s.shaping, s.learn)
-
-
-class ControllerModels(NamedTuple):
-    """The vehicle's per-frame tables, built once per vehicle (immutable)."""
-
-    B: EffectivenessLookup
-    M_aero: BasicMomentModel
-    F_aero: ForceModel
-
-
-def controller_models(vehicle: Vehicle) -> ControllerModels:
-    return ControllerModels(EffectivenessLookup(vehicle), BasicMomentModel(vehicle),
-                            ForceModel(vehicle))
-
-
-def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
-                      ) -> ControllerParams:
-    """The constants the step uses, from the configuration and the vehicle."""
-    c, f, fi, ft = config.controller, config.fdo, config.fdi, config.ftc
-    m = len(vehicle.surfaces)
-    J = as_mat3(vehicle.inertia_slugft2.tolist())
-    Jinv = inv3(J)
-    if c.limit_deflections:
-        lo = tuple(float(x) for x in vehicle.min_deg)
-        hi = tuple(float(x) for x in vehicle.max_deg)
-        wls_lo, wls_hi = lo, hi
-    else:  # the paper's unlimited model: bounds no allocation reaches
-        lo, hi = (-math.inf,) * m, (math.inf,) * m
-        wls_lo, wls_hi = (-1.0e9,) * m, (1.0e9,) * m
-    wu = (1.0 / J[0][0], 1.0 / J[1][1], 1.0 / J[2][2])
-    max_step = tuple(s.rate_limit_deg_s / c.rate_hz for s in vehicle.surfaces)
-    eb = c.eta_bar
-    floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
-    noise, tau = _ZERO, _ZERO
-    nav_a = nav_b = nav_vel = nav_q = 0.0
-    if f.noise != "paper" and f.sensors != "ideal":
-        from x33ftc_ctrl.data.sensorspec import load_navigation, load_profile
-
-        if f.noise == "bound":
-            ns = load_navigation(f.sensors, vehicle.root)
-            k = f.noise_sigmas
-            e = [k * ns.attitude_sigma_rad + abs(b) for b in ns.attitude_bias_rad]
-            nav_a, nav_b = e[0] ** 2 + e[1] ** 2 + e[2] ** 2, 2.0 * e[0] * e[2]
-            nav_vel, nav_q = math.sqrt(3.0) * k * ns.velocity_sigma_m_s, k * ns.qbar_sigma
-        g = load_profile(f.sensors, vehicle.root).gyros
-        noise = noise_term([x.sigma for x in g], [x.step for x in g],
-                           [x.drift_rate for x in g], f.lambda_obs, f.noise_sigmas)
-        tau = lag_times([x.lag_rad_s for x in g])
-    period = 1.0 / c.rate_hz
-    lp_s = fi.noise_filter_s if f.sensors != "ideal" else 0.0
-    un = _uncertainty(vehicle, models.M_aero, Jinv,
-                      f.uncertainty_scale if f.uncertainty == "documented" else 0.0)
-    return ControllerParams(
-        period=period, J=J, Jinv=Jinv, B=models.B, M_aero=models.M_aero,
-        F_aero=models.F_aero, pp=path_params(vehicle.mass_lb * _LB_TO_KG),
-        prof=config.command.params(), gamma_d=config.reference.gamma_d_rad(),
-        nominal_aero=c.nominal_aero,
-        r2=c.kinematics is Kinematics.R2 or c.kinematics is Kinematics.R2_PATH,
-        path=c.kinematics is Kinematics.R2_PATH,
-        dsc=DscParams(c.kinematics, c.virtual_control == "literal", c.switching == "sign",
-                      c.k1, c.k2, c.eps2, c.c1, c.rho1),
-        lam=f.lambda_obs, bound=threshold_bound(Jinv, eb, f.threshold == "abs_bound"),
-        noise=noise, tau=tau, lagged=tau != _ZERO, arm_s=f.arm_time_s,
-        monitor=f.position_monitor, pos_tol=f.position_tolerance_deg,
-        act=actuator_params(vehicle.surfaces, period, f.actuator_substeps),
-        model_actuators=f.actuators == "model", isolate=fi.enabled or c.reconfigure,
-        fdi=FdiParams(fi.baseline_s, fi.memory_s, fi.min_time_s, fi.fit_min, fi.ambiguity,
-                      fi.c_min_deg, fi.ridge, fi.collinear, fi.tie, fi.apart, fi.theta_min,
-                      floor, fi.near),
-        fdi_idle=fdi_idle(m), lp_s=lp_s, lp_on=lp_s > 0.0,
-        ftc_on=ft.enabled, lambda_ftc=ft.lambda_ftc, sigma_bar=ft.sigma_bar, rho2=c.rho2,
-        wls=c.allocation == "wls", reconfigure=c.reconfigure,
-        realloc=ReallocParams(lo, hi, c.limit_deflections, max_step, wls_lo, wls_hi,
-                              c.wls_gamma, wu, fi.probe_deg, fi.probe_s, fi.probe_hz),
-        follow_applied=f.applied == "reported",
-        uncertain=f.uncertainty == "documented", M_spread=un[0], inc=un[1], eps_b=un[2],
-        abs_jinv=un[3], jdj=un[4],
-        shaped=max(c.shaping_rad_s) > 0.0 and f.sensors != "ideal",
-        shaping=shaping_params(c.shaping_rad_s, c.shaping_zeta, period),
-        nav=nav_a > 0.0 or nav_vel > 0.0 or nav_q > 0.0, nav_a=nav_a, nav_b=nav_b,
-        nav_vel=nav_vel, nav_q=nav_q,
-        learn=f.uncertainty == "documented" and f.learn_s > 0.0,
-        learn_a=period / f.learn_s if f.learn_s > 0.0 else 0.0,
-    )
-
-
-def _uncertainty(vehicle: Vehicle, M_aero: BasicMomentModel, Jinv: Mat3, scale: float
-                 ) -> tuple[BasicMomentModel, Vec3, tuple[float, ...], Mat3, Mat3]:
-    """U1-U4's constants at ``scale`` times aircraft/x33's documented spreads, and |J^-1|
-    (N3 takes it too); at scale 0 (the bound off) zeros, and the vehicle's own moment model
-    in U1's place, unused."""
-    from x33ftc_ctrl.data.uncertainty import spreads
-
-    a = [[abs(x) for x in row] for row in Jinv]
-    if scale == 0.0:
-        zero = as_mat3([[0.0] * 3] * 3)
-        return (M_aero, _ZERO, (0.0,) * len(vehicle.surfaces), as_mat3(a), zero)
-
-    e = {k: scale * v for k, v in spreads(vehicle.root).items()}
-    S, b, c = vehicle.wing_area_ft2, vehicle.span_ft, vehicle.chord_ft
-    inc = (S * b * e.get("dispersion/cl-increment", 0.0),
-           S * c * e.get("dispersion/cm-increment", 0.0),
-           S * b * e.get("dispersion/cn-increment", 0.0))
-    eps_b = tuple(e.get(f"dispersion/{s.name}-factor", 0.0) for s in vehicle.surfaces)
-    J = vehicle.inertia_slugft2
-    dj = [e.get(f"dispersion/i{ax}{ax}-delta-slugft2", 0.0) * float(J[i][i])
-          for i, ax in enumerate("xyz")]
-    jdj = as_mat3([[a[i][k] * dj[k] for k in range(3)] for i in range(3)])
-    return (BasicMomentModel(vehicle, weights=e), inc, eps_b, as_mat3(a), jdj)
 
 
 def controller_init(m: int) -> ControllerState:
