@@ -380,3 +380,49 @@ def test_mavproxy_injects_a_gyro_bias_and_is_told_off_is_unsupported(tmp_path: P
         after = [d for d, t in zip(diff, ts, strict=True) if t >= t_inj + 1e-9]
         assert max(map(abs, before)) < 1e-4 and len(after) > 100
         assert np.allclose(after, 1.5, atol=1e-4), (ax, after[:5])
+
+
+def test_a_dispersed_plant_in_real_time_stays_quiet_under_ground_station_steps(
+        tmp_path: Path) -> None:
+    """A real-time healthy run on a plant dispersed at the documented 1x, the controller
+    under the documented bound with the model error learned (fdo.learn_s): REF_BANK_DEG and
+    REF_AOA_DEG steps from MAVProxy, each set once the vehicle's time has passed the last
+    one's echo by its hold; no FDO alarm, and the run says it flew the dispersed plant."""
+    cfg = tmp_path / "learned.toml"
+    cfg.write_text('[fdo]\nuncertainty = "documented"\nlearn_s = 2.0\n')
+    port = free_port()
+    mp = MavProxy(port, tmp_path / "mp")
+    run = _sitl(tmp_path / "run", port, 600.0,
+                ["--config", str(cfg), "--dispersion", "1:11"])
+    try:
+        assert mp.wait_for("Detected vehicle 1:1") is not None, mp.lines
+        assert mp.wait_for(f"Received {len(PARAMS)} parameters") is not None, mp.lines[-20:]
+        mp.send("set streamrate 20")
+        t_next = 6.0
+        for name, value, hold in [("REF_BANK_DEG", 5.0, 5.0), ("REF_AOA_DEG", 5.0, 5.0)]:
+            msgs = _wait_tlog(mp.tlog, lambda ms, t=t_next: _sim_s(ms) >= t, timeout=120)
+            assert _sim_s(msgs) >= t_next, "the vehicle's time did not advance"
+            wall = time.time()
+            mp.send(f"param set {name} {value}")
+
+            def echoed(ms: list[Any], n: str = name, v: float = value, w: float = wall) -> bool:
+                return any(m.get_type() == "PARAM_VALUE" and m.param_id == n
+                           and abs(m.param_value - v) < 1e-4 and m._timestamp >= w for m in ms)
+
+            msgs = _wait_tlog(mp.tlog, echoed, timeout=60)
+            assert echoed(msgs), f"{name} = {value} not echoed"
+            t_next = _sim_s(msgs) + hold
+        _wait_tlog(mp.tlog, lambda ms: _sim_s(ms) >= t_next, timeout=120)
+        run.send_signal(signal.SIGINT)
+        assert run.wait(timeout=120) == 130
+    finally:
+        run.kill() if run.poll() is None else None
+        mp.close()
+    assert not any("FDO: fault detected" in ln for ln in mp.lines), mp.lines
+    log = read_columns(tmp_path / "run" / "controller.csv")
+    assert not np.any(log["alarm"] > 0.5)
+    assert np.max(log["learned_threshold_y_rad_s"]) > 0.0  # the learned test ran
+    for axis in ("bank", "aoa"):  # both steps were flown
+        assert np.min(np.abs(log[f"{axis}_cmd_deg"] - 5.0)) < 0.05, axis
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert "dispersed" in json.dumps(summary), summary.get("loop")
