@@ -99,13 +99,13 @@ def test_bad_faults_are_named(tmp_path: Path, fault: dict, pattern: str) -> None
 def test_unknown_surface_and_scenario() -> None:
     with pytest.raises(InputError, match="unknown surface 'zz'"):
         FaultInjector([Fault("zz", "floating", 1.0)], ("rei", "lei"))
-    with pytest.raises(InputError, match="unknown scenario 'nope'; shipped: entry, paper-fault"):
+    with pytest.raises(InputError, match="unknown scenario 'nope'; shipped: dispersed-fault, entry,"):
         load_scenario("nope")
 
 
 def test_shipped_scenarios() -> None:
-    assert shipped_scenarios() == ["entry", "paper-fault-ftc", "paper-fault-normal",
-                                   "paper-healthy"]
+    assert shipped_scenarios() == ["dispersed-fault", "entry", "paper-fault-ftc",
+                                   "paper-fault-normal", "paper-healthy"]
     s, _ = load_scenario("paper-fault-ftc")
     assert s.controller == {"ftc": {"enabled": True}}
     assert s.faults == (Fault("rft", "loe", 10.0, magnitude=0.5),)

@@ -7,6 +7,7 @@ is detected while the healthy flight stays quiet."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -169,3 +170,16 @@ def test_learning_finds_the_papers_fault_the_documented_bound_hides() -> None:
     assert td is not None and 10.0 < td < 10.5, td
     td, peak = _fly(2.0, ())
     assert td is None and 0.0 < peak < 1.0, peak
+
+
+def test_the_dispersed_scenario_flies_over_mavlink_and_detects(tmp_path: Path) -> None:
+    """``x33-sitl run --scenario dispersed-fault`` (two processes, lockstep): the plant is
+    dispersed at 1x and says so, and the learned test detects the paper's fault."""
+    from bridge.sitl.orchestrator import run
+
+    rc, summary = run("dispersed-fault", "lockstep", tmp_path / "s", figures=False,
+                      quiet=True, timeout_s=600, extra_bridge=["--duration", "12"])
+    assert rc == 0
+    assert 10.0 < summary["detection_time_s"] < 10.5
+    assert summary["false_alarms_before_fault"] == 0
+    assert "dispersed" in summary["loop"]["plant"]
