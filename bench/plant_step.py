@@ -65,13 +65,11 @@ def dispersion_cost(rounds: int = 80, steps: int = 250) -> dict[str, float]:
     nominal plant over a second nominal one (the control)."""
     from bridge.flight.dispersion import draw
 
-    nominal, other = JSBSimPlant(), JSBSimPlant()
-    dispersed = JSBSimPlant(dispersion=draw(1.0, 7))
-    ratios: dict[str, list[float]] = {"dispersed_over_nominal": [],
-                                      "nominal_over_nominal": []}
-    for _ in range(rounds):
-        for key, p in (("dispersed_over_nominal", dispersed),
-                       ("nominal_over_nominal", other)):
+    pairs = {"dispersed_over_nominal": (JSBSimPlant(), JSBSimPlant(dispersion=draw(1.0, 7))),
+             "nominal_over_nominal": (JSBSimPlant(), JSBSimPlant())}
+    ratios: dict[str, list[float]] = {k: [] for k in pairs}
+    for _ in range(rounds):  # each pair's two plants fly the same steps
+        for key, (nominal, p) in pairs.items():
             t0 = time.perf_counter()
             nominal.step(steps)
             t1 = time.perf_counter()

@@ -99,7 +99,7 @@ def test_bad_faults_are_named(tmp_path: Path, fault: dict, pattern: str) -> None
 def test_unknown_surface_and_scenario() -> None:
     with pytest.raises(InputError, match="unknown surface 'zz'"):
         FaultInjector([Fault("zz", "floating", 1.0)], ("rei", "lei"))
-    with pytest.raises(InputError, match="unknown scenario 'nope'; shipped: dispersed-fault, entry,"):
+    with pytest.raises(InputError, match="unknown scenario 'nope'; shipped: dispersed-fault,"):
         load_scenario("nope")
 
 

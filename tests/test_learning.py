@@ -182,4 +182,25 @@ def test_the_dispersed_scenario_flies_over_mavlink_and_detects(tmp_path: Path) -
     assert rc == 0
     assert 10.0 < summary["detection_time_s"] < 10.5
     assert summary["false_alarms_before_fault"] == 0
-    assert "dispersed" in summary["loop"]["plant"]
+    assert summary["loop"]["plant"].startswith("a dispersed plant (scale 1, seed 1")
+
+
+def test_learning_over_a_lossy_link_stays_quiet() -> None:
+    """States lost on the link (30 %, so that gaps of several frames are common) on a plant
+    dispersed at 1x: the observer and L3 step each frame of a gap (R1), no alarm follows,
+    and the learned threshold stays positive throughout."""
+    from bridge.flight.link import LinkSpec
+
+    v = load_vehicle()
+    cfg = Config().with_overrides(ftc={"enabled": False},
+                                  fdo={"uncertainty": "documented", "learn_s": 2.0})
+    link = LinkSpec(loss_down=0.3, jitter_frames=1, seed=3)
+    flight = Flight(duration_s=12.0, dispersion=draw(1.0, 2), link=link)
+    _, ctrl, plant, inj = build_case(cfg, flight, v)
+    h = History("rft")
+    fly(ctrl, plant, inj, 3000, 4, [h], link=link)
+    t = [lg.t_s for lg in h.logs]
+    gaps = [b - a for a, b in zip(t, t[1:], strict=False)]
+    assert max(gaps) > 4 * 0.004  # the gap path was flown
+    assert ctrl.detection_time_s is None
+    assert all(min(lg.learned_threshold) > 0.0 for lg in h.logs if lg.t_s > 0.05)

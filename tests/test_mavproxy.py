@@ -425,4 +425,5 @@ def test_a_dispersed_plant_in_real_time_stays_quiet_under_ground_station_steps(
     for axis in ("bank", "aoa"):  # both steps were flown
         assert np.min(np.abs(log[f"{axis}_cmd_deg"] - 5.0)) < 0.05, axis
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert "dispersed" in json.dumps(summary), summary.get("loop")
+    assert summary["loop"]["plant"].startswith("a dispersed plant (scale 1, seed 11"), summary[
+        "loop"]

@@ -467,10 +467,11 @@ def test_the_delay_margin_finds_where_the_error_passes_one_degree(tmp_path: Path
     flown = {f["frames"]: f["max_error_deg"] for f in res["controllers"]["delta_N"]["flown"]}
     assert flown[m] <= 1.0 and (flown.get(m + 1) is None or flown[m + 1] > 1.0)
     assert json.loads((tmp_path / "margin.json").read_text())["controllers"]
-    # the reconfiguring controller on the pseudo-inverse flies delta_F until it holds a
-    # surface, so healthy it has delta_F's margin, error for error
+    # the reconfiguring controller on the pseudo-inverse flies delta_N until it holds a
+    # surface, so healthy it has delta_N's margin, error for error (delta_F's too: healthy
+    # it never engages)
     c = res["controllers"]
-    assert c["reconfiguring_pinv"]["flown"] == c["delta_F"]["flown"]
+    assert c["reconfiguring_pinv"]["flown"] == c["delta_N"]["flown"]
     # with the paper's fault (at 10 s; 12 s flown): the fault's error is in every case
     err0 = worst_error(cfg, False, 0, 12.0, "ideal", fault=True)[0]
     assert err0 > 3 * worst_error(cfg, False, 0, 12.0, "ideal")[0]

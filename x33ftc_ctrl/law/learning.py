@@ -41,13 +41,18 @@ have moved within about T_L of now, not the error itself: b_k falls from u_0 by
 (1 - a)^k while the condition holds still (at the paper's 10 s with T_L = 2 s, to
 exp(-5) = 0.7 % of it), and grows again as the moments move.
 
-What it costs: a fault is learned too. A step is seen whole for about T_L (the observer's
-1/lam = 0.2 s is far shorter) before L5's residual decays; a fault that grows over R >>
-T_L is seen at about T_L / R of its size by L5, and whole by Eq. 8's test, which still
-runs beside it. T_L = 2 s keeps 1 - 1/(lam T_L) = 90 % of a step's residual and forgets the
-start's error to 0.7 % by 10 s (docs/controller.md gives the probe that chose it).
-The changes are those of the model's own terms at the measured state, as U1's terms are;
-over a gap in the frames (R1) the learning steps once for the gap.
+What it costs: a fault is learned too. A step is seen by L5 at up to 78 % of its size in
+the residual (the peak of H[HP[step]] over the step's 1/lam, at lam = 5/s, T_L = 2 s, dt =
+4 ms: the observer's 1/lam = 0.2 s is short against T_L) before it decays over about T_L;
+a fault that grows over R >> T_L is seen at about T_L / R of its size by L5, and whole by
+Eq. 8's test, which still runs beside it. T_L = 2 s forgets the start's error to 0.7 % by
+the paper's 10 s (docs/controller.md gives the probe that chose it).
+The changes are those of the model's own terms at the measured state, as U1's terms are.
+The proof takes one frame time: over a gap in the frames (R1: n frames since the previous
+step) Eq. 7's filter without U5 and L3 step frame by frame as the observer does, with the
+latest b and N3, while L1, L2 and L4 step once for the gap; and a frame time that varies
+(real time) makes H vary where HP does not. Both are approximations the bound does not
+cover, as U5's planned deflection is one.
 """
 
 from __future__ import annotations

@@ -382,13 +382,18 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                 fdo_state = fdo_propagate(fdo_state, omega_prev, fk, p.lam, bound, h)
         else:
             fdo_state = fdo_propagate(fdo_prev, omega_prev, f_prev, p.lam, bound, dt)
-        if learn is not None:  # L3 and Eq. 7's filter without U5
+        if learn is not None:  # L3 and Eq. 7's filter without U5, as the observer steps
             bo, n3p, lam = p.bound, learn.n3, p.lam
             bo = (bo[0] + n3p[0], bo[1] + n3p[1], bo[2] + n3p[2])
             if p.lagged:
                 bo = (bo[0] + lam[0] * lag_in[0], bo[1] + lam[1] * lag_in[1],
                       bo[2] + lam[2] * lag_in[2])
-            learn = learn_propagate(learn, bo, lam, dt)
+            if len(fs) > 1:
+                h = dt / len(fs)
+                for _ in range(len(fs)):
+                    learn = learn_propagate(learn, bo, lam, h)
+            else:
+                learn = learn_propagate(learn, bo, lam, dt)
     x1 = attitude(p, m)
     u_, v_, w_ = v
     aoa = math.atan2(w_, u_)

@@ -371,43 +371,14 @@ class BasicMomentModel:
     ) -> tuple[float, ...]:
         """Each term times its weight, signed, in the order of :meth:`spread`'s sum, for L2 of
         x33ftc_ctrl.law.learning (:meth:`spread` is :meth:`spread_of` these)."""
-        if not self._short:  # the general loop's products, one term at a time
-            env = (qbar_psf, mach, aoa_rad, aoa_rad * _DEG_PER_RAD, beta_rad,
-                   beta_rad * _DEG_PER_RAD, self._span / (2.0 * vt_fps),
-                   self._chord / (2.0 * vt_fps), omega_rad_s[0], omega_rad_s[1],
-                   omega_rad_s[2])
-            out: list[float] = []
-            for (_, const, idx, tab, ri, cj), wt in zip(self._terms, self._weights,
-                                                         strict=True):
-                v = const
-                for k in idx:
-                    v *= env[k]
-                if tab is not None:
-                    v *= tab.at(env[ri], env[cj] if cj >= 0 else 0.0)
-                out.append(wt * v)
-            return tuple(out)
+        if not self._short:  # the general loop's products
+            vals = self._general_values(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
+            return tuple([wt * v for v, wt in zip(vals, self._weights, strict=True)])
         ad, bd = aoa_rad * _DEG_PER_RAD, beta_rad * _DEG_PER_RAD
         bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
         p, q, r = omega_rad_s
-        fast: list[float] = []
-        for t in self._fast:
-            v = t.const
-            n = t.n
-            if n > 0:
-                v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 1:
-                v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 2:
-                v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            tab = t.table
-            if tab is not None:
-                x = _variable(t.row, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                tc = t.col
-                y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                     if tc >= 0 else 0.0)
-                v *= tab.at(x, y)
-            fast.append(t.weight * v)
-        return tuple(fast)
+        return tuple([t.weight * _fast_value(t, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi,
+                                             ci, p, q, r) for t in self._fast])
 
     def spread_of(self, terms: tuple[float, ...]) -> tuple[float, float, float]:
         """U1 from :meth:`weighted_terms`: the sum of their sizes per axis."""
@@ -458,21 +429,7 @@ class BasicMomentModel:
         p, q, r = omega_rad_s
         out0 = out1 = out2 = 0.0
         for t in self._fast:
-            v = t.const
-            n = t.n
-            if n > 0:
-                v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 1:
-                v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 2:
-                v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            tab = t.table
-            if tab is not None:
-                x = _variable(t.row, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                tc = t.col
-                y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                     if tc >= 0 else 0.0)
-                v *= tab.at(x, y)
+            v = _fast_value(t, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             if spread:
                 v = t.weight * abs(v)
             axis = t.axis
@@ -495,20 +452,57 @@ class BasicMomentModel:
         spread: bool = False,
     ) -> tuple[float, float, float]:
         """Any number of variables per term, read from one tuple."""
+        out = [0.0, 0.0, 0.0]
+        vals = self._general_values(qbar_psf, mach, aoa_rad, beta_rad, omega_rad_s, vt_fps)
+        for k, v in enumerate(vals):
+            axis = self._terms[k][0]
+            out[axis] += self._weights[k] * abs(v) if spread else v
+        return (out[0], out[1], out[2])
+
+    def _general_values(
+        self,
+        qbar_psf: float,
+        mach: float,
+        aoa_rad: float,
+        beta_rad: float,
+        omega_rad_s: tuple[float, float, float],
+        vt_fps: float,
+    ) -> list[float]:
+        """Each term's value, signed and unweighted, its variables read from one tuple."""
         env = (
             qbar_psf, mach, aoa_rad, aoa_rad * _DEG_PER_RAD, beta_rad, beta_rad * _DEG_PER_RAD,
             self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps),
             omega_rad_s[0], omega_rad_s[1], omega_rad_s[2],
         )
-        out = [0.0, 0.0, 0.0]
-        for (axis, const, idx, tab, r, c), wt in zip(self._terms, self._weights, strict=True):
+        out: list[float] = []
+        for _, const, idx, tab, r, c in self._terms:
             v = const
             for k in idx:
                 v *= env[k]
             if tab is not None:
                 v *= tab.at(env[r], env[c] if c >= 0 else 0.0)
-            out[axis] += wt * abs(v) if spread else v
-        return (out[0], out[1], out[2])
+            out.append(v)
+        return out
+
+
+def _fast_value(t: _Term, qbar: float, mach: float, a: float, ad: float, b: float, bd: float,
+                bi: float, ci: float, p: float, q: float, r: float) -> float:
+    """Term ``t``'s value (up to three variables and a table), in the file's order."""
+    v = t.const
+    n = t.n
+    if n > 0:
+        v *= _variable(t.k0, qbar, mach, a, ad, b, bd, bi, ci, p, q, r)
+    if n > 1:
+        v *= _variable(t.k1, qbar, mach, a, ad, b, bd, bi, ci, p, q, r)
+    if n > 2:
+        v *= _variable(t.k2, qbar, mach, a, ad, b, bd, bi, ci, p, q, r)
+    tab = t.table
+    if tab is not None:
+        x = _variable(t.row, qbar, mach, a, ad, b, bd, bi, ci, p, q, r)
+        tc = t.col
+        y = _variable(tc, qbar, mach, a, ad, b, bd, bi, ci, p, q, r) if tc >= 0 else 0.0
+        v *= tab.at(x, y)
+    return v
 
 
 def _variable(k: int, qbar: float, mach: float, a: float, ad: float, b: float, bd: float,
