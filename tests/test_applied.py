@@ -141,7 +141,7 @@ def _steps_run(out: Path, busy: int, extra: list[str]) -> dict:
         v = Vehicle(out, duration=8.0, extra=extra)
         steps = [("REF_BANK_DEG", 4.0, 2.0), ("REF_AOA_DEG", 6.0, 3.5),
                  ("REF_BANK_DEG", -4.0, 5.0)]
-        assert v.recv("HEARTBEAT", timeout=60) is not None
+        assert v.recv("HEARTBEAT", timeout=60) is not None, "no HEARTBEAT within 60 s"
         for name, value, at_s in steps:
             got = v.recv("ATTITUDE", timeout=60, cond=lambda m, a=at_s: m.time_boot_ms > a * 1e3)
             assert got is not None, f"no ATTITUDE after {at_s} s of simulation"
@@ -149,16 +149,19 @@ def _steps_run(out: Path, busy: int, extra: list[str]) -> dict:
                                      mavlink.MAV_PARAM_TYPE_REAL32)
             ack = v.recv("PARAM_VALUE", timeout=30,
                          cond=lambda m, n=name: m.param_id == n)
-            assert ack is not None and ack.param_value == pytest.approx(value)
+            assert ack is not None, f"{name} = {value} not echoed within 30 s"
+            assert ack.param_value == pytest.approx(value), (name, ack.param_value, value)
         v.finish()
     finally:
         for p in loops:
             p.kill()
             p.wait()
     loop: dict = json.loads((out / "loop.json").read_text())
-    assert loop["completed"]
+    assert loop["completed"], f"the run did not complete: {loop}"
     bank = read_columns(out / "controller.csv")["bank_cmd_deg"]  # through the command filter
-    assert 3.5 < bank.max() <= 4.0 + 1e-6 and -4.0 - 1e-6 <= bank.min() < -2.5
+    assert 3.5 < bank.max() <= 4.0 + 1e-6 and -4.0 - 1e-6 <= bank.min() < -2.5, (
+        f"the bank command spans {bank.min():.3f} to {bank.max():.3f} deg, not the steps'"
+        " +-4 through the filter")
     return loop
 
 

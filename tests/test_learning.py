@@ -199,8 +199,7 @@ def test_learning_over_a_lossy_link_stays_quiet() -> None:
     _, ctrl, plant, inj = build_case(cfg, flight, v)
     h = History("rft")
     fly(ctrl, plant, inj, 3000, 4, [h], link=link)
-    t = [lg.t_s for lg in h.logs]
-    gaps = [b - a for a, b in zip(t, t[1:], strict=False)]
-    assert max(gaps) > 4 * 0.004  # the gap path was flown
+    gaps = np.diff([lg.t_s for lg in h.logs])
+    assert gaps.max() > 4 * 0.004  # the gap path was flown
     assert ctrl.detection_time_s is None
     assert all(min(lg.learned_threshold) > 0.0 for lg in h.logs if lg.t_s > 0.05)
