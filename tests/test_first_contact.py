@@ -75,7 +75,7 @@ def test_a_bad_scenario_is_refused_in_one_line(tmp_path: Path, text: str, args: 
     (["run", "--duration", "-5"], ["argument --duration: '-5'"]),
     (["run", "--link-timeout", "-1"], ["argument --link-timeout: '-1'"]),
     (["run", "--rate", "inf"], ["argument --rate: 'inf'"]),
-    (["run", "--scenario", "nope"], ["unknown scenario 'nope'; shipped: entry"]),
+    (["run", "--scenario", "nope"], ["unknown scenario 'nope'; shipped: dispersed-fault, entry"]),
     (["experiment", "paper", "--sensors", "foo"], ["argument --sensors: invalid choice: 'foo'"]),
     (["experiment", "paper", "--duration", "0"], ["argument --duration: '0'"]),
 ])
