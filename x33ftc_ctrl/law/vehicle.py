@@ -428,22 +428,8 @@ class BasicMomentModel:
         bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
         p, q, r = omega_rad_s
         out0 = out1 = out2 = 0.0
-        for t in self._fast:  # _fast_value's product, inline: the call cost 3 % of a step
-            v = t.const
-            n = t.n
-            if n > 0:
-                v *= _variable(t.k0, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 1:
-                v *= _variable(t.k1, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            if n > 2:
-                v *= _variable(t.k2, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-            tab = t.table
-            if tab is not None:
-                x = _variable(t.row, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                tc = t.col
-                y = (_variable(tc, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
-                     if tc >= 0 else 0.0)
-                v *= tab.at(x, y)
+        for t in self._fast:
+            v = _fast_value(t, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             if spread:
                 v = t.weight * abs(v)
             axis = t.axis
