@@ -26,6 +26,8 @@ from x33ftc_ctrl.law.learning import (
     learn_frame,
     learn_propagate,
     model_change,
+    white_low_pass,
+    white_share,
 )
 from x33ftc_ctrl.law.navlearn import no_gain
 from x33ftc_ctrl.law.wind import no_wind
@@ -34,7 +36,7 @@ LAM, DT = 5.0, 0.004
 
 
 def _learned(x: list[float], y: list[float], dx: list[float], z: list[float], u0: float,
-             a: float) -> tuple[np.ndarray, np.ndarray]:
+             a: float, white: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """One axis of Eq. 7's residual H[x] + y (Euler, as the observer), and L5's residual
     and threshold for it, with Z given per frame (as N1's noise term) and no other input."""
     res, thr = [], []
@@ -45,8 +47,8 @@ def _learned(x: list[float], y: list[float], dx: list[float], z: list[float], u0
         if ls is not None:
             ls = learn_propagate(ls, zero, (LAM, LAM, LAM), DT)
             w += DT * (-LAM * w + x[k - 1])
-            ls, r, t, _ = learn_check(ls, (w + y[k], 0.0, 0.0), zero, (z[k], 0.0, 0.0), a,
-                                      True)
+            ls, r, t, _ = learn_check(ls, (w + y[k], 0.0, 0.0), zero, (z[k], 0.0, 0.0),
+                                      (white, 0.0, 0.0), a, True)
             res.append(r[0])
             thr.append(t[0])
         ls = learn_frame(ls, a, (u0, 0.0, 0.0), zero, (dx[k], 0.0, 0.0), (), 0.0, (),
@@ -90,6 +92,55 @@ def test_the_learned_threshold_is_reached_and_needs_each_term() -> None:
     r, thr = _learned(x, [0.0] * n, dx, [0.0] * n, dx[0], a)
     peak = np.max(np.abs(r) / np.maximum(thr, 1e-30))
     assert 0.95 < peak <= 1.0 + 1e-12
+
+
+def _observed_noise(n: np.ndarray, lam: float = LAM, dt: float = DT) -> list[float]:
+    """The residual's part from a gyro noise n alone: Eq. 6's Euler step, s/(s + lam) n."""
+    out, w_hat = [], 0.0
+    for nk in n:
+        out.append(float(nk - w_hat))
+        w_hat += dt * lam * (nk - w_hat)
+    return out
+
+
+@pytest.mark.parametrize(("lam", "dt", "t_l"), [(5.0, 0.004, 2.0), (2.0, 0.004, 1.0),
+                                                (10.0, 0.002, 4.0), (5.0, 0.01, 0.5),
+                                                (0.5, 0.004, 2.0), (0.5, 0.004, 2.01)])
+def test_the_noise_low_pass_sigma_is_its_impulse_response(lam: float, dt: float,
+                                                          t_l: float) -> None:
+    """L4's c is the root sum of squares of the impulse response from a gyro's noise to L1's
+    low-pass of the residual, stepped as the observer and L1 step (the last two: at and
+    beside a double pole, lam = 1 / T_L)."""
+    a = dt / t_l
+    n = np.zeros(int(40 / a))
+    n[0] = 1.0
+    y, b, h = _observed_noise(n, lam, dt), 0.0, []
+    for yk in y:
+        h.append(b)
+        b += a * (yk - b)
+    assert white_low_pass(lam, dt, a) == pytest.approx(math.sqrt(sum(v * v for v in h)),
+                                                       rel=1e-6)
+
+
+def test_the_learned_threshold_holds_the_gyro_noise_at_its_own_size() -> None:
+    """A gyro's white noise, through the observer, stays inside L5's threshold with L4's w
+    (lz keeping only the k-sigma of the noise's low-pass), over 60,000 frames at k = 3;
+    the low-pass's measured sigma is c sigma; and the threshold it leaves is 2 k sigma
+    and a hundredth, where lz taking all of N1 made it about 4 k sigma."""
+    rng = np.random.default_rng(11)
+    sigma, k, a, n = 1.0e-4, 3.0, DT / 2.0, 60_000
+    y = _observed_noise(rng.normal(0.0, sigma, n))
+    z = [2.0 * k * sigma] * n
+    w = white_share((sigma, sigma, sigma), k, (LAM, LAM, LAM), DT, a)
+    c = white_low_pass(LAM, DT, a)
+    assert w[0] == pytest.approx(k * sigma * (2.0 - c)) and 0.009 < c < 0.010
+    r, thr = _learned([0.0] * n, y, [0.0] * n, z, 0.0, a, w[0])
+    assert np.all(np.abs(r) <= thr)
+    low = np.array(y[1:]) - r  # L1's bias: the residual (y, from the second frame) less r
+    assert np.std(low[5_000:]) == pytest.approx(c * sigma, rel=0.15)
+    assert thr[-1] == pytest.approx(2.0 * k * sigma + k * c * sigma, rel=0.01)
+    _, old = _learned([0.0] * n, y, [0.0] * n, z, 0.0, a)
+    assert old[-1] == pytest.approx(4.0 * k * sigma, rel=0.01)
 
 
 def test_a_model_change_is_its_formula() -> None:

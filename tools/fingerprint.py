@@ -60,8 +60,10 @@ since); ``learned_navigation_wind_none`` leaves it out, the form before, and giv
 form's hash, d36611ae9f449b0d (before N4, as learned_navigation);
 ``learned_navigation_nav_off`` leaves N3's errors unlearned (N5 off, the form before it).
 Each learned configuration also gives ``<name>_learned``, the hash of the learned test's
-columns alone (which the histories' hashes leave out): N5 off gives that of
-learned_navigation before N5, df6bba5a5a6d4919."""
+columns alone (which the histories' hashes leave out): N5 off gave that of
+learned_navigation before N5, df6bba5a5a6d4919, until L4 left the gyros' white noise out
+of its low-pass (x33ftc_ctrl.law.learning: every learned configuration on noisy gyros
+moved then, the ideal ones did not)."""
 
 
 LEFT_OUT = ("cmd_rate_rms_deg_s", "cmd_at_rate_limit", "cmd_travel_deg_s",

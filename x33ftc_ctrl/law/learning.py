@@ -9,6 +9,7 @@
 | b       | L2  | bound on the model error's part not yet learned                | rad/s^2 | (3,)  |
 | lfilt   | L3  | 1/(s + lam) driven by b                                        | rad/s   | (3,)  |
 | Z, lz   | L4  | Eq. 7's threshold without U5, and its low-pass                 | rad/s   | (3,)  |
+| w       | L4  | the gyros' white noise's share of Z that lz leaves out         | rad/s   | (3,)  |
 | thr_l   | L5  | the learned test's threshold                                   | rad/s   | (3,)  |
 
 Why: the documented bound (x33ftc_ctrl.law.fdo U1-U5) must cover the whole model error a
@@ -36,14 +37,26 @@ bound (|y| <= Z: eta_bar, N1-N3, N3 without the wind's share). Per axis, on the 
         b_k = (1 - a) b_{k-1} + dx_k,  b_0 = u_0
     L3  lfilt_{k+1} = (1 - lam dt) lfilt_k + dt b_k,  lfilt_0 = 0
     L4  Z_k = exp(-lam t) |omega_tilde(0)| + (Eq. 7's filter without U5) + N1-N2's noise,
-        lz_{k+1} = lz_k + a (Z_k - lz_k),  lz_0 = 0
+        lz_{k+1} = lz_k + a (Z_k - w - lz_k),  lz_0 = 0,
+        w = k sigma (2 - c): of N1's white-noise share 2 k sigma, lz keeps k c sigma, the
+        k-sigma bound of the noise's low-pass (below)
     L5  |omega_tilde_k - bias_k| > lfilt_k + Z_k + lz_k on some axis, after T0: a detection,
         beside Eq. 8's (either one sets Td).
 The bound holds because omega_tilde - bias = HP[omega_tilde], HP = 1 - (the low-pass of
 L1), a linear filter that commutes with H: HP[H[x]] = H[HP[x]], and HP[x]_k =
 (x_k - x_{k-1}) + (1 - a) HP[x]_{k-1} with HP[x]_0 = x_0, so |HP[x]_k| <= b_k (L2), and
 H's impulse response is >= 0, so |H[HP[x]]| <= H[b] (L3); and |HP[y]_k| <= |y_k| +
-LP[|y|]_k <= Z_k + lz_k (L4). What the documented set allows is then what the error can
+|LP[y]_k| <= Z_k + lz_k (L4): |LP[y]| <= LP[|y|] for every part of y but the gyros'
+white noise, whose share of the residual (s/(s + lam) n, N1) averages out under L1's
+low-pass instead of adding up. Its low-pass is the noise through
+    a z^-1 (1 - z^-1) / ((1 - p1 z^-1) (1 - p2 z^-1)),  p1 = 1 - lam dt, p2 = 1 - a
+(Eq. 6's Euler step and L1), a Gaussian of sigma c sigma per axis with
+    c = a sqrt(A^2 / (1 - p1^2) + B^2 / (1 - p2^2) + 2 A B / (1 - p1 p2)),
+    A = (p1 - 1) / (p1 - p2),  B = (p2 - 1) / (p2 - p1)
+(the impulse response A p1^k + B p2^k, its sum of squares; c = 0.0096 at lam = 5/s,
+250 Hz, T_L = 2 s), so its k-sigma bound is k c sigma where LP[|y|] takes 2 k sigma, and
+lz's input leaves out the difference w (zero on ideal sensors, where lz is as before, bit
+for bit). What the documented set allows is then what the error can
 have moved within about T_L of now, not the error itself: b_k falls from u_0 by
 (1 - a)^k while the condition holds still (at the paper's 10 s with T_L = 2 s, to
 exp(-5) = 0.7 % of it), and grows again as the moments move.
@@ -134,12 +147,12 @@ def learn_propagate(ls: LearnState, bound_o: Vec3, lam: Vec3, dt: float) -> Lear
                       ls.nav_on)
 
 
-def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, a: float,
-                armed: bool) -> tuple[LearnState, Vec3, Vec3, bool]:
+def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, white: Vec3,
+                a: float, armed: bool) -> tuple[LearnState, Vec3, Vec3, bool]:
     """L1, L4, L5 at this frame: ``residual`` is Eq. 7's omega_tilde, ``initial`` its first
-    term exp(-lam t) |omega_tilde(0)|, ``noise`` N1-N2's term. Returns the next state, L5's
-    residual (omega_tilde - bias) and threshold (lfilt + Z + lz), and whether it is
-    exceeded."""
+    term exp(-lam t) |omega_tilde(0)|, ``noise`` N1-N2's term, ``white`` L4's w
+    (:func:`white_share`). Returns the next state, L5's residual (omega_tilde - bias) and
+    threshold (lfilt + Z + lz), and whether it is exceeded."""
     fo, bias, lz, lf = ls.filt_o, ls.bias, ls.lz, ls.lfilt
     z = (initial[0] + fo[0] + noise[0], initial[1] + fo[1] + noise[1],
          initial[2] + fo[2] + noise[2])
@@ -147,8 +160,8 @@ def learn_check(ls: LearnState, residual: Vec3, initial: Vec3, noise: Vec3, a: f
     thr = (lf[0] + z[0] + lz[0], lf[1] + z[1] + lz[1], lf[2] + z[2] + lz[2])
     exceeded = armed and (abs(r[0]) > thr[0] or abs(r[1]) > thr[1] or abs(r[2]) > thr[2])
     bias_next = (bias[0] + a * r[0], bias[1] + a * r[1], bias[2] + a * r[2])
-    lz_next = (lz[0] + a * (z[0] - lz[0]), lz[1] + a * (z[1] - lz[1]),
-               lz[2] + a * (z[2] - lz[2]))
+    lz_next = (lz[0] + a * (z[0] - white[0] - lz[0]), lz[1] + a * (z[1] - white[1] - lz[1]),
+               lz[2] + a * (z[2] - white[2] - lz[2]))
     return (LearnState(fo, lf, lz_next, bias_next, ls.b, ls.n3, ls.terms, ls.qbar_psf,
                        ls.aero, ls.tw2b, ls.wind_g, ls.nav_h,
                       ls.nav_on), r,
@@ -189,6 +202,32 @@ def learn_frame(ls: LearnState | None, a: float, u5: Vec3, n3: Vec3, dx: Vec3,
     return LearnState(ls.filt_o, ls.lfilt, ls.lz, ls.bias,
                       (g * b[0] + dx[0], g * b[1] + dx[1], g * b[2] + dx[2]), n3, terms,
                       qbar_psf, aero, tw2b, wind_g, nav_h, nav_on)
+
+
+def white_low_pass(lam: float, dt: float, a: float) -> float:
+    """L4's c: the sigma of the low-pass (L1) of the residual's white-noise part (Eq. 6's
+    Euler step), per sigma of the noise."""
+    p1, p2 = 1.0 - lam * dt, 1.0 - a
+    if abs(p1 - p2) < 1e-6:  # (near) a double pole, where A and B cancel: the sum itself
+        w_hat = b = total = 0.0
+        n = 1.0
+        for _ in range(int(50.0 / min(lam * dt, a)) + 1):
+            total += b * b
+            b += a * (n - w_hat - b)
+            w_hat += lam * dt * (n - w_hat)
+            n = 0.0
+        return math.sqrt(total)
+    A, B = (p1 - 1.0) / (p1 - p2), (p2 - 1.0) / (p2 - p1)
+    return a * math.sqrt(A * A / (1.0 - p1 * p1) + B * B / (1.0 - p2 * p2)
+                         + 2.0 * A * B / (1.0 - p1 * p2))
+
+
+def white_share(sigma: tuple[float, ...], k: float, lam: Vec3, dt: float, a: float) -> Vec3:
+    """L4's w = k sigma_i (2 - c_i) per axis [rad/s] (``sigma``: the gyros' white noise per
+    sample)."""
+    return (k * abs(sigma[0]) * (2.0 - white_low_pass(lam[0], dt, a)),
+            k * abs(sigma[1]) * (2.0 - white_low_pass(lam[1], dt, a)),
+            k * abs(sigma[2]) * (2.0 - white_low_pass(lam[2], dt, a)))
 
 
 def initial_term(lam: Vec3, elapsed_s: float, r0: Vec3) -> Vec3:

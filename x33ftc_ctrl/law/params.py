@@ -13,7 +13,7 @@ tables (:func:`controller_models`), for x33ftc_ctrl.law.step's frame.
 | N5           | nav_learn, nav_ebar, nav_delta               | aircraft/x33/sensors        |
 | U1-U6        | uncertain, M_spread, inc, eps_b, abs_jinv,   | aircraft/x33/dispersions    |
 |              | jdj, cg_on, cg_e, force_e                    |                             |
-| L1-L5        | learn, learn_a                               | [fdo] learn_s               |
+| L1-L5        | learn, learn_a, learn_white                  | [fdo] learn_s, the profile  |
 | isolation    | fdi, fdi_idle, lp_s, isolate                 | [fdi]                       |
 | allocation   | realloc, wls, reconfigure                    | [controller], [fdi]         |
 | shaping      | shaped, shaping                              | [controller]                |
@@ -33,6 +33,7 @@ from x33ftc_ctrl.law.fdi import FdiParams, FdiTerms, fdi_idle
 from x33ftc_ctrl.law.fdo import lag_times, noise_term, threshold_bound
 from x33ftc_ctrl.law.forces import ForceModel
 from x33ftc_ctrl.law.kinematics import Kinematics
+from x33ftc_ctrl.law.learning import white_share
 from x33ftc_ctrl.law.navlearn import Row7, frame_change
 from x33ftc_ctrl.law.path import PathParams, path_params
 from x33ftc_ctrl.law.reallocation import ReallocParams
@@ -134,6 +135,8 @@ class ControllerParams:
     """L1-L5: the observer learns the model error, and a second test takes the rest."""
     learn_a: float
     """L1: a = dt / T_L."""
+    learn_white: Vec3
+    """L4: w, the gyros' white noise's share of Z that lz leaves out (zero on ideal)."""
 
 
 class ControllerModels(NamedTuple):
@@ -167,7 +170,7 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
     max_step = tuple(s.rate_limit_deg_s / c.rate_hz for s in vehicle.surfaces)
     eb = c.eta_bar
     floor = fi.floor * ((wu[0] * eb[0]) ** 2 + (wu[1] * eb[1]) ** 2 + (wu[2] * eb[2]) ** 2)
-    noise, tau = _ZERO, _ZERO
+    noise, tau, sigma = _ZERO, _ZERO, _ZERO
     nav_a = nav_b = nav_vel = nav_q = nav_wind = 0.0
     nav_ebar: Row7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     nav_delta: Row7 = nav_ebar
@@ -192,6 +195,7 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         noise = noise_term([x.sigma for x in g], [x.step for x in g],
                            [x.drift_rate for x in g], f.lambda_obs, f.noise_sigmas)
         tau = lag_times([x.lag_rad_s for x in g])
+        sigma = (g[0].sigma, g[1].sigma, g[2].sigma)
     period = 1.0 / c.rate_hz
     lp_s = fi.noise_filter_s if f.sensors != "ideal" else 0.0
     un = _uncertainty(vehicle, models.M_aero, Jinv,
@@ -230,6 +234,8 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         nav_ebar=nav_ebar, nav_delta=nav_delta,
         learn=f.uncertainty == "documented" and f.learn_s > 0.0,
         learn_a=period / f.learn_s if f.learn_s > 0.0 else 0.0,
+        learn_white=(white_share(sigma, f.noise_sigmas, f.lambda_obs, period,
+                                 period / f.learn_s) if f.learn_s > 0.0 else _ZERO),
     )
 
 

@@ -445,7 +445,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         learn, l_res, l_thr, l_exc = learn_check(
             learn, fdo_terms.residual,
             initial_term(p.lam, t_s - fdo_state.t0_s, fdo_state.residual0), noise,
-            p.learn_a, t_s > p.arm_s)
+            p.learn_white, p.learn_a, t_s > p.arm_s)
         if l_exc:
             if fdo_state.td_s is None:
                 fdo_state = fdo_state._replace(td_s=t_s)
