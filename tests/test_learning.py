@@ -20,12 +20,14 @@ from bridge.flight.record import Flight
 from bridge.plants.faults import Fault
 from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.data.config import Config, ConfigError
+from x33ftc_ctrl.law.fdo import surface_spread
 from x33ftc_ctrl.law.learning import (
     LearnState,
     learn_check,
     learn_frame,
     learn_propagate,
     model_change,
+    surface_spread_and_change,
     white_low_pass,
     white_share,
 )
@@ -144,7 +146,8 @@ def test_the_learned_threshold_holds_the_gyro_noise_at_its_own_size() -> None:
 
 
 def test_a_model_change_is_its_formula() -> None:
-    """L2's dx = |J^-1| (dU1 + dU2 + dU3 + dU6) + |J^-1| dJ |f - f_prev|, against numpy."""
+    """L2's dx = |J^-1| (dU1 + dU2 + dU3 + dU6) + |J^-1| dJ |f - f_prev|, against numpy;
+    the one pass over the surfaces that gives U2 and dU2 gives fdo's U2 bit for bit."""
     rng = np.random.default_rng(4)
     for _ in range(20):
         ds, inc, f, fp = rng.random(3), rng.random(3), rng.normal(size=3), rng.normal(size=3)
@@ -158,6 +161,11 @@ def test_a_model_change_is_its_formula() -> None:
                            tuple(dcg))
         u = ds + dq * inc + np.abs(B * d - Bp * dp) @ eps + dcg
         assert np.allclose(got, aj @ u + jdj @ np.abs(f - fp), rtol=1e-12)
+        # the learned frame's one pass over the surfaces: U2 bit for bit, and dU2
+        Bt, Bpt = tuple(tuple(r) for r in B), tuple(tuple(r) for r in Bp)
+        s2, s2c = surface_spread_and_change(Bt, tuple(d), Bpt, tuple(dp), tuple(eps))
+        assert s2 == surface_spread(Bt, tuple(d), tuple(eps))
+        assert np.allclose(s2c, np.abs(B * d - Bp * dp) @ eps, rtol=1e-12)
 
 
 _STATE = st.tuples(st.floats(50.0, 800.0), st.floats(3.0, 12.0), st.floats(-0.1, 0.5),
@@ -170,24 +178,27 @@ _STATE = st.tuples(st.floats(50.0, 800.0), st.floats(3.0, 12.0), st.floats(-0.1,
        st.lists(st.floats(-30.0, 30.0), min_size=8, max_size=8))
 def test_one_evaluation_gives_each_part_bit_for_bit(s: tuple, d1: list, d2: list) -> None:
     """What a frame takes from one evaluation is the general loop's number, bit for bit:
-    the moment with U1 (``moment_and_spread``) or with U1's terms (``moment_and_terms``).
+    the moment with U1 (``moment_and_spread``) or with U1 and its terms too (``evaluate``,
+    the learned frame's: U1 is then the terms' sizes).
     The force at two deflections from one clean evaluation and one set of lift slopes (the
     path's, without the drag, and U6's) is the vehicle's tables' (each surface's lift
     looked up on its own), and the side force and lift are the same with the drag or
     without."""
     from x33ftc_ctrl.data.uncertainty import spreads
     from x33ftc_ctrl.law.forces import ForceModel
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     v = load_vehicle()
     m = BasicMomentModel(v, weights=spreads(v.root))
     nominal = BasicMomentModel(v)
     # against the general loop (any number of variables per term, read from one tuple)
-    general = nominal._general(*s)
-    assert nominal.at(*s) == general
-    assert m.moment_and_spread(*s) == (general, m._general(*s, True)) == (general, m.spread(*s))
+    general, u1 = nominal._general(*s), m._general(*s, True)
+    assert nominal.at(*s) == general and m._general(*s) == general
+    assert m.moment_and_spread(*s) == (general, u1)
     terms = tuple(w * v for v, w in zip(m._general_values(*s), m._weights, strict=True))
-    assert m.moment_and_terms(*s) == (general, terms) == (general, m.weighted_terms(*s))
+    assert m.evaluate(*s, True) == (general, u1, terms) and m.evaluate(*s, False) == (
+        general, u1, ())
+    assert m.spread_of(terms) == u1
     fm = ForceModel(v)
     qbar, mach, aoa, beta, _, vt = s
     slopes = fm.slopes(qbar, mach, aoa)
@@ -206,15 +217,15 @@ def test_one_evaluation_gives_each_part_bit_for_bit(s: tuple, d1: list, d2: list
 @settings(max_examples=50, deadline=None)
 @given(_STATE, _STATE)
 def test_u1s_terms_give_u1_and_bound_its_change(s1: tuple, s2: tuple) -> None:
-    """spread_of(weighted_terms) is U1 (BasicMomentModel.spread) bit for bit, and
+    """spread_of the weighted terms is U1 (BasicMomentModel.evaluate) bit for bit, and
     spread_change bounds how far the moment error of any weights within them moves."""
     from x33ftc_ctrl.data.uncertainty import spreads
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     v = load_vehicle()
     m = BasicMomentModel(v, weights=spreads(v.root))
-    t1, t2 = m.weighted_terms(*s1), m.weighted_terms(*s2)
-    assert m.spread_of(t1) == m.spread(*s1) and m.spread_of(t2) == m.spread(*s2)
+    (_, u1, t1), (_, u2, t2) = m.evaluate(*s1, True), m.evaluate(*s2, True)
+    assert m.spread_of(t1) == u1 and m.spread_of(t2) == u2
     ch = m.spread_change(t1, t2)
     assert m.spread_change(t1, t1) == (0.0, 0.0, 0.0)
     # any relative errors within the weights: sum_k c_k (t1_k - t2_k) per axis

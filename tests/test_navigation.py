@@ -186,7 +186,7 @@ def test_the_navigation_share_bounds_the_moment_an_angle_error_moves(
     every error (da, db) of length up to d_ang, at states across the reentry's range."""
     from x33ftc_ctrl.data.aircraft import load_vehicle
     from x33ftc_ctrl.law.fdo import navigation_bound
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     M = BasicMomentModel(load_vehicle())
     eye = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))

@@ -77,7 +77,7 @@ def test_the_navigation_gain_is_the_model_error_and_bounds_its_change_over_a_fra
     each error moved by up to delta_j, the error moves by no more than dN per axis, to first
     order: within 2 % of that sum and a tenth of the products' size."""
     from x33ftc_ctrl.data.aircraft import load_vehicle
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     M = BasicMomentModel(load_vehicle())
     x0, h0, sec0 = _case(M, euler, aoa, beta, va, eps)

@@ -233,7 +233,7 @@ def test_controller_model_of_the_clean_moment_equals_jsbsims(
 ) -> None:
     """The controller's nominal aerodynamic moment (read from the same aircraft functions)
     against the moment JSBSim flies, surfaces at zero, at several attitudes and rates."""
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     p = JSBSimPlant(initial_attitude_deg=att)
     for a, w in zip("pqr", pqr, strict=True):
@@ -250,7 +250,7 @@ def test_controller_model_of_the_clean_moment_equals_jsbsims(
 
 
 def test_fast_B_lookup_equals_the_reference(vehicle: Vehicle) -> None:
-    from x33ftc_ctrl.law.vehicle import EffectivenessLookup
+    from x33ftc_ctrl.law.moments import EffectivenessLookup
 
     fast = EffectivenessLookup(vehicle)
     for qbar, mach, aoa in ((260.8, 7.88, 4.0), (100.0, 3.0, -5.0), (500.0, 13.0, 45.0),

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from tests.conftest import J0_PAPER, PAPER_SURFACE_ORDER
 from x33ftc_ctrl.data.aircraft import default_root, load_vehicle
-from x33ftc_ctrl.law.vehicle import BasicMomentModel, Vehicle, VehicleDataError
+from x33ftc_ctrl.law.moments import BasicMomentModel
+from x33ftc_ctrl.law.vehicle import Vehicle, VehicleDataError
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -140,8 +141,8 @@ def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) ->
     import re
     import shutil
 
-    from x33ftc_ctrl.law import vehicle as vehicle_mod
-    from x33ftc_ctrl.law.vehicle import EffectivenessLookup
+    from x33ftc_ctrl.law import moments as moments_mod
+    from x33ftc_ctrl.law.moments import EffectivenessLookup
 
     shutil.copytree(default_root() / "aircraft", tmp_path / "aircraft")
     xml = tmp_path / "aircraft" / "x33" / "x33.xml"
@@ -163,8 +164,8 @@ def test_derived_data_is_per_vehicle_even_when_ids_are_reused(tmp_path: Path) ->
         np.testing.assert_allclose(b[1, 3], b_ref[1, 3], rtol=1e-12)
         np.testing.assert_allclose(v.control_effectiveness(260.8, 7.88, 20.0), b, rtol=1e-12)
         assert v.basic_moment(260.8, 7.88, 0.05, 0.0, (0.0, 0.0, 0.0), 8202.0) == m_ref
-        assert vehicle_mod._STACK_CACHE[id(v)][0] is v
-        assert vehicle_mod._MODEL_CACHE[id(v)][0] is v
+        assert moments_mod._STACK_CACHE[id(v)][0] is v
+        assert moments_mod._MODEL_CACHE[id(v)][0] is v
         del v
         gc.collect()
 

@@ -102,7 +102,7 @@ def test_the_navigation_share_with_a_wind_bounds_the_moment_the_angles_move(
     that is the navigation's (a length up to d_ang) plus the wind's (up to w_a in alpha and
     w_b in beta), across the reentry's states; and without a wind it is the form before."""
     from x33ftc_ctrl.data.aircraft import load_vehicle
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     M = BasicMomentModel(load_vehicle())
     eye = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -204,7 +204,7 @@ def test_the_wind_gain_is_the_moment_error_and_bounds_its_change_over_a_frame(
     at up to 0.5 rad/s (2 mrad), the error moves by no more than W |G_k - G_k-1| per axis,
     to first order: within 1 % of the whole error (the curvature left out)."""
     from x33ftc_ctrl.data.aircraft import load_vehicle
-    from x33ftc_ctrl.law.vehicle import BasicMomentModel
+    from x33ftc_ctrl.law.moments import BasicMomentModel
 
     M = BasicMomentModel(load_vehicle())
     W = math.hypot(30.0, 30.0)

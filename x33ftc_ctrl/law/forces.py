@@ -8,7 +8,8 @@ both from one evaluation of the clean terms and of the surfaces' lift slopes.
 
 from __future__ import annotations
 
-from x33ftc_ctrl.law.vehicle import _DEG_PER_RAD, BasicMomentModel, Corners, Vehicle, _bracket
+from x33ftc_ctrl.law.moments import BasicMomentModel, Corners
+from x33ftc_ctrl.law.vehicle import _DEG_PER_RAD, Vehicle, _bracket
 
 
 class ForceModel:

@@ -34,12 +34,13 @@ from x33ftc_ctrl.law.fdo import lag_times, noise_term, threshold_bound
 from x33ftc_ctrl.law.forces import ForceModel
 from x33ftc_ctrl.law.kinematics import Kinematics
 from x33ftc_ctrl.law.learning import white_share
+from x33ftc_ctrl.law.moments import BasicMomentModel, EffectivenessLookup
 from x33ftc_ctrl.law.navlearn import Row7, frame_change
 from x33ftc_ctrl.law.path import PathParams, path_params
 from x33ftc_ctrl.law.reallocation import ReallocParams
 from x33ftc_ctrl.law.shaping import ShapingParams, shaping_params
 from x33ftc_ctrl.law.vec import Mat3, Vec3, as_mat3, inv3
-from x33ftc_ctrl.law.vehicle import BasicMomentModel, EffectivenessLookup, Vehicle
+from x33ftc_ctrl.law.vehicle import Vehicle
 
 _LB_TO_KG: Final = 0.45359237
 _ZERO: Final[Vec3] = (0.0, 0.0, 0.0)

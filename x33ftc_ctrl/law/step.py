@@ -91,16 +91,18 @@ from x33ftc_ctrl.law.fdo import (
     fdo_init,
     fdo_propagate,
     uncertainty_bound,
+    uncertainty_sum,
 )
 from x33ftc_ctrl.law.ftc import compensation_torque
 from x33ftc_ctrl.law.kinematics import Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.law.learning import (
     LearnState,
+    change_sum,
     initial_term,
     learn_check,
     learn_frame,
     learn_propagate,
-    model_change,
+    surface_spread_and_change,
 )
 from x33ftc_ctrl.law.navlearn import nav_change, no_gain
 from x33ftc_ctrl.law.navterms import navigation_terms
@@ -411,8 +413,9 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     terms: tuple[float, ...] = ()
     if not p.nominal_aero:
         M_aero = _ZERO
-    elif p.learn:  # with U1's terms, which L2 compares frame to frame: one evaluation
-        M_aero, terms = p.M_spread.moment_and_terms(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
+    elif p.learn:  # with U1 and its terms, which L2 compares frame to frame: one evaluation
+        M_aero, u1, terms = p.M_spread.evaluate(qbar_psf, m.mach, aoa, beta, omega, vt_fps,
+                                                True)
     elif p.uncertain:  # with U1 at this frame's state, for the next frame's threshold
         M_aero, u1 = p.M_spread.moment_and_spread(qbar_psf, m.mach, aoa, beta, omega, vt_fps)
     else:
@@ -540,10 +543,12 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         T = wind_to_body(aoa, beta)
         cg_m = cg_bound(p.cg_e, force_bound(T, Fw, p.force_e))
         aero = Fw
-    if p.learn:  # U1 from its terms, which L2 compares frame to frame
-        u_next = uncertainty_bound(
-            p.M_spread.spread_of(terms) if p.nominal_aero else _ZERO, qbar_psf, p.inc, B,
-            reached, p.eps_b, p.abs_jinv, p.jdj, f_next, cg_m)
+    learning = False
+    s2c = _ZERO
+    if p.learn and learn is not None and B_prev is not None:  # U1-U6 and L2's dU2, in
+        learning = True  # one pass over the surfaces
+        s2, s2c = surface_spread_and_change(B, reached, B_prev, reached_prev, p.eps_b)
+        u_next = uncertainty_sum(u1, qbar_psf, p.inc, s2, p.abs_jinv, p.jdj, f_next, cg_m)
     elif p.uncertain:  # U1-U6 at this frame's state, for the next frame's threshold
         u_next = uncertainty_bound(u1, qbar_psf, p.inc, B, reached, p.eps_b, p.abs_jinv,
                                    p.jdj, f_next, cg_m)
@@ -559,17 +564,17 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
     if p.learn:  # L2 at this frame's state, for the next frame's L3
         dx = _ZERO
-        if learn is not None and B_prev is not None:
+        if learning and learn is not None:
             d_cg = _ZERO
             pa = learn.aero
             if len(aero) == 3 and len(pa) == 3:  # dU6
                 d_cg = cg_bound(p.cg_e, force_change(
                     T, learn.tw2b, (aero[0], aero[1], aero[2]), (pa[0], pa[1], pa[2]),
                     p.force_e))
-            dx = model_change(
+            dx = change_sum(
                 p.M_spread.spread_change(terms, learn.terms) if p.nominal_aero else _ZERO,
-                abs(qbar_psf - learn.qbar_psf), p.inc, B, reached, B_prev, reached_prev,
-                p.eps_b, p.abs_jinv, p.jdj, f_next, f_prev, d_cg)
+                abs(qbar_psf - learn.qbar_psf), p.inc, s2c, p.abs_jinv, p.jdj, f_next,
+                f_prev, d_cg)
             if wind_on:  # dW: the wind's moment error is learned, as U5's
                 dw = wind_change(wind_g, learn.wind_g, p.nav_wind, p.abs_jinv)
                 dx = (dx[0] + dw[0], dx[1] + dw[1], dx[2] + dw[2])
