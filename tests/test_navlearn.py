@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -96,6 +97,28 @@ def test_the_navigation_gain_is_the_model_error_and_bounds_its_change_over_a_fra
         assert abs(x1[i] - x0[i]) <= dn[i] + 0.02 * scale[i] + 0.1 * (sec0[i] + sec1[i]) \
             + 1e-6, (i, x0, x1, dn, scale)
     assert nav_change(h1, h1, e_bar, (0.0,) * 7, EYE) == (0.0, 0.0, 0.0)
+
+
+@given(st.floats(1e-6, 1.0), st.floats(1.0, 1e6), st.floats(1e-3, 0.05), st.integers(2, 200),
+       st.tuples(*[st.floats(-1e4, 1e4)] * 7), st.tuples(*[st.floats(-1e4, 1e4)] * 7))
+def test_over_a_gap_dn_takes_the_errors_moves_over_its_frames(
+        sigma: float, tau: float, dt: float, n: int, row: tuple[float, ...],
+        prev: tuple[float, ...]) -> None:
+    """Over a gap of n frames an error moves by at most n times one frame's delta (delta is
+    concave in dt), and dN takes that: its delta part n times, its H part once; one frame
+    gives the frame's dN bit for bit."""
+    k = 3.0
+    assert frame_change(sigma, tau, k, n * dt) <= n * frame_change(sigma, tau, k, dt) * (
+        1.0 + 1e-12)
+    h, hp = (row, row, row), (prev, prev, prev)
+    e_bar, delta = (1e-3,) * 7, tuple(frame_change(sigma, tau, k, dt) for _ in range(7))
+    one = nav_change(h, hp, e_bar, delta, EYE)
+    assert nav_change(h, hp, e_bar, delta, EYE, 1.0) == one
+    moved = sum(abs(a - b) * 1e-3 for a, b in zip(row, prev, strict=True))
+    held = sum(abs(b) * d for b, d in zip(prev, delta, strict=True))
+    got = nav_change(h, hp, e_bar, delta, EYE, float(n))
+    assert got[1] == pytest.approx(moved + n * held, rel=1e-9, abs=1e-12)
+    assert one[1] == pytest.approx(moved + held, rel=1e-9, abs=1e-12)
 
 
 @given(st.floats(1e-6, 1.0), st.floats(1.0, 1e6), st.floats(1e-3, 0.05))

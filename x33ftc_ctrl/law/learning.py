@@ -70,7 +70,8 @@ the paper's 10 s (docs/controller.md gives the probe that chose it).
 The changes are those of the model's own terms at the measured state, as U1's terms are.
 The proof takes one frame time: over a gap in the frames (R1: n frames since the previous
 step) Eq. 7's filter without U5 and L3 step frame by frame as the observer does, with the
-latest b and N3, while L1, L2 and L4 step once for the gap; and a frame time that varies
+latest b and N3, while L1, L2 and L4 step once for the gap (L2 with the changes measured
+across it, and N5's errors' moves over its n frames); and a frame time that varies
 (real time) makes H vary where HP does not. Both are approximations the bound does not
 cover, as U5's planned deflection is one.
 """

@@ -36,7 +36,9 @@ so the model error moves by at most |J^-1| dN with
 which L2 adds to dx; N3 then joins U5's u, the part the observer learns, and leaves
 Eq. 7's other terms, which the learned test takes whole (at about twice their size). First
 order in the errors (the attitude's products, the tables' curvature, left out as U4's second
-order in dJ is); over a gap of n frames the change is taken once, as L2's other terms.
+order in dJ is). Over a gap of n frames (a lost or late state) the errors move for n frames:
+delta_j over n dt is at most n delta_j (delta is concave in dt), which dN takes; H's change
+is the measured one across the gap, as L2's other terms are.
 """
 
 from __future__ import annotations
@@ -120,17 +122,20 @@ def _proj(pa: Vec3, pb: Vec3, x: Vec3) -> tuple[float, float]:
             pb[0] * x[0] + pb[1] * x[1] + pb[2] * x[2])
 
 
-def nav_change(h: Gain, h_prev: Gain, e_bar: Row7, delta: Row7, abs_jinv: Mat3) -> Vec3:
-    """|J^-1| dN [rad/s^2] between two frames' H."""
-    return matvec(abs_jinv, (_moved(h[0], h_prev[0], e_bar, delta),
-                             _moved(h[1], h_prev[1], e_bar, delta),
-                             _moved(h[2], h_prev[2], e_bar, delta)))
+def nav_change(h: Gain, h_prev: Gain, e_bar: Row7, delta: Row7, abs_jinv: Mat3,
+               frames: float = 1.0) -> Vec3:
+    """|J^-1| dN [rad/s^2] between two steps' H, ``frames`` frames apart (each error's move
+    n delta_j over n frames)."""
+    return matvec(abs_jinv, (_moved(h[0], h_prev[0], e_bar, delta, frames),
+                             _moved(h[1], h_prev[1], e_bar, delta, frames),
+                             _moved(h[2], h_prev[2], e_bar, delta, frames)))
 
 
-def _moved(a: Row7, b: Row7, e: Row7, d: Row7) -> float:
-    """dN_i = sum_j |a_j - b_j| e_j + |b_j| d_j over one axis' row."""
-    return (abs(a[0] - b[0]) * e[0] + abs(b[0]) * d[0] + abs(a[1] - b[1]) * e[1]
-            + abs(b[1]) * d[1] + abs(a[2] - b[2]) * e[2] + abs(b[2]) * d[2]
-            + abs(a[3] - b[3]) * e[3] + abs(b[3]) * d[3] + abs(a[4] - b[4]) * e[4]
-            + abs(b[4]) * d[4] + abs(a[5] - b[5]) * e[5] + abs(b[5]) * d[5]
-            + abs(a[6] - b[6]) * e[6] + abs(b[6]) * d[6])
+def _moved(a: Row7, b: Row7, e: Row7, d: Row7, n: float) -> float:
+    """dN_i = sum_j |a_j - b_j| e_j + |b_j| n d_j over one axis' row (n = 1.0 a frame, the
+    same numbers bit for bit as without it)."""
+    return (abs(a[0] - b[0]) * e[0] + abs(b[0]) * (n * d[0]) + abs(a[1] - b[1]) * e[1]
+            + abs(b[1]) * (n * d[1]) + abs(a[2] - b[2]) * e[2] + abs(b[2]) * (n * d[2])
+            + abs(a[3] - b[3]) * e[3] + abs(b[3]) * (n * d[3]) + abs(a[4] - b[4]) * e[4]
+            + abs(b[4]) * (n * d[4]) + abs(a[5] - b[5]) * e[5] + abs(b[5]) * (n * d[5])
+            + abs(a[6] - b[6]) * e[6] + abs(b[6]) * (n * d[6]))

@@ -579,7 +579,10 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                 dw = wind_change(wind_g, learn.wind_g, p.nav_wind, p.abs_jinv)
                 dx = (dx[0] + dw[0], dx[1] + dw[1], dx[2] + dw[2])
             if nav_on and learn.nav_on:  # dN: the navigation's, too
-                dn = nav_change(nav_h, learn.nav_h, p.nav_ebar, p.nav_delta, p.abs_jinv)
+                n_frames = 1.0 if t_prev is None else max(
+                    1.0, float(round((t_s - t_prev) / p.period)))  # a gap's frames
+                dn = nav_change(nav_h, learn.nav_h, p.nav_ebar, p.nav_delta, p.abs_jinv,
+                                n_frames)
                 dx = (dx[0] + dn[0], dx[1] + dn[1], dx[2] + dn[2])
         if nav_on:  # the whole of N3 is learned: it joins U5's share
             u5 = (u5[0] + n3[0], u5[1] + n3[1], u5[2] + n3[2])
