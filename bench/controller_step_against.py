@@ -16,8 +16,9 @@ steps; a pair's ratio is this tree's over the base's.
 
 Configurations: ``step`` (the default controller), ``wls`` (``allocation = "wls"``) and
 ``reconfig`` (the reconfiguring controller: WLS, isolation on, the compensation off),
-``documented`` (the observer's documented bound, U1-U6) and ``learned`` (that bound with
-the model error learned, L1-L5), both with the compensation off. ``--configs`` picks some.
+``documented`` (the observer's documented bound, U1-U6), ``learned`` (that bound with
+the model error learned, L1-L5) and ``navigation`` (N3, the navigation errors' share, on the
+mems profile's figures), all with the compensation off. ``--configs`` picks some.
 
 Usage: ``python bench/controller_step_against.py [--base REV] [--head REV] [--pairs N]``.
 The base (and the head, if given; this tree otherwise) is exported from git into a temporary
@@ -43,7 +44,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 # the commit before the house work of issue 27 (one record, one frame, the wings)
 DEFAULT_BASE = "b333c97"
-CONFIGS = ("step", "wls", "reconfig", "documented", "learned")
+CONFIGS = ("step", "wls", "reconfig", "documented", "learned", "navigation")
 
 # Runs in each side's process with that side's tree first on sys.path; it uses only what
 # both layouts' bench/controller_step.py give (record, Config, Controller, step_times_us).
@@ -64,6 +65,7 @@ overlays = {  # built when asked for: an older tree lacks the newer ones' keys
     "documented": {"fdo": {"uncertainty": "documented"}, "ftc": {"enabled": False}},
     "learned": {"fdo": {"uncertainty": "documented", "learn_s": 2.0},
                 "ftc": {"enabled": False}},
+    "navigation": {"fdo": {"sensors": "mems", "noise": "bound"}, "ftc": {"enabled": False}},
 }
 configs = {}
 frames = cs.record()

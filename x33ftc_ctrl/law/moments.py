@@ -207,11 +207,11 @@ class BasicMomentModel:
         bi, ci = self._span / (2.0 * vt_fps), self._chord / (2.0 * vt_fps)
         p, q, r = omega_rad_s
         m0 = m1 = m2 = s0 = s1 = s2 = 0.0
-        terms: list[float] = []
+        terms: list[float] | None = [] if keep_terms else None  # no list for the moment alone
         for t in self._fast:
             v = _fast_value(t, qbar_psf, mach, aoa_rad, ad, beta_rad, bd, bi, ci, p, q, r)
             w = t.weight * abs(v)
-            if keep_terms:
+            if terms is not None:
                 terms.append(t.weight * v)
             axis = t.axis
             if axis == 0:
@@ -223,7 +223,7 @@ class BasicMomentModel:
             else:
                 m2 += v
                 s2 += w
-        return (m0, m1, m2), (s0, s1, s2), tuple(terms)
+        return (m0, m1, m2), (s0, s1, s2), tuple(terms) if terms is not None else ()
 
     def spread_of(self, terms: tuple[float, ...]) -> tuple[float, float, float]:
         """U1 from the weighted terms (:meth:`evaluate`): the sum of their sizes per axis,
