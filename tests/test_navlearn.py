@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from tests.test_wind_bound import _angles, _ned_to_body, _quat, _rotation
 from x33ftc_ctrl.law.navlearn import frame_change, nav_change, nav_gain
+from x33ftc_ctrl.law.wind import ned_in_body
 
 EYE = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
@@ -50,7 +51,7 @@ def _case(M: Any, euler: tuple[float, float, float], aoa: float, beta: float, va
     ah, al, bh, bl = at(a_i + s, b_i), at(a_i - s, b_i), at(a_i, b_i + s), at(a_i, b_i - s)
     d_a = ((ah[0] - al[0]) / (2 * s), (ah[1] - al[1]) / (2 * s), (ah[2] - al[2]) / (2 * s))
     d_b = ((bh[0] - bl[0]) / (2 * s), (bh[1] - bl[1]) / (2 * s), (bh[2] - bl[2]) / (2 * s))
-    h, on = nav_gain(d_a, d_b, model, a_i, b_i, v_ins, q_ins)
+    h, on = nav_gain(d_a, d_b, model, a_i, b_i, v_ins, ned_in_body(*q_ins))
     assert on
     sq = eps[0] ** 2 + eps[1] ** 2 + eps[2] ** 2
     # the size of what first order leaves out: the attitude errors' products on the slopes

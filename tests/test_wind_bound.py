@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from x33ftc_ctrl.law.fdo import navigation_bound
-from x33ftc_ctrl.law.wind import down_in_body, wind_angles
+from x33ftc_ctrl.law.wind import ned_in_body, wind_angles
 
 
 def _quat(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
@@ -43,12 +43,14 @@ def _angles(v: tuple[float, float, float]) -> tuple[float, float, float]:
     return (math.atan2(w, u), math.atan2(s, math.hypot(u, w)), math.sqrt(u * u + s * s + w * w))
 
 
-def test_down_in_body_is_the_third_row_of_the_rotation() -> None:
+def test_ned_in_body_is_the_rotation_of_north_east_and_down() -> None:
     q = _quat(0.3, -0.2, 1.1)
-    d = down_in_body(*q)
-    ref = _ned_to_body(q, (0.0, 0.0, 1.0))
-    assert all(math.isclose(a, b, abs_tol=1e-12) for a, b in zip(d, ref, strict=True))
-    level = down_in_body(*_quat(0.0, 0.0, 0.7))
+    ned = ned_in_body(*q)
+    for k, axis in enumerate(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))):
+        ref = _ned_to_body(q, axis)
+        assert all(math.isclose(a, b, abs_tol=1e-12)
+                   for a, b in zip(ned[3 * k:3 * k + 3], ref, strict=True))
+    level = ned_in_body(*_quat(0.0, 0.0, 0.7))[6:]
     assert all(math.isclose(a, b, abs_tol=1e-12)
                for a, b in zip(level, (0.0, 0.0, 1.0), strict=True))
 
@@ -70,7 +72,7 @@ def test_the_wind_share_bounds_the_angles_a_horizontal_wind_moves(
     wb = _ned_to_body(q, (frac * w_max * math.cos(chi), frac * w_max * math.sin(chi), 0.0))
     inertial = (air[0] + wb[0], air[1] + wb[1], air[2] + wb[2])
     a_i, b_i, v_i = _angles(inertial)
-    w_a, w_b = wind_angles(w_max, a_i, b_i, v_i, down_in_body(*q))
+    w_a, w_b = wind_angles(w_max, a_i, b_i, v_i, ned_in_body(*q))
     tol = 1e-12
     assert abs(math.remainder(a_i - aoa, 2 * math.pi)) <= w_a + tol
     assert abs(b_i - beta) <= w_b + tol
@@ -80,15 +82,16 @@ def test_wings_level_a_horizontal_wind_turns_beta_and_barely_alpha() -> None:
     """Level, wings level, at alpha = 5 deg and the flight-path angle -2 deg: w_b is W/V
     to first order and w_a is W |sin gamma| / V."""
     aoa, gamma, V, W = math.radians(5.0), math.radians(-2.0), 2500.0, 42.4
-    w_a, w_b = wind_angles(W, aoa, 0.0, V, down_in_body(*_quat(0.0, aoa + gamma, 0.3)))
+    w_a, w_b = wind_angles(W, aoa, 0.0, V, ned_in_body(*_quat(0.0, aoa + gamma, 0.3)))
     assert math.isclose(w_b, W / V, rel_tol=0.03)
     assert math.isclose(w_a, W * abs(math.sin(gamma)) / V, rel_tol=0.03)
     assert w_a < 0.05 * w_b
-    assert wind_angles(0.0, aoa, 0.0, V, (0.0, 0.0, 1.0)) == (0.0, 0.0)
+    assert wind_angles(0.0, aoa, 0.0, V, ned_in_body(1.0, 0.0, 0.0, 0.0)) == (0.0, 0.0)
 
 
 def test_a_wind_as_fast_as_the_vehicle_bounds_nothing_less_than_a_right_angle() -> None:
-    assert wind_angles(50.0, 0.1, 0.0, 40.0, (0.0, 0.0, 1.0)) == (0.5 * math.pi, 0.5 * math.pi)
+    level = ned_in_body(1.0, 0.0, 0.0, 0.0)  # down is the body z axis
+    assert wind_angles(50.0, 0.1, 0.0, 40.0, level) == (0.5 * math.pi, 0.5 * math.pi)
 
 
 @settings(max_examples=60, deadline=None)
@@ -171,7 +174,7 @@ def _wind_case(M: Any, phi: float, theta: float, psi: float, aoa: float, beta: f
     (the plant's moment at the air-relative angles less the model's at the inertial ones),
     and N4's gain G at the inertial state, as the controller takes it (N3's central
     secants over its spans)."""
-    from x33ftc_ctrl.law.wind import horizontal_in_body, wind_gain
+    from x33ftc_ctrl.law.wind import wind_gain
 
     q = _quat(phi, theta, psi)
     air = (va * math.cos(aoa) * math.cos(beta), va * math.sin(beta),
@@ -181,12 +184,12 @@ def _wind_case(M: Any, phi: float, theta: float, psi: float, aoa: float, beta: f
     zero = (0.0, 0.0, 0.0)
     at = lambda x, y: M.at(200.0, 8.0, x, y, zero, v_i * 3.28084)  # noqa: E731
     x = tuple(p - m for p, m in zip(at(aoa, beta), at(a_i, b_i), strict=True))
-    w_a, w_b = wind_angles(w_max, a_i, b_i, v_i, down_in_body(*q))
+    w_a, w_b = wind_angles(w_max, a_i, b_i, v_i, ned_in_body(*q))
     sa, sb = math.radians(0.05) + w_a, math.radians(0.05) + w_b
     ah, al, bh, bl = at(a_i + sa, b_i), at(a_i - sa, b_i), at(a_i, b_i + sb), at(a_i, b_i - sb)
     g = wind_gain(tuple((ah[i] - al[i]) / (2 * sa) for i in range(3)),  # type: ignore[arg-type]
                   tuple((bh[i] - bl[i]) / (2 * sb) for i in range(3)),  # type: ignore[arg-type]
-                  a_i, b_i, v_i, horizontal_in_body(*q))
+                  a_i, b_i, v_i, ned_in_body(*q))
     return x, g
 
 

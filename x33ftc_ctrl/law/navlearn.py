@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 
 from x33ftc_ctrl.law.vec import Mat3, Vec3, matvec
+from x33ftc_ctrl.law.wind import NED
 
 Row7 = tuple[float, float, float, float, float, float, float]
 """One axis of H, or the seven errors' e_bar or delta (fixed: native under mypyc)."""
@@ -70,22 +71,15 @@ def frame_change(sigma: float, tau_s: float, k: float, dt: float) -> float:
 
 
 def nav_gain(d_a: Vec3, d_b: Vec3, tau: Vec3, aoa: float, beta: float,
-             v_body: Vec3, q: tuple[float, float, float, float]) -> tuple[Gain, bool]:
+             v_body: Vec3, ned: NED) -> tuple[Gain, bool]:
     """(H, True), or (no_gain(), False) at a vertical attitude or no speed: ``d_a``, ``d_b``
     the basic moment's slopes in alpha and beta [ft*lbf/rad], ``tau`` the basic moment and
     the model's B delta summed (M + B delta) [ft*lbf], ``v_body`` the INS's body velocity
-    [m/s], ``q`` the body-to-NED quaternion."""
-    qw, qx, qy, qz = q
-    n = qw * qw + qx * qx + qy * qy + qz * qz
+    [m/s], ``ned`` NED's north, east and down in body axes (x33ftc_ctrl.law.wind
+    .ned_in_body, C_bn's rows)."""
     u, v, w = v_body
     vt = math.sqrt(u * u + v * v + w * w)
-    # NED's north, east and down in body axes (C_bn's rows)
-    nx, ny, nz = ((qw * qw + qx * qx - qy * qy - qz * qz) / n, 2.0 * (qx * qy - qw * qz) / n,
-                  2.0 * (qx * qz + qw * qy) / n)
-    ex, ey, ez = (2.0 * (qx * qy + qw * qz) / n, (qw * qw - qx * qx + qy * qy - qz * qz) / n,
-                  2.0 * (qy * qz - qw * qx) / n)
-    dx, dy, dz = (2.0 * (qx * qz - qw * qy) / n, 2.0 * (qy * qz + qw * qx) / n,
-                  (qw * qw - qx * qx - qy * qy + qz * qz) / n)
+    nx, ny, nz, ex, ey, ez, dx, dy, dz = ned
     ct = math.sqrt(dy * dy + dz * dz)
     cb = math.cos(beta)
     if ct < 1e-6 or vt <= 0.0 or cb <= 0.0:

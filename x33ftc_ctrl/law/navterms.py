@@ -21,14 +21,7 @@ from x33ftc_ctrl.law.fdo import navigation_bound
 from x33ftc_ctrl.law.navlearn import Gain, nav_gain, no_gain
 from x33ftc_ctrl.law.params import ControllerParams
 from x33ftc_ctrl.law.vec import Vec3
-from x33ftc_ctrl.law.wind import (
-    W6,
-    down_in_body,
-    horizontal_in_body,
-    no_wind,
-    wind_angles,
-    wind_gain,
-)
+from x33ftc_ctrl.law.wind import W6, ned_in_body, no_wind, wind_angles, wind_gain
 
 _ZERO: Vec3 = (0.0, 0.0, 0.0)
 
@@ -44,12 +37,12 @@ def navigation_terms(p: ControllerParams, M_aero: Vec3, tau_model: Vec3,
         n3, n4 = navigation_bound(_ZERO, _ZERO, _ZERO, _ZERO, _ZERO, tau_model, p.nav_q,
                                   p.abs_jinv, 0.0, 0.0, 0.0)
         return n3, n4, no_wind(), False, no_gain(), False
-    qw, qx, qy, qz = q
-    s_theta = abs(2.0 * (qw * qy - qz * qx)) / (qw * qw + qx * qx + qy * qy + qz * qz)
+    ned = ned_in_body(q[0], q[1], q[2], q[3])
+    s_theta = abs(ned[6])  # |sin theta|: down's body x is -sin theta
     da = math.sqrt(p.nav_a + p.nav_b * s_theta) + p.nav_vel / vt
     w_a = w_b = 0.0
     if p.nav_wind > 0.0:  # N4: the wind's share of the angles' error
-        w_a, w_b = wind_angles(p.nav_wind, aoa, beta, vt, down_in_body(qw, qx, qy, qz))
+        w_a, w_b = wind_angles(p.nav_wind, aoa, beta, vt, ned)
     sa, sb = da + w_a, da + w_b
     Ma = p.M_aero
     a_hi = Ma.at(qbar_psf, mach, aoa + sa, beta, omega, vt_fps)
@@ -65,10 +58,10 @@ def navigation_terms(p: ControllerParams, M_aero: Vec3, tau_model: Vec3,
         d_b = ((b_hi[0] - b_lo[0]) / (2.0 * sb), (b_hi[1] - b_lo[1]) / (2.0 * sb),
                (b_hi[2] - b_lo[2]) / (2.0 * sb))
         if p.nav_wind > 0.0:  # N4's G, for L2's dW at the next frame
-            wind_g = wind_gain(d_a, d_b, aoa, beta, vt, horizontal_in_body(qw, qx, qy, qz))
+            wind_g = wind_gain(d_a, d_b, aoa, beta, vt, ned)
             wind_on = True
         if p.nav_learn:  # N5's H, for L2's dN at the next frame
             nav_h, nav_on = nav_gain(d_a, d_b, (M_aero[0] + tau_model[0],
                                                 M_aero[1] + tau_model[1],
-                                                M_aero[2] + tau_model[2]), aoa, beta, v, q)
+                                                M_aero[2] + tau_model[2]), aoa, beta, v, ned)
     return n3, n4, wind_g, wind_on, nav_h, nav_on

@@ -58,21 +58,28 @@ import math
 
 from x33ftc_ctrl.law.vec import Mat3, Vec3, matvec
 
+NED = tuple[float, float, float, float, float, float, float, float, float]
+"""NED's north, east and down unit vectors in body axes, in that order (C_bn's rows; fixed:
+native under mypyc)."""
 
-def down_in_body(qw: float, qx: float, qy: float, qz: float) -> tuple[float, float, float]:
-    """d_b: the local vertical (NED's down) in body axes, from the body-to-NED quaternion
-    (normalised here)."""
+
+def ned_in_body(qw: float, qx: float, qy: float, qz: float) -> NED:
+    """North, east and down in body axes (d_b the last three), from the body-to-NED
+    quaternion (normalised here): one evaluation for N4's angles, G and N5's H."""
     n = qw * qw + qx * qx + qy * qy + qz * qz
-    return (2.0 * (qx * qz - qw * qy) / n, 2.0 * (qy * qz + qw * qx) / n,
+    return ((qw * qw + qx * qx - qy * qy - qz * qz) / n, 2.0 * (qx * qy - qw * qz) / n,
+            2.0 * (qx * qz + qw * qy) / n, 2.0 * (qx * qy + qw * qz) / n,
+            (qw * qw - qx * qx + qy * qy - qz * qz) / n, 2.0 * (qy * qz - qw * qx) / n,
+            2.0 * (qx * qz - qw * qy) / n, 2.0 * (qy * qz + qw * qx) / n,
             (qw * qw - qx * qx - qy * qy + qz * qz) / n)
 
 
 def wind_angles(wind_m_s: float, aoa: float, beta: float, vt_m_s: float,
-                down: tuple[float, float, float]) -> tuple[float, float]:
+                ned: NED) -> tuple[float, float]:
     """(w_a, w_b) [rad]: the most a horizontal wind of up to ``wind_m_s`` puts ``aoa`` and
     ``beta`` (the inertial velocity's, of length ``vt_m_s``) off the air-relative ones."""
     sa, ca = math.sin(aoa), math.cos(aoa)
-    dx, dy, dz = down
+    dx, dy, dz = ned[6], ned[7], ned[8]
     x, y, z = -ca * dy, ca * dx + sa * dz, -sa * dy  # n_a x d_b: |.| = h_a, no cancellation
     h_a = math.sqrt(x * x + y * y + z * z)
     return (_angle(wind_m_s * h_a, vt_m_s * math.cos(beta) - wind_m_s),
@@ -86,16 +93,6 @@ def _angle(across: float, speed: float) -> float:
     return math.asin(across / speed)
 
 
-def horizontal_in_body(qw: float, qx: float, qy: float, qz: float
-                       ) -> tuple[float, float, float, float, float, float]:
-    """NED's north and east unit vectors in body axes (north_b, east_b, six numbers), from
-    the body-to-NED quaternion (normalised here)."""
-    n = qw * qw + qx * qx + qy * qy + qz * qz
-    return ((qw * qw + qx * qx - qy * qy - qz * qz) / n, 2.0 * (qx * qy - qw * qz) / n,
-            2.0 * (qx * qz + qw * qy) / n, 2.0 * (qx * qy + qw * qz) / n,
-            (qw * qw - qx * qx + qy * qy - qz * qz) / n, 2.0 * (qy * qz - qw * qx) / n)
-
-
 W6 = tuple[float, float, float, float, float, float]
 """G row by row (fixed: native under mypyc)."""
 
@@ -106,11 +103,10 @@ def no_wind() -> W6:
 
 
 def wind_gain(d_a: tuple[float, float, float], d_b: tuple[float, float, float], aoa: float,
-              beta: float, vt_m_s: float,
-              ne: tuple[float, float, float, float, float, float]) -> W6:
+              beta: float, vt_m_s: float, ne: NED) -> W6:
     """G, row by row (roll north, roll east, pitch north, ...) [ft*lbf per m/s]: ``d_a``,
-    ``d_b`` the moment's slopes in alpha and beta [ft*lbf/rad], ``ne`` horizontal_in_body's
-    north and east."""
+    ``d_b`` the moment's slopes in alpha and beta [ft*lbf/rad], ``ne`` ned_in_body's (its
+    north and east)."""
     sa, ca, sb, cb = math.sin(aoa), math.cos(aoa), math.sin(beta), math.cos(beta)
     an, ae = (-sa * ne[0] + ca * ne[2]), (-sa * ne[3] + ca * ne[5])
     bn = -ca * sb * ne[0] + cb * ne[1] - sa * sb * ne[2]
