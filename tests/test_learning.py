@@ -20,14 +20,12 @@ from bridge.flight.record import Flight
 from bridge.plants.faults import Fault
 from x33ftc_ctrl.data.aircraft import load_vehicle
 from x33ftc_ctrl.data.config import Config, ConfigError
-from x33ftc_ctrl.law.fdo import surface_spread
 from x33ftc_ctrl.law.learning import (
     LearnState,
     learn_check,
     learn_frame,
     learn_propagate,
     model_change,
-    surface_spread_and_change,
     white_low_pass,
     white_share,
 )
@@ -146,8 +144,7 @@ def test_the_learned_threshold_holds_the_gyro_noise_at_its_own_size() -> None:
 
 
 def test_a_model_change_is_its_formula() -> None:
-    """L2's dx = |J^-1| (dU1 + dU2 + dU3 + dU6) + |J^-1| dJ |f - f_prev|, against numpy;
-    the one pass over the surfaces that gives U2 and dU2 gives fdo's U2 bit for bit."""
+    """L2's dx = |J^-1| (dU1 + dU2 + dU3 + dU6) + |J^-1| dJ |f - f_prev|, against numpy."""
     rng = np.random.default_rng(4)
     for _ in range(20):
         ds, inc, f, fp = rng.random(3), rng.random(3), rng.normal(size=3), rng.normal(size=3)
@@ -161,11 +158,6 @@ def test_a_model_change_is_its_formula() -> None:
                            tuple(dcg))
         u = ds + dq * inc + np.abs(B * d - Bp * dp) @ eps + dcg
         assert np.allclose(got, aj @ u + jdj @ np.abs(f - fp), rtol=1e-12)
-        # the learned frame's one pass over the surfaces: U2 bit for bit, and dU2
-        Bt, Bpt = tuple(tuple(r) for r in B), tuple(tuple(r) for r in Bp)
-        s2, s2c = surface_spread_and_change(Bt, tuple(d), Bpt, tuple(dp), tuple(eps))
-        assert s2 == surface_spread(Bt, tuple(d), tuple(eps))
-        assert np.allclose(s2c, np.abs(B * d - Bp * dp) @ eps, rtol=1e-12)
 
 
 _STATE = st.tuples(st.floats(50.0, 800.0), st.floats(3.0, 12.0), st.floats(-0.1, 0.5),

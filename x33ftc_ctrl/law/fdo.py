@@ -217,14 +217,8 @@ def uncertainty_bound(spread_m: Vec3, qbar_psf: float, inc: Vec3, B: BMatrix,
                       delta: tuple[float, ...], eps_b: tuple[float, ...], abs_jinv: Mat3,
                       jdj: Mat3, f: Vec3, cg_m: Vec3) -> Vec3:
     """U5: |J^-1| (U1 + U2 + U3 + U6) + |J^-1| dJ |f| [rad/s^2] (``jdj`` = |J^-1| dJ,
-    ``cg_m`` U6: x33ftc_ctrl.law.cg)."""
-    return uncertainty_sum(spread_m, qbar_psf, inc, surface_spread(B, delta, eps_b),
-                           abs_jinv, jdj, f, cg_m)
-
-
-def surface_spread(B: BMatrix, delta: tuple[float, ...], eps_b: tuple[float, ...]) -> Vec3:
-    """U2 per axis, sum_j e_j |B_ij delta_j| in the surfaces' order. B's rows are read as
-    tuples (compiled, a Sequence's items are a generic call each)."""
+    ``cg_m`` U6: x33ftc_ctrl.law.cg). B's rows are read as tuples (compiled, a Sequence's
+    items are a generic call each), each row's sum in the surfaces' order."""
     BL, BM, BN = B
     sL = sM = sN = 0.0
     for j in range(len(delta)):
@@ -232,15 +226,9 @@ def surface_spread(B: BMatrix, delta: tuple[float, ...], eps_b: tuple[float, ...
         sL += e * abs(BL[j] * d)
         sM += e * abs(BM[j] * d)
         sN += e * abs(BN[j] * d)
-    return (sL, sM, sN)
-
-
-def uncertainty_sum(spread_m: Vec3, qbar_psf: float, inc: Vec3, s2: Vec3, abs_jinv: Mat3,
-                    jdj: Mat3, f: Vec3, cg_m: Vec3) -> Vec3:
-    """U5 from U1 (``spread_m``) and U2 (``s2``, :func:`surface_spread`)."""
-    a = matvec(abs_jinv, (spread_m[0] + qbar_psf * inc[0] + s2[0] + cg_m[0],
-                          spread_m[1] + qbar_psf * inc[1] + s2[1] + cg_m[1],
-                          spread_m[2] + qbar_psf * inc[2] + s2[2] + cg_m[2]))
+    a = matvec(abs_jinv, (spread_m[0] + qbar_psf * inc[0] + sL + cg_m[0],
+                          spread_m[1] + qbar_psf * inc[1] + sM + cg_m[1],
+                          spread_m[2] + qbar_psf * inc[2] + sN + cg_m[2]))
     b = matvec(jdj, (abs(f[0]), abs(f[1]), abs(f[2])))
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 

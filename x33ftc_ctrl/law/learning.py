@@ -175,37 +175,17 @@ def model_change(d_spread: Vec3, d_qbar_psf: float, inc: Vec3, B: BMatrix,
                  d_cg: Vec3) -> Vec3:
     """L2's dx: ``d_spread`` is dU1 (BasicMomentModel.spread_change), ``d_cg`` dU6
     (x33ftc_ctrl.law.cg), the rest as U5's arguments, at this frame and the previous one."""
-    return change_sum(d_spread, d_qbar_psf, inc,
-                      surface_spread_and_change(B, delta, B_prev, delta_prev, eps_b)[1],
-                      abs_jinv, jdj, f, f_prev, d_cg)
-
-
-def surface_spread_and_change(B: BMatrix, delta: tuple[float, ...], B_prev: BMatrix,
-                              delta_prev: tuple[float, ...], eps_b: tuple[float, ...]
-                              ) -> tuple[Vec3, Vec3]:
-    """U2 (x33ftc_ctrl.law.fdo.surface_spread, bit for bit) and L2's dU2, sum_j e_j
-    |B_ij delta_j - B'_ij delta'_j|, from one pass over the surfaces."""
     BL, BM, BN = B
     PL, PM, PN = B_prev
-    uL = uM = uN = sL = sM = sN = 0.0
+    sL = sM = sN = 0.0
     for j in range(len(delta)):
         d, dp, e = delta[j], delta_prev[j], eps_b[j]
-        bl, bm, bn = BL[j] * d, BM[j] * d, BN[j] * d
-        uL += e * abs(bl)
-        uM += e * abs(bm)
-        uN += e * abs(bn)
-        sL += e * abs(bl - PL[j] * dp)
-        sM += e * abs(bm - PM[j] * dp)
-        sN += e * abs(bn - PN[j] * dp)
-    return (uL, uM, uN), (sL, sM, sN)
-
-
-def change_sum(d_spread: Vec3, d_qbar_psf: float, inc: Vec3, s2c: Vec3, abs_jinv: Mat3,
-               jdj: Mat3, f: Vec3, f_prev: Vec3, d_cg: Vec3) -> Vec3:
-    """L2's dx from dU2 (``s2c``, :func:`surface_spread_and_change`) and the rest."""
-    x = matvec(abs_jinv, (d_spread[0] + d_qbar_psf * inc[0] + s2c[0] + d_cg[0],
-                          d_spread[1] + d_qbar_psf * inc[1] + s2c[1] + d_cg[1],
-                          d_spread[2] + d_qbar_psf * inc[2] + s2c[2] + d_cg[2]))
+        sL += e * abs(BL[j] * d - PL[j] * dp)
+        sM += e * abs(BM[j] * d - PM[j] * dp)
+        sN += e * abs(BN[j] * d - PN[j] * dp)
+    x = matvec(abs_jinv, (d_spread[0] + d_qbar_psf * inc[0] + sL + d_cg[0],
+                          d_spread[1] + d_qbar_psf * inc[1] + sM + d_cg[1],
+                          d_spread[2] + d_qbar_psf * inc[2] + sN + d_cg[2]))
     y = matvec(jdj, (abs(f[0] - f_prev[0]), abs(f[1] - f_prev[1]), abs(f[2] - f_prev[2])))
     return (x[0] + y[0], x[1] + y[1], x[2] + y[2])
 

@@ -91,18 +91,16 @@ from x33ftc_ctrl.law.fdo import (
     fdo_init,
     fdo_propagate,
     uncertainty_bound,
-    uncertainty_sum,
 )
 from x33ftc_ctrl.law.ftc import compensation_torque
 from x33ftc_ctrl.law.kinematics import Quat, quat_to_euler, reentry_attitude
 from x33ftc_ctrl.law.learning import (
     LearnState,
-    change_sum,
     initial_term,
     learn_check,
     learn_frame,
     learn_propagate,
-    surface_spread_and_change,
+    model_change,
 )
 from x33ftc_ctrl.law.navlearn import nav_change, no_gain
 from x33ftc_ctrl.law.navterms import navigation_terms
@@ -543,13 +541,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         T = wind_to_body(aoa, beta)
         cg_m = cg_bound(p.cg_e, force_bound(T, Fw, p.force_e))
         aero = Fw
-    learning = False
-    s2c = _ZERO
-    if p.learn and learn is not None and B_prev is not None:  # U1-U6 and L2's dU2, in
-        learning = True  # one pass over the surfaces
-        s2, s2c = surface_spread_and_change(B, reached, B_prev, reached_prev, p.eps_b)
-        u_next = uncertainty_sum(u1, qbar_psf, p.inc, s2, p.abs_jinv, p.jdj, f_next, cg_m)
-    elif p.uncertain:  # U1-U6 at this frame's state, for the next frame's threshold
+    if p.uncertain:  # U1-U6 at this frame's state, for the next frame's threshold
         u_next = uncertainty_bound(u1, qbar_psf, p.inc, B, reached, p.eps_b, p.abs_jinv,
                                    p.jdj, f_next, cg_m)
     u5 = u_next
@@ -564,17 +556,17 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
         u_next = (u_next[0] + n3[0], u_next[1] + n3[1], u_next[2] + n3[2])
     if p.learn:  # L2 at this frame's state, for the next frame's L3
         dx = _ZERO
-        if learning and learn is not None:
+        if learn is not None and B_prev is not None:
             d_cg = _ZERO
             pa = learn.aero
             if len(aero) == 3 and len(pa) == 3:  # dU6
                 d_cg = cg_bound(p.cg_e, force_change(
                     T, learn.tw2b, (aero[0], aero[1], aero[2]), (pa[0], pa[1], pa[2]),
                     p.force_e))
-            dx = change_sum(
+            dx = model_change(
                 p.M_spread.spread_change(terms, learn.terms) if p.nominal_aero else _ZERO,
-                abs(qbar_psf - learn.qbar_psf), p.inc, s2c, p.abs_jinv, p.jdj, f_next,
-                f_prev, d_cg)
+                abs(qbar_psf - learn.qbar_psf), p.inc, B, reached, B_prev, reached_prev,
+                p.eps_b, p.abs_jinv, p.jdj, f_next, f_prev, d_cg)
             if wind_on:  # dW: the wind's moment error is learned, as U5's
                 dw = wind_change(wind_g, learn.wind_g, p.nav_wind, p.abs_jinv)
                 dx = (dx[0] + dw[0], dx[1] + dw[1], dx[2] + dw[2])
