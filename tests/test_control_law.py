@@ -15,15 +15,18 @@ from x33ftc_ctrl.law.kinematics import Kinematics
 from x33ftc_ctrl.law.vec import finite, inv3
 
 J = ((1.0, 0.0, 0.0), (0.0, 2.0, 0.0), (0.0, 0.0, 3.0))
+Z = (0.0, 0.0, 0.0)
 
 
 def _params(literal: bool = False, sign: bool = False) -> DscParams:
-    return DscParams(Kinematics.R2, literal, sign, k1=1.0, k2=1.0, eps2=1.0, c1=1.0, rho1=1.0)
+    return DscParams(Kinematics.R2, literal, sign, k1=1.0, k2=1.0, eps2=1.0, c1=1.0, rho1=1.0,
+                     integral=False, ki_k1=0.0, lp=0.0, band=0.0, span=0.0, settle=0.0,
+                     cap=0.0)
 
 
 def test_dsc_step_by_hand_boundary_layer() -> None:
     # x1 = 0 so R2(x1) = diag(1, 1, -1); gamma_d = (0.1, 0.2, 0.3); alpha2 = 0
-    st = DscState((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    st = DscState(Z, (1.0, 1.0, 1.0), Z, Z, Z)
     x2 = (0.3, 0.0, -0.4)
     nxt, d = dsc_step(st, (0.0, 0.0, 0.0), x2, (0.1, 0.2, 0.3), (0.0, 0.0, 0.0), J,
                       (0.0, 0.0, 0.0), _params(), 0.1)
@@ -40,7 +43,7 @@ def test_dsc_step_by_hand_boundary_layer() -> None:
 
 
 def test_dsc_step_by_hand_sign_and_literal() -> None:
-    st = DscState((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    st = DscState(Z, (1.0, 1.0, 1.0), Z, Z, Z)
     _, d = dsc_step(st, (0.0, 0.0, 0.0), (0.3, 0.0, -0.4), (0.1, 0.2, 0.3), (0.0, 0.0, 0.0),
                     J, (0.0, 0.0, 0.0), _params(literal=True, sign=True), 0.1)
     assert d.x2d == pytest.approx((0.1, 0.2, 0.3))  # Eq. 16: -k1 z1 + R^-1 * 0
@@ -49,11 +52,53 @@ def test_dsc_step_by_hand_sign_and_literal() -> None:
 
 
 def test_dsc_subtracts_the_nominal_aero_moment() -> None:
-    st = DscState((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    st = DscState(Z, Z, Z, Z, Z)
     args = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), J)
     _, d0 = dsc_step(st, *args, (0.0, 0.0, 0.0), _params(), 0.1)
     _, d1 = dsc_step(st, *args, (5.0, -6.0, 7.0), _params(), 0.1)
     assert np.subtract(d1.u_N, d0.u_N) == pytest.approx((-5.0, 6.0, -7.0))
+
+
+def _integral(ki: float = 0.5, band: float = 0.1, span: float = 1.0,
+              cap: float = 10.0) -> DscParams:
+    return _params()._replace(integral=True, ki_k1=ki, lp=0.25, band=band, span=span,
+                              settle=0.5, cap=cap)
+
+
+def test_dsc_integral_by_hand() -> None:
+    """I1: x2d takes -ki zeta beside -k1 z1 (k1 = 1 here); zeta integrates z1 once z1 has
+    been steady (within the band of its low-pass z1_bar, |z1| < span) for T_s = 0.5 s;
+    z1_bar moves by lp; |zeta| <= cap."""
+    x1, x2, gd, z = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.1, 0.2, 0.3), (0.0, 0.0, 0.0)
+    zb = (-0.1, -0.25, -0.3)  # z1 = (-0.1, -0.2, -0.3): axis 1 is 0.05 off z1_bar
+    st = DscState(z, z, (0.4, -0.2, 1.0), zb, (1.0, 1.0, 1.0))
+    nxt, d = dsc_step(st, x1, x2, gd, z, J, z, _integral(), 0.1)
+    assert nxt.calm == pytest.approx((1.1, 1.1, 1.1))
+    # convergent, R2(0) = diag(1, 1, -1): x2d = R2^-1 (-(z1 + ki zeta))
+    assert d.x2d == pytest.approx((0.1 - 0.2, 0.2 + 0.1, -(0.3 - 0.5)))
+    assert nxt.zeta == pytest.approx((0.4 - 0.01, -0.2 - 0.02, 1.0 - 0.03))
+    assert nxt.z1_bar == pytest.approx((-0.1, -0.25 + 0.25 * 0.05, -0.3))
+    # axis 1 0.05 off its low-pass: outside a band of 0.04, held there
+    held, _ = dsc_step(st, x1, x2, gd, z, J, z, _integral(band=0.04), 0.1)
+    assert held.zeta == pytest.approx((0.4 - 0.01, -0.2, 1.0 - 0.03))
+    assert held.calm == pytest.approx((1.1, 0.0, 1.1))
+    # steady for less than T_s: held on every axis
+    early, _ = dsc_step(st._replace(calm=(0.3, 0.3, 0.3)), x1, x2, gd, z, J, z, _integral(),
+                        0.1)
+    assert early.zeta == st.zeta and early.calm == pytest.approx((0.4, 0.4, 0.4))
+    # |z1| = 0.3 on axis 2 is outside a span of 0.25
+    held, _ = dsc_step(st, x1, x2, gd, z, J, z, _integral(span=0.25), 0.1)
+    assert held.zeta == pytest.approx((0.4 - 0.01, -0.2 - 0.02, 1.0))
+    # the cap: an integrating axis is held at |zeta| <= 0.375
+    capped, _ = dsc_step(st, x1, x2, gd, z, J, z, _integral(cap=0.375), 0.1)
+    assert capped.zeta == pytest.approx((0.375, -0.2 - 0.02, 0.375))
+    # literal Eq. 16: the integral beside -k1 z1, outside R^-1
+    _, lit = dsc_step(st, x1, x2, gd, z, J, z, _integral()._replace(
+        literal_virtual_control=True), 0.1)
+    assert lit.x2d == pytest.approx((0.1 - 0.2, 0.2 + 0.1, 0.3 - 0.5))
+    # off: the paper's law, whatever zeta holds
+    _, off = dsc_step(st, x1, x2, gd, z, J, z, _params(), 0.1)
+    assert off.x2d == pytest.approx((0.1, 0.2, -0.3))
 
 
 def test_fdo_one_step_by_hand() -> None:

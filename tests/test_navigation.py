@@ -146,9 +146,12 @@ def test_the_shaping_filter_is_scipys_bilinear_low_pass(wc: float, zeta: float,
 def _activity(profile: str, shaping: float | None) -> tuple[float, float, float]:
     """A healthy paper case of 10 s: the busiest surface's command rate RMS [deg/s] from
     5 s, and the law's RMS bank and alpha errors [deg] (its z1) from 5 s. ``shaping``: one
-    corner on every axis (0: none), None: the default."""
-    cfg = Config().with_overrides(controller={"shaping_rad_s": [shaping] * 3}) if shaping \
-        is not None else Config()
+    corner on every axis (0: none), None: the default. Without the integral (I1), so that
+    the shaping alone is compared."""
+    ctl: dict[str, object] = {"integral_ki": 0.0}
+    if shaping is not None:
+        ctl["shaping_rad_s"] = [shaping] * 3
+    cfg = Config().with_overrides(controller=ctl)
     res = run_case("jsbsim", cfg, paper_flight(duration_s=10.0, sensors=Sensors(profile, 5)),
                    "healthy", False, False)
     k = res.col("t_s") >= 5.0
@@ -169,12 +172,37 @@ def test_the_shaping_quiets_the_surfaces_on_a_tactical_imu_and_keeps_the_trackin
 
 
 def test_ideal_flies_the_paper_law_unshaped() -> None:
-    """On ideal the shaping is off whatever its corner: the same flight bit for bit."""
+    """On ideal the shaping and the integral are off whatever their settings: the same
+    flight bit for bit."""
     spec = paper_flight(duration_s=1.0)
     a = run_case("jsbsim", Config(), spec, "healthy", False, False)
-    b = run_case("jsbsim", Config().with_overrides(controller={"shaping_rad_s": [40.0] * 3}),
+    b = run_case("jsbsim", Config().with_overrides(controller={
+        "shaping_rad_s": [40.0] * 3, "integral_ki": 1.0, "integral_band_deg": 5.0}),
                  spec, "healthy", False, False)
     assert np.array_equal(a.data, b.data)
+
+
+def _z1(profile: str, ki: float | None) -> np.ndarray:
+    """The law's z1 (bank, alpha, beta) [deg] from 8 s of a healthy paper case of 16 s,
+    with the integral's gain ``ki`` (None: the default)."""
+    cfg = Config().with_overrides(controller={"integral_ki": ki}) if ki is not None \
+        else Config()
+    res = run_case("jsbsim", cfg, paper_flight(duration_s=16.0, sensors=Sensors(profile, 5)),
+                   "healthy", False, False)
+    k = res.col("t_s") >= 8.0
+    return np.column_stack([res.col(f"z1_{a}_deg")[k] for a in ("bank", "aoa", "beta")])
+
+
+def test_the_integral_takes_out_the_tactical_attitude_bias_and_tracks_as_ideal() -> None:
+    """On the tactical INS (0.2 deg of heading bias) the law without its integral holds a
+    steady bank and sideslip error; with it the mean error falls by more than 3 times and
+    the law's tracking is within 0.005 deg RMS of ideal's on every axis."""
+    without, with_, ideal = _z1("tactical", 0.0), _z1("tactical", None), _z1("ideal", None)
+    m0, m1 = np.abs(without.mean(axis=0)), np.abs(with_.mean(axis=0))
+    assert m0[0] > 0.015 and m0[2] > 0.01  # the bias's steady error, bank and beta
+    assert m1[0] < m0[0] / 3.0 and m1[2] < m0[2] / 3.0
+    rms = lambda z: np.sqrt(np.mean(z ** 2, axis=0))  # noqa: E731
+    assert np.all(rms(with_) < rms(ideal) + 0.005), (rms(with_), rms(ideal))
 
 
 @settings(max_examples=60, deadline=None)
@@ -204,8 +232,12 @@ def test_the_navigation_share_bounds_the_moment_an_angle_error_moves(
 
 
 def _first_alarm(noise: str) -> float | None:
-    """A healthy paper case of 20 s on the mems profile (sensor seed 5): the first alarm."""
-    res = run_case("jsbsim", Config().with_overrides(fdo={"noise": noise}),
+    """A healthy paper case of 20 s on the mems profile (sensor seed 5): the first alarm.
+    Without the law's integral (I1), which takes the steady sideslip out of the flight (with
+    it this case does not alarm on the gyros' terms alone), so that the observer's share is
+    tested where the law flies the bias."""
+    res = run_case("jsbsim", Config().with_overrides(fdo={"noise": noise},
+                                                     controller={"integral_ki": 0.0}),
                    paper_flight(duration_s=20.0, sensors=Sensors("mems", 5)), "healthy",
                    False, False)
     alarm = res.col("alarm") > 0.5

@@ -8,7 +8,9 @@ TOML layout (every key optional; unknown keys are an error)::
     [reference]       bank_deg, aoa_deg, beta_deg
     [controller]      rate_hz, kinematics, virtual_control, switching, k1, k2, eps2, c1,
                       rho1, rho2, eta_bar, limit_deflections, allocation, wls_gamma,
-                      reconfigure, nominal_aero, shaping_rad_s, shaping_zeta
+                      reconfigure, nominal_aero, shaping_rad_s, shaping_zeta,
+                      integral_ki, integral_band_deg, integral_settle_s, integral_span_deg,
+                      integral_limit_deg_s
     [fdo]             lambda_obs, threshold, arm_time_s, actuators, actuator_substeps,
                       position_monitor, position_tolerance_deg, sensors, noise,
                       noise_sigmas, uncertainty, uncertainty_scale, learn_s, wind,
@@ -142,6 +144,28 @@ class ControllerParams:
     ``ideal``, where the paper's law is flown unshaped."""
     shaping_zeta: float = 0.7071067811865476
     """The shaping filter's damping (Butterworth)."""
+    integral_ki: float = 0.25
+    """On a sensor profile with noise (``fdo.sensors`` other than ``ideal``): the gain
+    [1/s^2] of the integral of z1 in the virtual control, x2d = R^-1 (gamma_d_dot - k1 z1 -
+    ki zeta) (x33ftc_ctrl.law.dsc, I1, beyond the paper), which takes out the steady error a
+    navigation solution's constant attitude bias leaves (docs/controller.md, "Integral
+    action"). k1^2 / 4: the small-error loop is critically damped. 0: none, as on
+    ``ideal``, where the paper's law is flown without it."""
+    integral_band_deg: float = 0.05
+    """The integral runs on an axis only while z1 is steady: z1 within this [deg] of z1
+    low-passed over ``integral_settle_s`` (conditional integration), so that the decay
+    after a commanded step or the start is integrated only once it is nearly over and does
+    not wind the integral up, while a steady error of any size below the span is."""
+    integral_settle_s: float = 1.0
+    """The time constant [s] of that low-pass, 1 / k1, and how long z1 must have been steady
+    before it is integrated (the hold keeps out the moment a rise and its decay cross their
+    low-pass). Chosen on the first five healthy runs per profile of `campaign run actuators`
+    (1 and 2 s; docs/controller.md, "Integral action")."""
+    integral_span_deg: float = 1.0
+    """... and only while |z1| is below this [deg]: an error larger than any navigation
+    bias leaves (a saturated loop after a fault) is not integrated."""
+    integral_limit_deg_s: float = 0.5
+    """The most the integral may add to the virtual control on an axis, |ki zeta| [deg/s]."""
 
 
 @dataclass(frozen=True)
@@ -382,6 +406,11 @@ def validate(cfg: Config) -> None:
         _range(f"controller.shaping_rad_s[{i}]", v, 0.0, 0.5 * math.pi * c.rate_hz,
                lo_open=False)
     _range("controller.shaping_zeta", c.shaping_zeta, 0.0, 10.0)
+    _range("controller.integral_ki", c.integral_ki, 0.0, 1e3, lo_open=False)
+    _range("controller.integral_band_deg", c.integral_band_deg, 0.0, 180.0)
+    _range("controller.integral_span_deg", c.integral_span_deg, 0.0, 180.0)
+    _range("controller.integral_settle_s", c.integral_settle_s, 0.0, 1e3)
+    _range("controller.integral_limit_deg_s", c.integral_limit_deg_s, 0.0, 1e3)
     _range("controller.c1", c.c1, 0.0, 1e9, lo_open=False)
     _range("controller.rho1", c.rho1, 0.0, 1e6)
     _range("controller.rho2", c.rho2, 0.0, 1e6)

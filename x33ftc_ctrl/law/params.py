@@ -6,7 +6,7 @@ tables (:func:`controller_models`), for x33ftc_ctrl.law.step's frame.
 |--------------|----------------------------------------------|-----------------------------|
 | vehicle      | J, Jinv, B, M_aero, F_aero, pp               | aircraft/x33                |
 | command      | prof, gamma_d                                | [command], [reference]      |
-| DSC          | dsc, r2, path, nominal_aero                  | [controller]                |
+| DSC, I1      | dsc, r2, path, nominal_aero                  | [controller], the profile   |
 | observer     | lam, bound, noise, tau, arm_s (Eq. 6-8, N1-2)| [fdo], the sensor profile   |
 | N3           | nav, nav_a, nav_b, nav_vel, nav_q            | aircraft/x33/sensors        |
 | N4           | nav_wind                                     | aircraft/x33/dispersions    |
@@ -209,7 +209,14 @@ def controller_params(config: Config, vehicle: Vehicle, models: ControllerModels
         r2=c.kinematics is Kinematics.R2 or c.kinematics is Kinematics.R2_PATH,
         path=c.kinematics is Kinematics.R2_PATH,
         dsc=DscParams(c.kinematics, c.virtual_control == "literal", c.switching == "sign",
-                      c.k1, c.k2, c.eps2, c.c1, c.rho1),
+                      c.k1, c.k2, c.eps2, c.c1, c.rho1,
+                      integral=c.integral_ki > 0.0 and c.k1 > 0.0 and f.sensors != "ideal",
+                      ki_k1=c.integral_ki / c.k1 if c.k1 > 0.0 else 0.0,
+                      lp=1.0 - math.exp(-period / c.integral_settle_s),
+                      band=math.radians(c.integral_band_deg),
+                      span=math.radians(c.integral_span_deg), settle=c.integral_settle_s,
+                      cap=(math.radians(c.integral_limit_deg_s) / c.integral_ki
+                           if c.integral_ki > 0.0 else 0.0)),
         lam=f.lambda_obs, bound=threshold_bound(Jinv, eb, f.threshold == "abs_bound"),
         noise=noise, tau=tau, lagged=tau != _ZERO, arm_s=f.arm_time_s,
         monitor=f.position_monitor, pos_tol=f.position_tolerance_deg,
