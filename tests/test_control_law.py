@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from x33ftc_ctrl.law.allocation import allocate, pseudo_inverse_apply, torque
 from x33ftc_ctrl.law.dsc import DscParams, DscState, dsc_step
@@ -99,6 +101,27 @@ def test_dsc_integral_by_hand() -> None:
     # off: the paper's law, whatever zeta holds
     _, off = dsc_step(st, x1, x2, gd, z, J, z, _params(), 0.1)
     assert off.x2d == pytest.approx((0.1, 0.2, -0.3))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-0.03, 0.03), st.floats(-0.03, 0.03),
+                          st.floats(-0.03, 0.03)), min_size=1, max_size=80),
+       st.floats(0.0, 0.02))
+def test_dsc_integral_stays_capped_and_moves_only_when_steady(
+        cmds: list[tuple[float, float, float]], band: float) -> None:
+    """For any sequence of commanded attitudes, |zeta| never passes its cap, and zeta moves
+    on an axis only on a frame whose calm has reached T_s (conditional integration)."""
+    p = _integral(band=band, span=0.02, cap=0.004)
+    s = DscState(Z, Z, Z, Z, Z)
+    for gd in cmds:
+        nxt, _ = dsc_step(s, Z, Z, gd, Z, J, Z, p, 0.1)
+        for i in range(3):
+            assert abs(nxt.zeta[i]) <= p.cap
+            if nxt.calm[i] < p.settle:
+                assert nxt.zeta[i] == s.zeta[i]
+            else:
+                assert nxt.calm[i] == pytest.approx(s.calm[i] + 0.1)
+        s = nxt
 
 
 def test_fdo_one_step_by_hand() -> None:
