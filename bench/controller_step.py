@@ -30,6 +30,9 @@
   (``fdo.actuators = "command"``, ``kinematics = "R2"``, ``command.filter = "none"``):
   both step each recorded frame in turn, and the key is the median of the per-frame
   differences (paired, so that both see the machine of that moment); target <= 3 us;
+- ``integral_terms_us``: what the first surface's integral (I1, ``controller.integral_ki``,
+  x33ftc_ctrl.law.dsc) adds to a step on the mems profile's figures, paired on the same
+  frames against the same controller with ``integral_ki = 0``;
 - ``paired_null_us``: the same pairing of two identical default controllers, which
   should read 0: what the pairing itself can put into the figures above;
 - ``experiment_jsbsim_real_time_factor``: simulated seconds / wall seconds of the three
@@ -173,6 +176,11 @@ def main() -> dict[str, float]:
     learned = Config().with_overrides(fdo={"uncertainty": "documented", "learn_s": 2.0},
                                       ftc={"enabled": False})
     _, ldiff = paired_us(lambda: Controller(plain_doc), lambda: Controller(learned), frames, 3)
+    noisy = {"sensors": "mems"}
+    _, idiff = paired_us(lambda: Controller(Config().with_overrides(
+        fdo=noisy, controller={"integral_ki": 0.0}, ftc={"enabled": False})),
+        lambda: Controller(Config().with_overrides(fdo=noisy, ftc={"enabled": False})),
+        frames, 3)
     _, null = paired_us(Controller, Controller, frames, 3)
     vehicle = load_vehicle()
     spec = paper_flight()
@@ -198,6 +206,7 @@ def main() -> dict[str, float]:
         "wind_terms_us": round(statistics.median(wdiff), 2),
         "wind_learned_terms_us": round(statistics.median(wldiff), 2),
         "navigation_learned_terms_us": round(statistics.median(nldiff), 2),
+        "integral_terms_us": round(statistics.median(idiff), 2),
         "learning_terms_us": round(statistics.median(ldiff), 2),
         "paired_null_us": round(statistics.median(null), 3),
         "experiment_jsbsim_real_time_factor": round(rtf, 2),
