@@ -104,24 +104,54 @@ def test_dsc_integral_by_hand() -> None:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(-0.03, 0.03), st.floats(-0.03, 0.03),
-                          st.floats(-0.03, 0.03)), min_size=1, max_size=80),
-       st.floats(0.0, 0.02))
+@given(st.lists(st.tuples(st.tuples(st.floats(-0.03, 0.03), st.floats(-0.03, 0.03),
+                                    st.floats(-0.03, 0.03)), st.integers(1, 12)),
+                min_size=1, max_size=12),
+       st.floats(1e-3, 0.02))
 def test_dsc_integral_stays_capped_and_moves_only_when_steady(
-        cmds: list[tuple[float, float, float]], band: float) -> None:
-    """For any sequence of commanded attitudes, |zeta| never passes its cap, and zeta moves
-    on an axis only on a frame whose calm has reached T_s (conditional integration)."""
+        cmds: list[tuple[tuple[float, float, float], int]], band: float) -> None:
+    """For any sequence of commanded attitudes, each held for some frames: |zeta| never
+    passes its cap; zeta moves on an axis only on a frame whose calm has reached T_s, and
+    then by z1 dt clamped to the cap (x1 = 0, so z1 = -gamma_d)."""
     p = _integral(band=band, span=0.02, cap=0.004)
     s = DscState(Z, Z, Z, Z, Z)
-    for gd in cmds:
-        nxt, _ = dsc_step(s, Z, Z, gd, Z, J, Z, p, 0.1)
-        for i in range(3):
-            assert abs(nxt.zeta[i]) <= p.cap
-            if nxt.calm[i] < p.settle:
-                assert nxt.zeta[i] == s.zeta[i]
-            else:
-                assert nxt.calm[i] == pytest.approx(s.calm[i] + 0.1)
-        s = nxt
+    for gd, k in cmds:
+        for _ in range(k):
+            nxt, _ = dsc_step(s, Z, Z, gd, Z, J, Z, p, 0.1)
+            for i in range(3):
+                assert abs(nxt.zeta[i]) <= p.cap
+                if nxt.calm[i] < p.settle:
+                    assert nxt.zeta[i] == s.zeta[i]
+                else:
+                    want = min(max(s.zeta[i] - gd[i] * 0.1, -p.cap), p.cap)
+                    assert nxt.zeta[i] == pytest.approx(want, abs=1e-15)
+            s = nxt
+
+
+def test_the_integral_parameters_follow_the_configuration() -> None:
+    """controller_params turns the [controller] keys into I1's: ki / k1, the low-pass step,
+    the band and span in radians, the cap limit / ki; off on ideal and with ki = 0."""
+    from x33ftc_ctrl.data.aircraft import load_vehicle
+    from x33ftc_ctrl.data.config import Config
+    from x33ftc_ctrl.law.params import controller_models, controller_params
+
+    v = load_vehicle()
+    models = controller_models(v)
+    ctl = {"k1": 2.0, "integral_ki": 0.5, "integral_band_deg": 0.1,
+           "integral_settle_s": 2.0, "integral_span_deg": 3.0, "integral_limit_deg_s": 1.0}
+    d = controller_params(Config().with_overrides(controller=ctl, fdo={"sensors": "tactical"}),
+                          v, models).dsc
+    assert d.integral
+    assert d.ki_k1 == pytest.approx(0.25)
+    assert d.lp == pytest.approx(1.0 - math.exp(-0.004 / 2.0))
+    assert d.settle == 2.0
+    assert d.band == pytest.approx(math.radians(0.1))
+    assert d.span == pytest.approx(math.radians(3.0))
+    assert d.cap == pytest.approx(math.radians(1.0) / 0.5)
+    assert not controller_params(Config().with_overrides(controller=ctl), v, models).dsc.integral
+    off = {**ctl, "integral_ki": 0.0}
+    assert not controller_params(Config().with_overrides(
+        controller=off, fdo={"sensors": "tactical"}), v, models).dsc.integral
 
 
 def test_fdo_one_step_by_hand() -> None:

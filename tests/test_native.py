@@ -18,9 +18,10 @@ _PROBE = """
 import hashlib, sys
 import x33ftc_ctrl, x33ftc_ctrl.law.controller as c
 from bridge.experiments.paper import run_case
+from bridge.flight.record import Sensors
 from bridge.flight.spec import paper_flight
 from x33ftc_ctrl.data.config import Config
-spec = paper_flight(duration_s=12.0, physics_ratio=2)
+spec = paper_flight(duration_s=12.0, physics_ratio=2, sensors=Sensors(sys.argv[3], 5))
 cfg = Config().with_overrides(controller={"allocation": sys.argv[2]})
 res = run_case(sys.argv[1], cfg, spec, "fault_ftc", True, True)
 print(c.__file__)
@@ -29,22 +30,28 @@ print(hashlib.sha256(res.data.tobytes()).hexdigest())
 """
 
 
-def _probe(plant: str, pure: bool, allocation: str) -> list[str]:
+def _probe(plant: str, pure: bool, allocation: str, sensors: str) -> list[str]:
     env = {**os.environ, "X33FTC_PURE": "1" if pure else "0"}
-    out = subprocess.run([sys.executable, "-c", _PROBE, plant, allocation], cwd=ROOT, env=env,
-                         capture_output=True, text=True, timeout=300, check=True)
+    out = subprocess.run([sys.executable, "-c", _PROBE, plant, allocation, sensors], cwd=ROOT,
+                         env=env, capture_output=True, text=True, timeout=300, check=True)
     return out.stdout.split()
 
 
-@pytest.mark.parametrize(("plant", "allocation"), [("rigid", "pseudo-inverse"),
-                                                   ("jsbsim", "pseudo-inverse"),
-                                                   ("jsbsim", "wls")])
-def test_compiled_and_interpreted_runs_are_identical(plant: str, allocation: str) -> None:
+@pytest.mark.parametrize(("plant", "allocation", "sensors"),
+                         [("rigid", "pseudo-inverse", "ideal"),
+                          ("jsbsim", "pseudo-inverse", "ideal"),
+                          ("jsbsim", "wls", "ideal"),
+                          ("jsbsim", "pseudo-inverse", "tactical")])
+def test_compiled_and_interpreted_runs_are_identical(plant: str, allocation: str,
+                                                     sensors: str) -> None:
+    """The last case flies a noisy profile: the shaping, N3 and the first surface's
+    integral (I1) compiled."""
     if "law.controller" not in x33ftc_ctrl.COMPILED:
         pytest.skip("x33ftc_ctrl is not compiled here (make native builds it)")
-    compiled, pure = _probe(plant, False, allocation), _probe(plant, True, allocation)
+    compiled = _probe(plant, False, allocation, sensors)
+    pure = _probe(plant, True, allocation, sensors)
     assert compiled[0].endswith(".so") and pure[0].endswith("controller.py")
-    if plant == "jsbsim":
+    if plant == "jsbsim" and sensors == "ideal":
         assert 10.0 < float(compiled[1]) < 10.5
     assert compiled[1:] == pure[1:]
 

@@ -148,19 +148,20 @@ class ControllerParams:
     """On a sensor profile with noise (``fdo.sensors`` other than ``ideal``): the gain
     [1/s^2] of the integral of z1 in the virtual control, x2d = R^-1 (gamma_d_dot - k1 z1 -
     ki zeta) (x33ftc_ctrl.law.dsc, I1, beyond the paper), which takes out the steady error a
-    navigation solution's constant attitude bias leaves (docs/controller.md, "Integral
-    action"). k1^2 / 4: the small-error loop is critically damped. 0: none, as on
-    ``ideal``, where the paper's law is flown without it."""
+    navigation solution's constant attitude bias leaves in the law's tracking (the true
+    attitude keeps the bias; docs/controller.md, "Integral action"). k1^2 / 4 at the
+    default k1 = 1 (the small-error loop critically damped; not rescaled with k1). 0: none,
+    as on ``ideal``, where the paper's law is flown without it."""
     integral_band_deg: float = 0.05
     """The integral runs on an axis only while z1 is steady: z1 within this [deg] of z1
     low-passed over ``integral_settle_s`` (conditional integration), so that the decay
     after a commanded step or the start is integrated only once it is nearly over and does
-    not wind the integral up, while a steady error of any size below the span is."""
+    not wind the integral up, while a steady error below the span is."""
     integral_settle_s: float = 1.0
-    """The time constant [s] of that low-pass, 1 / k1, and how long z1 must have been steady
-    before it is integrated (the hold keeps out the moment a rise and its decay cross their
-    low-pass). Chosen on the first five healthy runs per profile of `campaign run actuators`
-    (1 and 2 s; docs/controller.md, "Integral action")."""
+    """The time constant [s] of that low-pass (1 / k1 at the default k1), and how long z1
+    must have been steady before it is integrated (the hold keeps out the moment a rise and
+    its decay cross their low-pass). Chosen on the first five healthy runs per profile of
+    `campaign run actuators` (1 and 2 s; docs/controller.md, "Integral action")."""
     integral_span_deg: float = 1.0
     """... and only while |z1| is below this [deg]: an error larger than any navigation
     bias leaves (a saturated loop after a fault) is not integrated."""

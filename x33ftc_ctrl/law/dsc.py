@@ -29,18 +29,20 @@ Integral action (I1, beyond the paper; on a sensor profile with noise): x2d take
 beside -k1 z1 (inside R^-1 in the convergent form, beside -k1 z1 in the literal one), and
 zeta_dot = z1 on each axis once z1 has been steady for T_s (conditional integration):
 steady while |z1 - z1_bar| < band and |z1| < span, z1_bar being z1 low-passed over T_s
-(1 / k1 by default). On an exponential decay of time constant T after a step or a start,
-z1 - z1_bar is about z1 T_s / T, so a transient is integrated only once it is well inside
-the band, and the hold of T_s keeps out the moment a rise and its decay cross their own
-low-pass; a steady error of any size below span is integrated once z1_bar has reached it
-(a few T_s). ki |zeta| is clamped to the limit.
+(1 s, 1 / k1 at the default k1). On a decay of time constant T much longer than T_s,
+z1 - z1_bar is about z1 T_s / T; on the first surface's own decay (T = 1/k1) it is about
+z1 itself; either way a transient is integrated only once it is well inside the band, and
+the hold of T_s keeps out the moment a rise and its decay cross their own low-pass. A
+steady error below span is integrated once z1_bar has reached it; while the integral
+removes a large one faster than the band allows, the integration stops and starts again
+after each hold, so a large bias is taken out in steps. ki |zeta| is clamped to the limit.
 
 Why: a navigation solution's constant attitude bias reads as a constant moment the model
 does not have (a heading bias is a sideslip the plant flies and the model does not
 see); the rate loop then holds a steady z2 and the first surface a steady z1 of about
 z2 / k1, which no term of Eq. 14-21 removes: eta_hat enters through s(z2), which the
-boundary layer makes z2 / rho1 near z2 = 0. With ki = k1^2 / 4 the small-error loop
-s^2 + k1 s + ki is critically damped. zeta, z1_bar and calm start at 0.
+boundary layer makes z2 / rho1 near z2 = 0. With ki = k1^2 / 4 (the default at k1 = 1)
+the small-error loop s^2 + k1 s + ki is critically damped. zeta, z1_bar and calm start at 0.
 
 The filter (Eq. 17) and the adaptation (Eq. 13) are advanced with their exact zero-order-
 hold solution and forward Euler, respectively, over the step dt.
@@ -157,8 +159,8 @@ def dsc_step(
     z1 = (x1[0] - gamma_d[0], x1[1] - gamma_d[1], x1[2] - gamma_d[2])
     zeta, zb, calm = state.zeta, state.z1_bar, state.calm
     if p.integral:  # I1: -k1 z1 - ki zeta, the integral entering as k1 z1 does
-        ki = p.ki_k1
-        ze = (z1[0] + ki * zeta[0], z1[1] + ki * zeta[1], z1[2] + ki * zeta[2])
+        r = p.ki_k1
+        ze = (z1[0] + r * zeta[0], z1[1] + r * zeta[1], z1[2] + r * zeta[2])
         x2d = virtual_control(x1, ze, gamma_d_dot, p.k1, p.kinematics,
                               p.literal_virtual_control)
         calm = (_calm(calm[0], z1[0], zb[0], p, dt), _calm(calm[1], z1[1], zb[1], p, dt),
