@@ -90,7 +90,7 @@ def _experiment(args: argparse.Namespace) -> int:
         from bridge.experiments.margin import table as margin_table
 
         print(margin_table(delay_margin(cfg, Path(args.out), args.duration, args.sensors,
-                                        fault=args.fault)))
+                                        fault=args.fault, criterion=args.criterion)))
         return 0
     if args.name == "faults":
         from bridge.experiments.fault_sweep import run_fault_experiment, table
@@ -215,6 +215,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true")
     p.add_argument("--fault", action="store_true",
                    help="delay-margin: fly the paper's fault (rft 50 %% at 10 s) in each case")
+    p.add_argument("--criterion", choices=["actuators", "attitude"], default="actuators",
+                   help="delay-margin: a delay is held when the attitude stays within 1 deg"
+                        " after 5 s and (actuators, the default) the surfaces are at their"
+                        " rate limit in under 1 %% of the last 10 s's surface-frames, no"
+                        " limit cycle on the rate limits; attitude: the error alone")
     p.set_defaults(func=_experiment)
     p = sub.add_parser("run", help="SITL: bridge and controller as two processes over UDP")
     p.add_argument("--scenario", default="paper-fault-ftc",

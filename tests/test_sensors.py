@@ -455,26 +455,53 @@ def test_a_sensor_fault_run_of_a_campaign_flies_and_names_no_surface() -> None:
 
 def test_the_delay_margin_finds_where_the_error_passes_one_degree(tmp_path: Path) -> None:
     """bridge.experiments.margin on a short case (10 s): no delay holds, 40 frames (160 ms)
-    each way does not, and the margin found lies between, for delta_N."""
+    each way does not, and the margin found lies between, for delta_N; it holds the error
+    bound and the rate limits' at the margin and fails one of them a frame later, and the
+    error bound alone holds at least as far."""
     from bridge.experiments.margin import delay_margin, worst_error
 
     cfg = Config()
     assert worst_error(cfg, False, 0, 10.0, "ideal")[0] < 0.1
     assert worst_error(cfg, False, 40, 10.0, "ideal")[0] > 1.0
     res = delay_margin(cfg, tmp_path, duration_s=10.0, max_frames=40)
+    assert res["criterion"] == "actuators"
     m = res["controllers"]["delta_N"]["margin_frames"]
     assert 0 < m < 40
-    flown = {f["frames"]: f["max_error_deg"] for f in res["controllers"]["delta_N"]["flown"]}
-    assert flown[m] <= 1.0 and (flown.get(m + 1) is None or flown[m + 1] > 1.0)
+    flown = {f["frames"]: f for f in res["controllers"]["delta_N"]["flown"]}
+    assert flown[m]["max_error_deg"] <= 1.0 and flown[m]["at_rate_limit"] < 0.01
+    nxt = flown.get(m + 1)
+    assert nxt is None or nxt["max_error_deg"] is None or nxt["max_error_deg"] > 1.0 \
+        or nxt["at_rate_limit"] >= 0.01
     assert json.loads((tmp_path / "margin.json").read_text())["controllers"]
     # the reconfiguring controller on the pseudo-inverse flies delta_N until it holds a
     # surface, so healthy it has delta_N's margin, error for error (delta_F's too: healthy
     # it never engages)
     c = res["controllers"]
     assert c["reconfiguring_pinv"]["flown"] == c["delta_N"]["flown"]
+    loose = delay_margin(cfg, tmp_path / "attitude", duration_s=10.0, max_frames=40,
+                         criterion="attitude")
+    assert loose["controllers"]["delta_N"]["margin_frames"] >= m
+    with pytest.raises(ValueError, match="criterion 'phase'"):
+        delay_margin(cfg, tmp_path, criterion="phase")
     # with the paper's fault (at 10 s; 12 s flown): the fault's error is in every case
     err0 = worst_error(cfg, False, 0, 12.0, "ideal", fault=True)[0]
     assert err0 > 3 * worst_error(cfg, False, 0, 12.0, "ideal")[0]
+
+
+def test_a_delay_the_attitude_holds_can_be_a_limit_cycle_on_the_rate_limits() -> None:
+    """The paper case (30 s) under delta_N: at 16 frames each way the loop is linear (no
+    surface at its rate limit over the last 10 s, the error near the undelayed one's); at
+    21 frames the error still stays within 1 deg, but only because the rate limits clip
+    an oscillation that has grown to them: the surfaces slew at their limits in a fifth
+    of the surface-frames or more, which the default criterion refuses."""
+    from bridge.experiments.margin import worst_error
+
+    cfg = Config()
+    lin = worst_error(cfg, False, 16, 30.0, "ideal")
+    cyc = worst_error(cfg, False, 21, 30.0, "ideal")
+    assert lin.at_limit == 0.0 and lin.error_deg < 0.05
+    assert cyc.error_deg <= 1.0 and cyc.at_limit > 0.2
+    assert cyc.error_deg > 10 * lin.error_deg
 
 
 @pytest.mark.parametrize(("filter_s", "named"), [(0.04, "rei"), (0.0, "")])

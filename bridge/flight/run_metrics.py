@@ -33,7 +33,8 @@ against each other).
 - on a sensor profile other than ``ideal`` every error e_i is the true attitude's (the
   plant's) against the command, not the controller's z1, which holds its measurement
   errors;
-- actuator activity, over the whole run from :data:`RUN_FROM_S` on (healthy runs too), of
+- actuator activity, over the whole run from :data:`RUN_FROM_S` on (healthy runs too; from
+  ``activity_from_s`` where given), of
   the commanded deflections (the controller's, before any fault): the command rate
   |delta_k - delta_k-1| / dt of each surface, its RMS for the busiest surface
   (``cmd_rate_rms_deg_s``), the fraction of surface-frames moving at the surface's rate
@@ -120,7 +121,8 @@ class RunMetrics:
     def __init__(self, onset_s: float | None, arm_time_s: float, settle_s: float,
                  max_error_deg: float, divergence_deg: float,
                  surfaces: tuple[str, ...] = (), failed: int = -1, truth: bool = False,
-                 rate_limits_deg_s: Sequence[float] = ()) -> None:
+                 rate_limits_deg_s: Sequence[float] = (),
+                 activity_from_s: float = RUN_FROM_S) -> None:
         self.onset = onset_s
         self.truth = truth
         """Errors from the plant's true attitude (sensor profiles: the controller's own
@@ -165,6 +167,9 @@ class RunMetrics:
         self.travel = 0.0
         self.act_n = 0
         self.act_t0 = math.nan
+        self.act_from = activity_from_s
+        """The actuator-activity figures count from here [s] (:data:`RUN_FROM_S`; the delay
+        margin takes its flight's last seconds)."""
 
     def frame(self, k: int, log: StepLog, plant: Any, injector: FaultInjector) -> bool:
         # every frame of every run: comparisons written out (a builtin min/max call costs
@@ -213,8 +218,8 @@ class RunMetrics:
             ls[0] += (z1[0] * DEG) ** 2
             ls[1] += (z1[1] * DEG) ** 2
             ls[2] += (z1[2] * DEG) ** 2
-            if dt > 0.0:
-                self._activity(log.delta_deg, dt, t)
+        if dt > 0.0 and t >= self.act_from - 1e-9:
+            self._activity(log.delta_deg, dt, t)
         pk = self.peak_deflection
         for x in plant.applied_deg():
             if abs(x) > pk:
