@@ -135,3 +135,61 @@ def test_under_saturation_it_does_better_than_clipping_the_pseudo_inverse() -> N
         assert f_wls <= f_clip * (1 + 1e-12)
         better += bool(clip.saturated and f_wls < 0.5 * f_clip)
     assert better > 100
+
+
+# a frame of the paper case under WLS at gamma = 1e-8 (JSBSim, the start's rate-limited
+# step: every surface at a bound of its one-frame rate window); before, freeing the left
+# outboard elevon and meeting its bound again cycled to "no optimum after 100 iterations"
+_CYCLED = {
+    "B": ((-1812.5307323676286, 1812.5307323676286, -1023.8828503203446, 1023.8828503203446,
+          360.6056457646113, 360.6056457646113, -1978.5693949135803, 1978.5693949135803),
+          (-1396.8412813717155, -1396.8412813717155, -2237.223049426855, -2237.223049426855,
+          0.0, 0.0, -885.7916617900833, -885.7916617900833),
+          (844.0045407127392, -844.0045407127392, 193.70523833097792, -193.70523833097792,
+          -655.6602480918388, -655.6602480918388, 677.9649133762072, -677.9649133762072)),
+    "u": (41777.19338392111, -68740.38082265186, 7501.879578619695),
+    "lo": (0.9599999999999997, 11.040000000000008, 5.520000000000004, 5.520000000000004,
+          1.8593003468382376, 1.8593003468382376, -2.110455996954519, 9.778785063539628),
+    "hi": (1.4399999999999997, 11.520000000000008, 5.760000000000004, 5.760000000000004,
+          2.339300346838238, 2.339300346838238, -1.630455996954519, 10.258785063539628),
+    "w_u": (1.80347204437984e-06, 8.795469277865586e-07, 7.262944746421547e-07),
+    "start": (1.1999999999999997, 11.280000000000008, 5.640000000000004, 5.640000000000004,
+             2.0993003468382376, 2.0993003468382376, -1.870455996954519, 10.018785063539628),
+    "active": (1, 1, 1, 1, -1, -1, 1, -1),
+}
+
+
+def test_a_bound_whose_multiplier_is_rounding_does_not_cycle() -> None:
+    """The frame above at gamma = 1e-8 ends, at the bounded least-squares optimum within
+    that gamma's rounding (1e-5 of the objective); and 300
+    random problems of the flight's kind, narrow rate windows around a warm start and its
+    active set at gamma 1e-6 (the configuration's floor) to 1e-4, every one at scipy's
+    optimum. (Below 1e-6 the normal equations' rounding leaves some of these problems up
+    to 1e-4 of the objective off the optimum, with this change or without it.)"""
+    c = _CYCLED
+    res = wls_allocate(c["B"], c["u"], c["lo"], c["hi"], 1e-8, w_u=c["w_u"],
+                       start=c["start"], active=c["active"])
+    rng = np.random.default_rng(20261221)
+    problems = [{"B": np.array(c["B"]), "u": np.array(c["u"]), "lo": np.array(c["lo"]),
+                 "hi": np.array(c["hi"]), "gamma": 1e-8, "k": np.ones(8),
+                 "w_u": np.array(c["w_u"]), "w_d": np.ones(8), "d_pref": np.zeros(8),
+                 "res": res, "rel": 1e-5}]
+    for _ in range(300):
+        p = _problem(rng)
+        mid = rng.uniform(-20.0, 20.0, 8)
+        p["lo"], p["hi"] = mid - 0.24, mid + 0.24
+        p["gamma"] = 10.0 ** rng.uniform(-6, -4)
+        p["k"], p["w_d"], p["d_pref"] = np.ones(8), np.ones(8), np.zeros(8)
+        start = tuple(rng.uniform(p["lo"], p["hi"]))
+        active = tuple(int(a) for a in rng.integers(-1, 2, 8))
+        p["res"] = _call(p, start=start, active=active)
+        problems.append(p)
+    for p in problems:
+        d = np.array(p["res"].delta_deg)
+        A, b = _ls(p)
+        ref = lsq_linear(A, b, bounds=(p["lo"], p["hi"]), method="bvls", tol=1e-14,
+                         lsmr_tol=None)
+        f = float(np.sum((A @ d - b) ** 2))
+        f_ref = float(np.sum((A @ ref.x - b) ** 2))
+        assert f <= f_ref * (1 + p.get("rel", 1e-9)) + 1e-13, (f, f_ref)
+        assert np.all(d >= p["lo"]) and np.all(d <= p["hi"])

@@ -399,7 +399,9 @@ def validate(cfg: Config) -> None:
     if c.allocation not in ("pseudo-inverse", "wls"):
         raise ConfigError(
             f"`controller.allocation` must be 'pseudo-inverse' or 'wls', got {c.allocation!r}")
-    _range("controller.wls_gamma", c.wls_gamma, 1e-8, 1.0, lo_open=False)
+    # below 1e-6 the active set's normal equations, conditioned as 1 / gamma, left the
+    # optimum by up to 1e-4 of the objective on rate-window problems (tests/test_wls.py)
+    _range("controller.wls_gamma", c.wls_gamma, 1e-6, 1.0, lo_open=False)
     _range("controller.k1", c.k1, 0.0, 1e3)
     _range("controller.k2", c.k2, 0.0, 1e12)
     _range("controller.eps2", c.eps2, 0.0, 10.0)

@@ -21,7 +21,9 @@ active-set method starts from a feasible point and the previous frame's active s
 solves for the free variables with the others held (a 3x3 system whatever the number of
 surfaces: A's torque block has three rows), steps to the first bound it meets, and frees
 a bound whose multiplier has the wrong sign; it ends at the optimum (KKT) in finitely
-many steps. A pinned surface stays at its bound, so its torque counts as known. With no
+many steps. A bound freed and at once met again with no step taken (its multiplier's sign
+rounding, as at gamma near 1e-8) is not freed again until a step moves the point: freeing
+it cycled. A pinned surface stays at its bound, so its torque counts as known. With no
 bound active, k = 1, W_u = W_d = I and gamma -> 0 the solution tends to the minimum-norm
 pseudo-inverse B^T (B B^T)^-1 u (tested); unlike clipping it, a saturated solution keeps
 the torque direction where the other surfaces can.
@@ -109,6 +111,11 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
             xi = lo[i] if wi < 0 else hi[i]
         x[i], W[i] = xi, wi
     p = [0.0] * m
+    # a bound just freed whose own free optimum at once lies beyond it, with no step taken:
+    # its multiplier's sign was rounding (gamma near its floor), and freeing it again would
+    # cycle; it stays held until a step moves the point
+    blocked = [False] * m
+    freed = -1
     it = 0
     while it < MAX_ITER:
         it += 1
@@ -163,7 +170,7 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
                 e2 += c2 * x[i]
             worst, i_worst = 0.0, -1
             for i in range(m):
-                if W[i] == 0 or lo[i] == hi[i]:
+                if W[i] == 0 or lo[i] == hi[i] or blocked[i]:
                     continue
                 ki = kk[i]
                 c0, c1, c2 = wu0 * B0[i] * ki * inv, wu1 * B1[i] * ki * inv, wu2 * B2[i] * ki * inv
@@ -179,6 +186,7 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
                         sat = True
                 return tuple.__new__(WlsResult, (tuple(x), tuple(W), it, sat))
             W[i_worst] = 0
+            freed = i_worst
         else:
             alpha, i_alpha, side = 1.0, -1, 0
             for i in range(m):
@@ -193,6 +201,12 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
                     if a < alpha:
                         alpha, i_alpha, side = a, i, 1
             alpha = max(alpha, 0.0)
+            if alpha > 0.0:
+                for i in range(m):
+                    blocked[i] = False
+            elif i_alpha >= 0 and i_alpha == freed:
+                blocked[i_alpha] = True
+            freed = -1
             for i in range(m):
                 if W[i] == 0:
                     x[i] = x[i] + alpha * p[i]
