@@ -85,6 +85,33 @@ def test_states_lost_or_reordered_are_stepped_frame_by_frame() -> None:
     assert _peak_ratio(rep[5:], cols) < 1.0
 
 
+def test_after_a_gap_the_rate_window_is_the_gap_s_reach() -> None:
+    """A2: WLS's bounds after a gap of n frames are what the rate limits reach in n frames;
+    and on a link of 15 frames each way with 2 of jitter (60-68 ms, inside the 72-ms
+    margin) WLS flies the healthy paper case without an alarm and settles: with one frame's
+    reach after every gap its commands moved at a fraction of the surfaces' rate and the
+    loop diverged (25 deg of bank by 10 s on this link)."""
+    from bridge.experiments.margin import CONTROLLERS
+    from x33ftc_ctrl.law.params import controller_models, controller_params
+    from x33ftc_ctrl.law.reallocation import wls_bounds
+
+    cfg = Config().with_overrides(**CONTROLLERS["reconfiguring"][0])
+    veh = load_vehicle()
+    rp = controller_params(cfg, veh, controller_models(veh)).realloc
+    prev = tuple(0.5 * (a + b) for a, b in zip(rp.wls_lo, rp.wls_hi, strict=True))
+    lo1, hi1 = wls_bounds(rp, prev)
+    lo3, hi3 = wls_bounds(rp, prev, 3)
+    assert np.allclose(np.subtract(hi3, prev), 3 * np.subtract(hi1, prev))
+    assert np.allclose(np.subtract(prev, lo3), 3 * np.subtract(prev, lo1))
+    link = LinkSpec(down_frames=15, up_frames=15, jitter_frames=2, seed=3)
+    data, cols = _fly(cfg, link, 15 * 250)
+    t = data[:, cols.index("t_s")]
+    assert np.sum(np.diff(t) > 1.5 / 250.0) > 500  # the gaps are there
+    assert not np.any(data[:, cols.index("alarm")] > 0.5)
+    late = t > 10.0
+    assert np.max(np.abs(data[late, cols.index("z1_bank_deg")])) < 0.05
+
+
 def test_the_report_crosses_the_wire() -> None:
     """HIL_ACTUATOR_CONTROLS in the state datagram: the controls and the answered state's
     time, or none answered; without it the state reads as before."""

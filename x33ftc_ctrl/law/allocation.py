@@ -8,8 +8,9 @@
 
 The minimum-norm allocation B^T (B B^T)^-1 (Eq. 12, 20, 31) satisfies B delta = u exactly
 when no surface is limited. Limiting clips each deflection to its position limits and to
-what its rate limit can reach within the frame; the clipped vector is what is commanded
-and what the observer uses.
+what its rate limit can reach since the previous command (``max_step``: one frame's reach,
+or a gap's, x33ftc_ctrl.law.step A2); the clipped vector is what is commanded and what the
+observer uses.
 """
 
 from __future__ import annotations

@@ -12,6 +12,8 @@ result. The equations are those of x33ftc_ctrl.law.wls, fdi and actuator (A5).
 | u          | commanded torque u_N + u_C                               | ft*lbf     | (3,)   |
 | delta_prev | the previous frame's commands                            | deg        | (m,)   |
 | lo, hi     | WLS bounds: position limits, delta_prev -+ rate * period | deg        | (m,)   |
+|            | * n, n the frames since the previous command (1 unless a |            |        |
+|            | gap: jitter, loss, a missed deadline)                    |            |        |
 | i, shift   | the held surface; its moment error where held, B_i shift | -, deg     | -      |
 | u_eff      | u - B_i shift: what the other surfaces must give         | ft*lbf     | (3,)   |
 | d(t)       | probe: +-probe_deg square wave, probe_hz (2^n for n-th)  | deg        | -      |
@@ -152,28 +154,31 @@ def position_isolation(s: ReallocState, act: ActuatorParams, act_state: Actuator
                                        s.pos_t, False))
 
 
-def wls_bounds(p: ReallocParams, delta_prev: tuple[float, ...]
+def wls_bounds(p: ReallocParams, delta_prev: tuple[float, ...], frames: int = 1
                ) -> tuple[list[float], list[float]]:
     """The WLS bounds of this frame: the position limits, and what the rate limits reach
-    in one frame from the previous command."""
+    from the previous command in the ``frames`` since it (more than one after a gap: a
+    link's jitter or loss, a missed deadline)."""
     lo, hi = list(p.wls_lo), list(p.wls_hi)
     if p.limit_rates:
         st = p.max_step
         for j in range(len(delta_prev)):
-            lo[j] = max(lo[j], delta_prev[j] - st[j])
-            hi[j] = min(hi[j], delta_prev[j] + st[j])
+            reach = st[j] * frames
+            lo[j] = max(lo[j], delta_prev[j] - reach)
+            hi[j] = min(hi[j], delta_prev[j] + reach)
     return lo, hi
 
 
 def allocate_wls(p: ReallocParams, active: tuple[int, ...], B: BMatrix, u: Vec3,
-                 delta_prev: tuple[float, ...]) -> tuple[tuple[int, ...], Allocation]:
+                 delta_prev: tuple[float, ...], frames: int = 1
+                 ) -> tuple[tuple[int, ...], Allocation]:
     """The WLS optimum within :func:`wls_bounds`, nothing pinned (:func:`allocate_pinned`)."""
-    return allocate_pinned(p, active, B, u, u, (), (), delta_prev)
+    return allocate_pinned(p, active, B, u, u, (), (), delta_prev, frames)
 
 
 def allocate_reconfigured(p: ReallocParams, s: ReallocState, active: tuple[int, ...],
                           B: BMatrix, u: Vec3, isolated: int, shift_deg: float, t_s: float,
-                          delta_prev: tuple[float, ...]
+                          delta_prev: tuple[float, ...], frames: int = 1
                           ) -> tuple[ReallocState, tuple[int, ...], Allocation]:
     """After isolation: the isolated surface held at its command of that moment (the
     first isolation is kept; for ``fdi.probe_s`` a square wave of ``fdi.probe_deg``
@@ -212,7 +217,7 @@ def allocate_reconfigured(p: ReallocParams, s: ReallocState, active: tuple[int, 
         a = p.probe_deg
         dither = a if math.sin(2.0 * math.pi * p.probe_hz * el) >= 0.0 else -a
     active, alloc = allocate_pinned(p, active, B, u_eff, u, (i,), (held_deg + dither,),
-                                    delta_prev)
+                                    delta_prev, frames)
     return ReallocState(
         held, held_deg, held_t, held_shift, refused, amb, s.amb_deg, s.amb_t, amb_done,
         s.pos_iso, s.pos_t, s.pos_model_prev, s.pos_cls), active, alloc
@@ -220,14 +225,15 @@ def allocate_reconfigured(p: ReallocParams, s: ReallocState, active: tuple[int, 
 
 def allocate_pinned(p: ReallocParams, active: tuple[int, ...], B: BMatrix, u_alloc: Vec3,
                     u: Vec3, pins: tuple[int, ...], at_deg: tuple[float, ...],
-                    delta_prev: tuple[float, ...]) -> tuple[tuple[int, ...], Allocation]:
+                    delta_prev: tuple[float, ...], frames: int = 1
+                    ) -> tuple[tuple[int, ...], Allocation]:
     """The WLS optimum of ``u_alloc`` with the surfaces ``pins`` pinned at ``at_deg``
     (within their position limits), the others within :func:`wls_bounds`,
     warm-started from the previous frame's ``active`` set (returned with the next one);
     saturated when another surface is at a bound
     (the pinned ones are by construction). ``u``: the commanded torque, whose
     unlimited pseudo-inverse is logged."""
-    lo, hi = wls_bounds(p, delta_prev)
+    lo, hi = wls_bounds(p, delta_prev, frames)
     for n in range(len(pins)):
         j = pins[n]
         lo[j] = hi[j] = min(p.hi[j], max(p.lo[j], at_deg[n]))
@@ -243,7 +249,7 @@ def allocate_pinned(p: ReallocParams, active: tuple[int, ...], B: BMatrix, u_all
 
 def allocate_probing(p: ReallocParams, s: ReallocState, active: tuple[int, ...],
                      B: BMatrix, u: Vec3, candidates: tuple[int, ...], t_s: float,
-                     delta_prev: tuple[float, ...]
+                     delta_prev: tuple[float, ...], frames: int = 1
                      ) -> tuple[ReallocState, tuple[int, ...], Allocation | None]:
     """While isolation names an ambiguous set of like columns (``alike``, up to
     ``MAX_PROBED`` surfaces) and nothing is held yet: for ``fdi.probe_s`` the set held
@@ -269,7 +275,7 @@ def allocate_probing(p: ReallocParams, s: ReallocState, active: tuple[int, ...],
     for n in range(len(amb)):
         dither = a if math.sin(2.0 * math.pi * f * float(1 << n) * el) >= 0.0 else -a
         at.append(amb_deg[n] + dither)
-    active, alloc = allocate_pinned(p, active, B, u, u, amb, tuple(at), delta_prev)
+    active, alloc = allocate_pinned(p, active, B, u, u, amb, tuple(at), delta_prev, frames)
     return _with_probe(s, amb, amb_deg, amb_t, s.amb_done), active, alloc
 
 

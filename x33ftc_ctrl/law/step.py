@@ -15,8 +15,8 @@
 | delta_N     | 12-21/33 | dsc          | dsc                              | dsc                 |
 | delta_C     | 29-34    | ftc          | -                                | -                   |
 | shaping     | S1-S3    | shaping      | shaping                          | shaping             |
-| allocation  | 22, WLS  | reallocation | delta_prev, alloc, wls_active    | alloc, wls_active,  |
-|             |          |              |                                  | delta_prev          |
+| allocation  | 22, WLS, | reallocation | delta_prev, alloc, wls_active    | alloc, wls_active,  |
+|             | A2       |              |                                  | delta_prev          |
 | model       | 6        | actuator     | act                              | act, reached_prev,  |
 |             |          |              |                                  | f_prev              |
 | uncertainty | U1-U6    | fdo, vehicle,| u_prev                           | u_prev              |
@@ -41,6 +41,13 @@ with every state: the reported command over the frames it has been in force (the
 says how many), the one held before the previous step over the others. (U5's share,
 computed with the planned deflection, is kept: it differs by the bound of one frame's
 move.) ``"own"`` takes the controller's own command as applied, as before.
+
+A2 (beyond the paper): the rate window of the allocation, what each surface's rate limit
+reaches from the previous command, is n frames' reach after a gap of n frames, as the
+plant's surfaces keep moving while no state arrives. With one frame's reach the commands
+moved at 1/n of the rate the surfaces have: on a link with 2 frames of jitter (15 frames
+each way) WLS, which keeps the torque within those windows, diverged in 5 of 20 healthy
+runs and alarmed in 19; with n frames' reach none did.
 
 The observer, filter and adaptation are advanced over the time since the previous frame
 with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
@@ -349,11 +356,16 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     omega = w
     lag_u = delta_prev
     fs: tuple[Vec3, ...] = ()
+    # the frames since the previous step: more than one after a gap (a link's jitter or
+    # loss, a missed deadline); the model's held frames (R1) and the rate window (A2)
+    frames = 1
+    if t_prev is not None:
+        gap = t_s - t_prev
+        if gap > 1.5 * p.period:
+            frames = min(round(gap / p.period), _GAP_FRAMES)
     if p.follow_applied and t_prev is not None and B_prev is not None:
         ap = m.applied_deg
         late = len(ap) == len(delta_prev) and not abs(m.applied_t_s - t_prev) <= 5.0e-7
-        gap = t_s - t_prev
-        frames = min(round(gap / p.period), _GAP_FRAMES) if gap > 1.5 * p.period else 1
         if late or frames > 1:  # R1: the model takes what the plant held, frame by frame
             held = ap if late else delta_prev
             last = min(m.applied_frames, frames) if len(ap) == len(delta_prev) else frames
@@ -509,18 +521,19 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
             ra.amb or fdi.isolated == ISOLATED_AMBIGUOUS):
         ra, active, probed = allocate_probing(rp, ra, active, B, u,
                                               fdi.candidates if fdi.alike else (), t_s,
-                                              delta_prev)
+                                              delta_prev, frames)
     if p.reconfigure and (ra.held >= 0 or fdi.isolated >= 0):
         ra, active, alloc = allocate_reconfigured(rp, ra, active, B, u, fdi.isolated,
-                                                  fdi.shift_deg, t_s, delta_prev)
+                                                  fdi.shift_deg, t_s, delta_prev, frames)
         reconf = True
     elif probed is not None:
         alloc = probed
         reconf = True
     elif p.wls:
-        active, alloc = allocate_wls(rp, active, B, u, delta_prev)
+        active, alloc = allocate_wls(rp, active, B, u, delta_prev, frames)
     elif rp.limit_rates:
-        alloc = allocate(B, u, rp.lo, rp.hi, delta_prev, rp.max_step)
+        reach = rp.max_step if frames == 1 else tuple([x * frames for x in rp.max_step])
+        alloc = allocate(B, u, rp.lo, rp.hi, delta_prev, reach)
     else:
         alloc = allocate(B, u, rp.lo, rp.hi)
     # the observer's model with the deflection the surfaces reach over the next frame
