@@ -20,6 +20,7 @@ The margin is the largest d that holds, found by bisection between 0 and ``max_f
 table lists every d flown, so a non-monotone case would show). Written to
 ``margin.json`` and printed.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
