@@ -10,8 +10,8 @@ attitude stays within ``max_error_deg`` (1 deg) of the command on every axis aft
 ``settle_s`` (5 s), and, with the default criterion ``"actuators"``, the loop has not
 settled into a limit cycle on the rate limits: over the flight's last ``steady_s``
 (10 s; from ``settle_s`` in a shorter flight) the commanded surfaces move at their rate
-limit in fewer than ``max_at_limit`` (1 %) of the surface-frames, the issue's actuator
-bound. Near its linear margin a loop oscillates with growing amplitude until the rate
+limit in fewer than ``max_at_limit`` (1 %) of the surface-frames, the actuators'
+target bound. Near its linear margin a loop oscillates with growing amplitude until the rate
 limits clip it: the oscillation then stays bounded, often under 1 deg, with the surfaces
 slewing at their limits most of the time, a loop no engineer would call stable; the
 criterion ``"attitude"`` (the error alone, the form before) counts those delays as held.
