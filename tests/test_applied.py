@@ -85,31 +85,48 @@ def test_states_lost_or_reordered_are_stepped_frame_by_frame() -> None:
     assert _peak_ratio(rep[5:], cols) < 1.0
 
 
+def _gap_moves(data: np.ndarray, cols: list[str]) -> tuple[float, float]:
+    """Over the steps of a flight (its repeated frames left out): the largest command move
+    after a gap relative to one frame's rate reach, and the largest relative to the gap's."""
+    veh = load_vehicle()
+    reach = np.array([s.rate_limit_deg_s for s in veh.surfaces]) / 250.0
+    t = data[:, cols.index("t_s")]
+    step = np.r_[True, np.diff(t) > 0.0]
+    cmd = data[step][:, [cols.index(f"{n}_cmd_deg") for n in veh.surface_names]]
+    n = np.rint(np.diff(t[step]) * 250.0)
+    move = np.abs(np.diff(cmd, axis=0)) / reach
+    gap = n >= 2
+    return float(move[gap].max()), float((move / n[:, None]).max())
+
+
 def test_after_a_gap_the_rate_window_is_the_gap_s_reach() -> None:
-    """A2: WLS's bounds after a gap of n frames are what the rate limits reach in n frames;
-    and on a link of 15 frames each way with 2 of jitter (60-68 ms, inside the 72-ms
-    margin) WLS flies the healthy paper case without an alarm and settles: with one frame's
-    reach after every gap its commands moved at a fraction of the surfaces' rate and the
-    loop diverged (25 deg of bank by 10 s on this link)."""
+    """G1: WLS's bounds after a gap of n frames are what the rate limits reach in n frames;
+    on a link of 15 frames each way with 2 of jitter (60-68 ms, inside the 72-ms margin)
+    WLS and the pseudo-inverse fly the healthy paper case without an alarm and settle,
+    their commands moving more than one frame's reach after some gaps and never more than
+    the gap's. With one frame's reach after every gap WLS's commands moved at a fraction
+    of the surfaces' rate and its loop diverged (25 deg of bank by 10 s on this link)."""
     from bridge.experiments.margin import CONTROLLERS
     from x33ftc_ctrl.law.params import controller_models, controller_params
     from x33ftc_ctrl.law.reallocation import wls_bounds
 
-    cfg = Config().with_overrides(**CONTROLLERS["reconfiguring"][0])
+    wls = Config().with_overrides(**CONTROLLERS["reconfiguring"][0])
     veh = load_vehicle()
-    rp = controller_params(cfg, veh, controller_models(veh)).realloc
+    rp = controller_params(wls, veh, controller_models(veh)).realloc
     prev = tuple(0.5 * (a + b) for a, b in zip(rp.wls_lo, rp.wls_hi, strict=True))
     lo1, hi1 = wls_bounds(rp, prev)
     lo3, hi3 = wls_bounds(rp, prev, 3)
     assert np.allclose(np.subtract(hi3, prev), 3 * np.subtract(hi1, prev))
     assert np.allclose(np.subtract(prev, lo3), 3 * np.subtract(prev, lo1))
     link = LinkSpec(down_frames=15, up_frames=15, jitter_frames=2, seed=3)
-    data, cols = _fly(cfg, link, 15 * 250)
-    t = data[:, cols.index("t_s")]
-    assert np.sum(np.diff(t) > 1.5 / 250.0) > 500  # the gaps are there
-    assert not np.any(data[:, cols.index("alarm")] > 0.5)
-    late = t > 10.0
-    assert np.max(np.abs(data[late, cols.index("z1_bank_deg")])) < 0.05
+    for cfg in (wls, Config()):
+        data, cols = _fly(cfg, link, 15 * 250)
+        t = data[:, cols.index("t_s")]
+        assert np.sum(np.diff(t) > 1.5 / 250.0) > 500  # the gaps are there
+        assert not np.any(data[:, cols.index("alarm")] > 0.5)
+        assert np.max(np.abs(data[t > 10.0, cols.index("z1_bank_deg")])) < 0.05
+        beyond_one, of_gap = _gap_moves(data, cols)
+        assert beyond_one > 1.05 and of_gap <= 1.0 + 1e-9
 
 
 def test_the_report_crosses_the_wire() -> None:

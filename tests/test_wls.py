@@ -165,7 +165,7 @@ def test_a_bound_whose_multiplier_is_rounding_does_not_cycle() -> None:
     random problems of the flight's kind, narrow rate windows around a warm start and its
     active set at gamma 1e-6 (the configuration's floor) to 1e-4, every one at scipy's
     optimum. (Below 1e-6 the normal equations' rounding leaves some of these problems up
-    to 1e-4 of the objective off the optimum, with this change or without it.)"""
+    to 1e-4 of the objective off the optimum.)"""
     c = _CYCLED
     res = wls_allocate(c["B"], c["u"], c["lo"], c["hi"], 1e-8, w_u=c["w_u"],
                        start=c["start"], active=c["active"])

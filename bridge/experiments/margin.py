@@ -10,8 +10,8 @@ attitude stays within ``max_error_deg`` (1 deg) of the command on every axis aft
 ``settle_s`` (5 s), and, with the default criterion ``"actuators"``, the loop has not
 settled into a limit cycle on the rate limits: over the flight's last ``steady_s``
 (10 s; from ``settle_s`` in a shorter flight) the commanded surfaces move at their rate
-limit in fewer than ``max_at_limit`` (1 %) of the surface-frames, the actuators'
-target bound. Near its linear margin a loop oscillates with growing amplitude until the rate
+limit in fewer than ``max_at_limit`` (1 %) of the surface-frames, the bound the
+actuator figures use. Near its linear margin a loop oscillates with growing amplitude until the rate
 limits clip it: the oscillation then stays bounded, often under 1 deg, with the surfaces
 slewing at their limits most of the time, a loop no engineer would call stable; the
 criterion ``"attitude"`` (the error alone, the form before) counts those delays as held.
@@ -48,7 +48,8 @@ CONTROLLERS: dict[str, tuple[dict[str, dict[str, Any]], bool]] = {
 """``reconfiguring``: WLS from the first frame; ``reconfiguring_pinv``: the pseudo-inverse
 until a surface is held, then WLS (``controller.reconfigure`` with the default allocation).
 Both without the paper's compensation, as the faults experiment and the campaigns fly the
-reconfiguring controller (with it, after the paper's fault, it held 17 frames)."""
+reconfiguring controller (with it, after the paper's fault, WLS from the start holds 16
+frames, 17 under the error bound alone)."""
 
 
 CRITERIA = ("actuators", "attitude")
@@ -135,7 +136,7 @@ def delay_margin(base: Config, out: Path, duration_s: float = 30.0, sensors: str
             "flown": [{"frames": d, "ms": round(1e3 * d / rate, 3),
                        "max_error_deg": None if f.error_deg == float("inf")
                        else round(f.error_deg, 4),
-                       "at_rate_limit": round(f.at_limit, 4),
+                       "at_rate_limit": round(f.at_limit, 6),
                        "alarm_s": f.alarm_s} for d, f in sorted(flown.items())],
         }
     out.mkdir(parents=True, exist_ok=True)

@@ -108,7 +108,8 @@ class ControllerParams:
     """Bound on the lumped uncertainty eta per axis [ft*lbf] (paper: 2e3)."""
     limit_deflections: bool = True
     """Clip the allocated deflections to the surfaces' position limits and to what their rate
-    limits reach in one frame (aircraft/x33); saturation is reported. The surfaces start
+    limits reach since the previous command (aircraft/x33; one frame, or a gap's frames,
+    x33ftc_ctrl.law.step G1); saturation is reported. The surfaces start
     from 0 deg. False reproduces the paper's unlimited model."""
     allocation: str = "pseudo-inverse"
     """'pseudo-inverse': B^T (B B^T)^-1 u, then each deflection clipped to its limits (Eq. 12,
@@ -125,10 +126,9 @@ class ControllerParams:
     the isolation estimates there counts as known, and the WLS allocation spreads the rest
     over the other surfaces. With ``allocation = "wls"`` it allocates by WLS from the first
     frame; with 'pseudo-inverse' it allocates as delta_N does until it holds a surface (or
-    probes a set), then by WLS: under a link delay the WLS, which keeps the torque where
-    clipping would give some up, holds 72 ms where the pseudo-inverse holds 84
-    (``x33-sitl experiment delay-margin``). The paper's delta_C can be combined ([ftc]
-    enabled)."""
+    probes a set), then by WLS; either holds delta_N's healthy delay margin of 72 ms, and
+    keeps it after the paper's fault (``x33-sitl experiment delay-margin``). The paper's
+    delta_C can be combined ([ftc] enabled)."""
     nominal_aero: bool = True
     """Include the clean-configuration aerodynamic moment of aircraft/x33 in the model
     (Eq. 2 becomes J w_dot = -w x J w + M_aero(x) + B delta + eta). The paper has no such
@@ -400,7 +400,8 @@ def validate(cfg: Config) -> None:
         raise ConfigError(
             f"`controller.allocation` must be 'pseudo-inverse' or 'wls', got {c.allocation!r}")
     # below 1e-6 the active set's normal equations, conditioned as 1 / gamma, left the
-    # optimum by up to 1e-4 of the objective on rate-window problems (tests/test_wls.py)
+    # optimum by up to 1e-4 of the objective on rate-window problems of the kind
+    # tests/test_wls.py draws (measured at 1e-8 to 1e-7; none off from 1e-6 up)
     _range("controller.wls_gamma", c.wls_gamma, 1e-6, 1.0, lo_open=False)
     _range("controller.k1", c.k1, 0.0, 1e3)
     _range("controller.k2", c.k2, 0.0, 1e12)

@@ -9,7 +9,7 @@
 The minimum-norm allocation B^T (B B^T)^-1 (Eq. 12, 20, 31) satisfies B delta = u exactly
 when no surface is limited. Limiting clips each deflection to its position limits and to
 what its rate limit can reach since the previous command (``max_step``: one frame's reach,
-or a gap's, x33ftc_ctrl.law.step A2); the clipped vector is what is commanded and what the
+or a gap's, x33ftc_ctrl.law.step G1); the clipped vector is what is commanded and what the
 observer uses.
 """
 
@@ -71,7 +71,8 @@ def allocate(
     max_step: Row | None = None,
 ) -> Allocation:
     """Minimum-norm allocation of ``u``, limited to [lo, hi] and, when ``prev`` and
-    ``max_step`` are given, to prev +- max_step (the rate limit over one frame)."""
+    ``max_step`` are given, to prev +- max_step (what the rate limits reach since the
+    previous command)."""
     raw = pseudo_inverse_apply(B, u)
     if prev is None or max_step is None:
         lim, sat = limit(raw, lo, hi)

@@ -16,7 +16,7 @@
 | delta_C     | 29-34    | ftc          | -                                | -                   |
 | shaping     | S1-S3    | shaping      | shaping                          | shaping             |
 | allocation  | 22, WLS, | reallocation | delta_prev, alloc, wls_active    | alloc, wls_active,  |
-|             | A2       |              |                                  | delta_prev          |
+|             | G1       |              |                                  | delta_prev          |
 | model       | 6        | actuator     | act                              | act, reached_prev,  |
 |             |          |              |                                  | f_prev              |
 | uncertainty | U1-U6    | fdo, vehicle,| u_prev                           | u_prev              |
@@ -42,9 +42,11 @@ says how many), the one held before the previous step over the others. (U5's sha
 computed with the planned deflection, is kept: it differs by the bound of one frame's
 move.) ``"own"`` takes the controller's own command as applied, as before.
 
-A2 (beyond the paper): the rate window of the allocation, what each surface's rate limit
-reaches from the previous command, is n frames' reach after a gap of n frames, as the
-plant's surfaces keep moving while no state arrives. With one frame's reach the commands
+G1 (beyond the paper): the rate window of the allocation, what each surface's rate limit
+reaches from the previous command, is n frames' reach after a gap of n frames: the
+commands are as far apart in time as the steps, and each is held about as long, so each
+may ask the surfaces to move as far as their rate limits reach in that time. With one
+frame's reach the commands
 moved at 1/n of the rate the surfaces have: on a link with 2 frames of jitter (15 frames
 each way) WLS, which keeps the torque within those windows, diverged in 5 of 20 healthy
 runs and alarmed in 19; with n frames' reach none did.
@@ -140,7 +142,8 @@ _DEG: Final = 180.0 / math.pi
 _ZERO: Final[Vec3] = (0.0, 0.0, 0.0)
 _EYE: Final[Mat3] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 _GAP_FRAMES: Final = 256
-"""R1: the most frames a gap is stepped in (a longer one's frames share them)."""
+"""R1: the most frames a gap is stepped in (a longer one's frames share them); G1: the
+most frames' reach a rate window is given."""
 
 
 class Measurement(NamedTuple):
@@ -357,7 +360,7 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     lag_u = delta_prev
     fs: tuple[Vec3, ...] = ()
     # the frames since the previous step: more than one after a gap (a link's jitter or
-    # loss, a missed deadline); the model's held frames (R1) and the rate window (A2)
+    # loss, a missed deadline); the model's held frames (R1) and the rate window (G1)
     frames = 1
     if t_prev is not None:
         gap = t_s - t_prev

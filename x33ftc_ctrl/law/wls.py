@@ -38,6 +38,9 @@ from x33ftc_ctrl.law.vec import finite, inv3
 Row = tuple[float, ...]
 
 MAX_ITER: Final = 100
+_MOVED_DEG: Final = 1e-9
+"""A step longer than this [deg] moves the point (far above rounding, far below any
+deflection that matters)."""
 
 
 class WlsError(ValueError):
@@ -157,9 +160,15 @@ def wls_allocate(B: tuple[Row, Row, Row], u: tuple[float, float, float], lo: Row
             else:
                 p[i] = 0.0
         if feasible:
+            moved = False
             for i in range(m):
                 if W[i] == 0:
                     x[i] = x[i] + p[i]
+                    if abs(p[i]) > _MOVED_DEG:
+                        moved = True
+            if moved:  # the point has moved: a blocked bound's multiplier is new
+                for i in range(m):
+                    blocked[i] = False
             # multipliers of the active bounds: the gradient, signed by the bound
             e0, e1, e2 = -b0, -b1, -b2
             for i in range(m):
