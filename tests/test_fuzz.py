@@ -78,7 +78,10 @@ def test_fuzzing_every_port_neither_crashes_nor_stalls(tmp_path: Path) -> None:
          # machine a polling waiter loses the CPU to its peers and wakes late (with two
          # busy loops beside this test, at niceness 0: 2,659 missed deadlines of 10,000
          # polling, 58 blocking); what this test checks is the hostile input, not the wait
-         "--spin-us", "0"], cwd=ROOT)
+         "--spin-us", "0",
+         # the failsafe after 5 s without a command, not 0.2: on a loaded machine a controller
+         # starved for 0.2 s under the flood engaged it; a stall is what this test looks for
+         "--link-timeout", "5"], cwd=ROOT)
     try:
         # wait until state frames flow (ATTITUDE is sent only then): the controller has
         # learned the bridge's address, so the fuzzer cannot pose as the flight model

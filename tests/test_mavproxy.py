@@ -172,15 +172,20 @@ def test_mavproxy_set_streamrate(tmp_path: Path) -> None:
         t20 = time.time()
         mp.send("set streamrate 20")
 
-        def attitude_after(msgs: list[Any], t: float) -> list[Any]:
-            return [m for m in msgs if m.get_type() == "ATTITUDE" and m._timestamp > t + 0.5]
+        def beats(msgs: list[Any], t: float) -> list[int]:  # the vehicle's, by log order
+            return [i for i, m in enumerate(msgs) if m.get_type() == "HEARTBEAT"
+                    and m.get_srcSystem() == 1 and m._timestamp > t + 0.5]
 
-        msgs = _wait_tlog(mp.tlog, lambda ms: len(attitude_after(ms, t20)) >= 60)
-        att = attitude_after(msgs, t20)
-        assert len(att) >= 60
-        # spacing in simulation time (time_boot_ms; frames every 4 ms): about 50 ms
-        gaps = np.diff([m.time_boot_ms for m in att])
-        assert 44 <= float(np.median(gaps)) <= 56, gaps
+        msgs = _wait_tlog(mp.tlog, lambda ms: len(beats(ms, t20)) >= 4)
+        hb = beats(msgs, t20)
+        assert len(hb) >= 4
+        # 20 Hz of the vehicle's clock, which sends the streams: about 60 ATTITUDE between
+        # its first and fourth HEARTBEAT (1 Hz, the same clock), counted in the log's order.
+        # Not their spacing in simulation time (time_boot_ms): a machine too slow for real
+        # time slips the simulation behind the wall clock and the spacing shrinks with it (a
+        # median of 36 ms at a real-time factor of 0.73, 50 ms at 1)
+        n_att = sum(m.get_type() == "ATTITUDE" for m in msgs[hb[0]:hb[3]])
+        assert 48 <= n_att <= 72, n_att
         t0 = time.time()
         mp.send("set streamrate 0")
 
@@ -298,13 +303,18 @@ def _param_steps(mp: MavProxy, steps: list[tuple[str, float, float]], t_first: f
         assert _sim_s(msgs) >= t_next, "the vehicle's time did not advance"
         sent.append(_sim_s(msgs))
         wall = time.time()
-        mp.send(f"param set {name} {value}")
 
         def echoed(ms: list[Any], n: str = name, v: float = value, w: float = wall) -> bool:
             return any(m.get_type() == "PARAM_VALUE" and m.param_id == n
                        and abs(m.param_value - v) < 1e-4 and m._timestamp >= w for m in ms)
 
-        msgs = _wait_tlog(mp.tlog, echoed, timeout=60)
+        # the parameter protocol's own rule: a PARAM_SET not answered by its PARAM_VALUE is
+        # sent again (UDP; on a loaded machine one was lost and never echoed in 60 s)
+        for _ in range(6):
+            mp.send(f"param set {name} {value}")
+            msgs = _wait_tlog(mp.tlog, echoed, timeout=10)
+            if echoed(msgs):
+                break
         assert echoed(msgs), f"{name} = {value} not echoed"
         t_next = _sim_s(msgs) + hold
     _wait_tlog(mp.tlog, lambda ms: _sim_s(ms) >= t_next, timeout=120)
