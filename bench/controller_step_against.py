@@ -42,7 +42,7 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# the commit before the house work of issue 27 (one record, one frame, the wings)
+# the commit before the house work (one record, one frame, the wings)
 DEFAULT_BASE = "b333c97"
 CONFIGS = ("step", "wls", "reconfig", "documented", "learned", "navigation")
 

@@ -50,8 +50,8 @@ def test_the_documented_set_is_the_record() -> None:
     assert {e.name for e in entries} == fields and len(entries) == len(fields)
     for e in entries:
         assert e.source and e.three_sigma > 0
-    # at least the floors: 10 % on the basic moments and the control derivatives,
-    # 5 % on inertia, 10 % on density
+    # at least the floors the table is held to: 10 % on the basic moments and the control
+    # derivatives, 5 % on inertia, 10 % on density
     by = {e.name: e for e in entries}
     assert by["cm_basic"].three_sigma >= 0.10 and by["density"].three_sigma >= 0.10
     assert all(by[s].three_sigma >= 0.10 for s in load_vehicle().surface_names)

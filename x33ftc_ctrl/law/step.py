@@ -46,10 +46,9 @@ G1 (beyond the paper): the rate window of the allocation, what each surface's ra
 reaches from the previous command, is n frames' reach after a gap of n frames: the
 commands are as far apart in time as the steps, and each is held about as long, so each
 may ask the surfaces to move as far as their rate limits reach in that time. With one
-frame's reach the commands
-moved at 1/n of the rate the surfaces have: on a link with 2 frames of jitter (15 frames
-each way) WLS, which keeps the torque within those windows, diverged in 5 of 20 healthy
-runs and alarmed in 19; with n frames' reach none did.
+frame's reach the commands moved at 1/n of the rate the surfaces have: on a link with 2
+frames of jitter (15 frames each way) WLS, which keeps the torque within those windows,
+diverged in 5 of 20 healthy runs and alarmed in 19; with n frames' reach none did.
 
 The observer, filter and adaptation are advanced over the time since the previous frame
 with that frame's inputs, then this frame's terms are computed (x33ftc_ctrl.law.controller
@@ -361,11 +360,12 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     fs: tuple[Vec3, ...] = ()
     # the frames since the previous step: more than one after a gap (a link's jitter or
     # loss, a missed deadline); the model's held frames (R1) and the rate window (G1)
-    frames = 1
+    elapsed = 1  # the frames since, uncapped (N5's learning); frames is R1's and G1's
     if t_prev is not None:
         gap = t_s - t_prev
         if gap > 1.5 * p.period:
-            frames = min(round(gap / p.period), _GAP_FRAMES)
+            elapsed = round(gap / p.period)
+    frames = min(elapsed, _GAP_FRAMES)
     if p.follow_applied and t_prev is not None and B_prev is not None:
         ap = m.applied_deg
         late = len(ap) == len(delta_prev) and not abs(m.applied_t_s - t_prev) <= 5.0e-7
@@ -587,10 +587,8 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
                 dw = wind_change(wind_g, learn.wind_g, p.nav_wind, p.abs_jinv)
                 dx = (dx[0] + dw[0], dx[1] + dw[1], dx[2] + dw[2])
             if nav_on and learn.nav_on:  # dN: the navigation's, too
-                n_frames = 1.0 if t_prev is None else max(
-                    1.0, float(round((t_s - t_prev) / p.period)))  # a gap's frames
                 dn = nav_change(nav_h, learn.nav_h, p.nav_ebar, p.nav_delta, p.abs_jinv,
-                                n_frames)
+                                float(elapsed))
                 dx = (dx[0] + dn[0], dx[1] + dn[1], dx[2] + dn[2])
         if nav_on:  # the whole of N3 is learned: it joins U5's share
             u5 = (u5[0] + n3[0], u5[1] + n3[1], u5[2] + n3[2])
