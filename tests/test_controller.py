@@ -17,7 +17,8 @@ from x33ftc_ctrl.law.allocation import torque
 from x33ftc_ctrl.law.controller import Controller, ControllerError, Measurement
 from x33ftc_ctrl.law.kinematics import attitude_from_reentry
 from x33ftc_ctrl.law.moments import EffectivenessLookup
-from x33ftc_ctrl.law.step import STATE_FIELDS, ControllerState, controller_init, controller_step
+from x33ftc_ctrl.law.state import STATE_FIELDS, ControllerState, controller_init
+from x33ftc_ctrl.law.step import controller_step
 from x33ftc_ctrl.law.vec import add, as_mat3, cross, matvec, sub
 from x33ftc_ctrl.law.vehicle import Vehicle, qbar_psf_from_pa
 

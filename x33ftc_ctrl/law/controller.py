@@ -26,16 +26,15 @@ from x33ftc_ctrl.data.config import Config, ConfigError
 from x33ftc_ctrl.data.profile import ProfileError, check_tables
 from x33ftc_ctrl.law.command import command_override
 from x33ftc_ctrl.law.params import ControllerParams, controller_models, controller_params
-from x33ftc_ctrl.law.step import (
+from x33ftc_ctrl.law.state import (
     ControllerError,
     ControllerState,
     Measurement,
     NonFiniteMeasurementError,
-    attitude,
     controller_init,
-    controller_step,
     with_command,
 )
+from x33ftc_ctrl.law.step import attitude, controller_step
 from x33ftc_ctrl.law.steplog import StepLog
 from x33ftc_ctrl.law.vec import Vec3
 from x33ftc_ctrl.law.vehicle import Vehicle

@@ -90,7 +90,7 @@ from x33ftc_ctrl.law.wind import W6
 @final
 class LearnState:
     """L1-L5's state, a record never changed once built (a compiled class, so that its
-    vectors stay native: x33ftc_ctrl.law.step's note on the step's records)."""
+    vectors stay native: x33ftc_ctrl.law.state's note on the records)."""
 
     filt_o: Vec3
     """Eq. 7's threshold filter driven by its input without U5 (eta_bar, N2, N3)."""

@@ -69,7 +69,7 @@ REALLOC_FIELDS: Final = ("held", "held_deg", "held_t", "held_shift", "refused", 
 @final
 class ReallocState:
     """The reallocation's state, one frame to the next: a record never changed once built
-    (a compiled class, as :class:`x33ftc_ctrl.law.step.ControllerState`)."""
+    (a compiled class, as :class:`x33ftc_ctrl.law.state.ControllerState`)."""
 
     held: int
     """The surface held since its isolation (-1: none), where, since when, off by."""
