@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bridge.experiments.margin import CRITERIA
 from bridge.files import writable_dir
 from bridge.flight.dispersion import Draw, dispersion_arg, dispersion_text
 from bridge.plants.jsbsim import JSBSimPlant
@@ -215,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true")
     p.add_argument("--fault", action="store_true",
                    help="delay-margin: fly the paper's fault (rft 50 %% at 10 s) in each case")
-    p.add_argument("--criterion", choices=["actuators", "attitude"], default="actuators",
+    p.add_argument("--criterion", choices=CRITERIA, default="actuators",
                    help="delay-margin: a delay is held when the attitude stays within 1 deg"
                         " after 5 s and (actuators, the default) the surfaces are at their"
                         " rate limit in under 1 %% of the last 10 s's surface-frames, no"
