@@ -5,16 +5,19 @@ first), and the errors of bad input. The step itself: x33ftc_ctrl.law.step.
 | record           | holds                                                    | written by      |
 |------------------|----------------------------------------------------------|-----------------|
 | Measurement      | attitude, air-relative velocity, rates, air data, the    | the vehicle's   |
-|                  | measured positions, R1's applied command and its frames  | MAVLink side    |
+|                  | measured positions, R1's applied command and its frames  | MAVLink side,   |
+|                  |                                                          | the in-process  |
+|                  |                                                          | loop            |
 | ControllerState  | every term's state (step.py's table, "reads"/"writes")   | controller_step |
 
-The parameters are frozen dataclasses and the two state records (the controller's and the
-reallocation's) final classes never changed once built, where the law's smaller records are
-NamedTuples: compiled, a NamedTuple's fields are Python objects, so each frame boxed and
-unboxed every vector of the state, and the step took 10.2 us where the shell that kept its
-state in attributes had taken 8.5 (bench/controller_step.py's frames, the same run). As
-compiled classes their fields stay native: 8.8 us against 8.6-8.7, and 15.3 against 14.9
-for the reconfiguring controller, what building one record a frame costs.
+The parameters are frozen dataclasses and the state records (the controller's, the
+reallocation's and the learning's) final classes never changed once built, where the law's
+smaller records are NamedTuples: compiled, a NamedTuple's fields are Python objects, so
+each frame boxed and unboxed every vector of the state, and the step took 10.2 us where
+the shell that kept its state in attributes had taken 8.5 (bench/controller_step.py's
+frames, the same run). As compiled classes their fields stay native: 8.8 us against
+8.6-8.7, and 15.3 against 14.9 for the reconfiguring controller, what building one record
+a frame costs.
 """
 
 from __future__ import annotations

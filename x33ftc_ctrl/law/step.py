@@ -197,7 +197,8 @@ def controller_step(p: ControllerParams, s: ControllerState, m: Measurement, t_s
     fs: tuple[Vec3, ...] = ()
     # the frames since the previous step: more than one after a gap (a link's jitter or
     # loss, a missed deadline); the model's held frames (R1) and the rate window (G1)
-    elapsed = 1  # the frames since, uncapped (N5's learning); frames is R1's and G1's
+    # a gap counts from over 1.5 periods (R1, G1 and N5 alike); elapsed is uncapped (N5)
+    elapsed = 1
     if t_prev is not None:
         gap = t_s - t_prev
         if gap > 1.5 * p.period:
