@@ -231,26 +231,28 @@ def test_the_navigation_share_bounds_the_moment_an_angle_error_moves(
         assert abs(moved[i] - m0[i]) <= bound[i] * (1.0 + 1e-9) + 1e-9, (i, moved, m0, bound)
 
 
-def _first_alarm(noise: str) -> float | None:
-    """A healthy paper case of 20 s on the mems profile (sensor seed 5): the first alarm.
-    Without the law's integral (I1), which takes the steady sideslip out of the flight (with
-    it this case does not alarm on the gyros' terms alone), so that the observer's share is
-    tested where the law flies the bias."""
-    res = run_case("jsbsim", Config().with_overrides(fdo={"noise": noise},
-                                                     controller={"integral_ki": 0.0}),
-                   paper_flight(duration_s=20.0, sensors=Sensors("mems", 5)), "healthy",
+def _healthy_mems(noise: str) -> tuple[float | None, float]:
+    """A healthy paper case of 25 s on the mems profile (sensor seed 2): the first alarm and
+    the roll residual's peak over its threshold after 1 s."""
+    res = run_case("jsbsim", Config().with_overrides(fdo={"noise": noise}),
+                   paper_flight(duration_s=25.0, sensors=Sensors("mems", 2)), "healthy",
                    False, False)
+    t = res.col("t_s")
     alarm = res.col("alarm") > 0.5
-    return float(res.col("t_s")[np.argmax(alarm)]) if np.any(alarm) else None
+    late = t > 1.0
+    ratio = np.abs(res.col("residual_x_rad_s"))[late] / res.col("threshold_x_rad_s")[late]
+    return (float(t[np.argmax(alarm)]) if np.any(alarm) else None), float(ratio.max())
 
 
 def test_the_navigation_share_keeps_a_mems_heading_bias_from_reading_as_a_fault() -> None:
-    """The mems profile's 1 deg heading bias reads as sideslip and moves the observer's yaw
-    model: with the gyros' terms alone (``fdo.noise = "gyros"``) the healthy flight alarms
-    (at 17.2 s), with N3 (the default) it does not."""
-    t_gyros = _first_alarm("gyros")
-    assert t_gyros is not None and t_gyros > 1.0
-    assert _first_alarm("bound") is None
+    """The mems profile's 1 deg heading bias reads as sideslip and moves the observer's
+    model: with the gyros' terms alone (``fdo.noise = "gyros"``) the roll residual climbs
+    through the flight to its threshold and the healthy flight alarms (at 23.8 s), with N3
+    (the default) it stays near half of it."""
+    t_gyros, peak_gyros = _healthy_mems("gyros")
+    assert t_gyros is not None and t_gyros > 20.0 and peak_gyros >= 1.0
+    t_bound, peak_bound = _healthy_mems("bound")
+    assert t_bound is None and peak_bound < 0.65
 
 
 @pytest.mark.parametrize("key", ["attitude_sigma_deg", "attitude_bias_deg",

@@ -100,18 +100,50 @@ def _imu(p: dict[str, Any], dt: float, loc: list[float]) -> list[str]:
                         f"        <min>{_g(-span)}</min>", f"        <max>{_g(span)}</max>",
                         "      </quantization>"]
             out.append(f"    </{kind}>")
+    if gyro_sigma or acc_sigma:  # the truth beside it: the same sensor without its errors
+        for kind, short in (("gyro", "gyro"), ("accelerometer", "accel")):
+            for ax in AXES:
+                out.append(f'    <{kind} name="sensors/{short}-{ax}-true">')
+                if kind == "accelerometer":
+                    out.append(f'      <location unit="FT"><x>{_g(loc[0])}</x>'
+                               f'<y>{_g(loc[1])}</y><z>{_g(loc[2])}</z></location>')
+                out.append(f"      <axis>{ax.upper()}</axis>")
+                if lag:
+                    out.append(f"      <lag>{_g(lag)}</lag>")
+                out.append(f"    </{kind}>")
     out.append("  </channel>")
     return out
 
 
-def _error(name: str, gm: GaussMarkov, unit: str) -> list[str]:
+def _own_error(p: dict[str, Any], short: str) -> list[str]:
+    """The IMU's own error on each axis, as the navigation sees it: the sensor less its
+    noiseless twin, less the bias and the quantiser's mean (the aiding has estimated
+    both)."""
+    if short == "gyro":
+        bias = p["gyro_bias_deg_h"] / 3600.0 * DEG
+        span = p.get("gyro_range_deg_s", 0.0) * DEG
+    else:
+        bias = p["accel_bias_ug"] * 1e-6 * G / FT
+        span = p.get("accel_range_g", 0.0) * G / FT
+    bits = p.get("bits")
+    mean = bias - (0.5 * 2.0 * span / (2 ** bits - 1) if bits else 0.0)
+    return [f"<difference><property>sensors/{short}-{ax}</property>"
+            f"<property>sensors/{short}-{ax}-true</property><value>{mean!r}</value>"
+            "</difference>" for ax in AXES]
+
+
+def _error(name: str, gm: GaussMarkov, unit: str, drive: str = "") -> list[str]:
     """The five components of one error ``sensors/ins-<name>-err`` [unit]: the walk, the
-    first draw and the sum."""
+    first draw and the sum. The walk is driven by ``drive``, a function of white noise of
+    sigma ``gm.drive`` (the IMU's own error, scaled), or without it by its own noise."""
     b = f"sensors/ins-{name}"
+    walk_in = ([f'    <fcs_function name="{b}-w">', f"      <function>{drive}</function>",
+                "    </fcs_function>"] if drive else
+               [f'    <sensor name="{b}-w">', "      <input>sensors/ins-zero</input>",
+                f"      {_noise(gm.drive)}", "    </sensor>"])
     return [
         f"    <!-- {name}: sigma {_g(gm.sigma)} {unit}, tau {_g(gm.tau)} s -->",
-        f'    <sensor name="{b}-w">', "      <input>sensors/ins-zero</input>",
-        f"      {_noise(gm.drive)}", "    </sensor>",
+        *walk_in,
         f'    <sensor name="{b}-w0">', "      <input>sensors/ins-zero</input>",
         f"      {_noise(gm.sigma)}", "    </sensor>",
         f'    <lag_filter name="{b}-walk">', f"      <input>{b}-w</input>",
@@ -141,6 +173,51 @@ def _relative(out_name: str, truth: str, err: str) -> list[str]:
             "      </product></function>", "    </fcs_function>"]
 
 
+_PHI, _THETA, _PSI = ("<property>attitude/phi-rad</property>",
+                      "<property>attitude/theta-rad</property>",
+                      "<property>attitude/psi-rad</property>")
+
+
+def _prod(*xs: str) -> str:
+    return "<product>" + "".join(xs) + "</product>"
+
+
+def _row(terms: list[tuple[int, str]]) -> str:
+    """A sum of signed products (+1 or -1, the product's XML)."""
+    pos = [t for s, t in terms if s > 0]
+    neg = [t for s, t in terms if s < 0]
+    plus = "<sum>" + "".join(pos) + "</sum>" if len(pos) > 1 else pos[0]
+    if not neg:
+        return plus
+    minus = "<sum>" + "".join(neg) + "</sum>" if len(neg) > 1 else neg[0]
+    return "<difference>" + plus + minus + "</difference>"
+
+
+def _euler_rates(n: list[str]) -> list[str]:
+    """E(phi, theta) n: the Euler angles' rates that the body rates n give, row by row."""
+    sp, cp, tt, ct = f"<sin>{_PHI}</sin>", f"<cos>{_PHI}</cos>", f"<tan>{_THETA}</tan>", \
+        f"<cos>{_THETA}</cos>"
+    return [
+        _row([(1, n[0]), (1, _prod(sp, tt, n[1])), (1, _prod(cp, tt, n[2]))]),
+        _row([(1, _prod(cp, n[1])), (-1, _prod(sp, n[2]))]),
+        "<quotient>" + _row([(1, _prod(sp, n[1])), (1, _prod(cp, n[2]))]) + ct + "</quotient>",
+    ]
+
+
+def _to_ned(a: list[str]) -> list[str]:
+    """C_bn a: the body vector a in north, east and down, row by row."""
+    sp, cp = f"<sin>{_PHI}</sin>", f"<cos>{_PHI}</cos>"
+    st, ct = f"<sin>{_THETA}</sin>", f"<cos>{_THETA}</cos>"
+    ss, cs = f"<sin>{_PSI}</sin>", f"<cos>{_PSI}</cos>"
+    return [
+        _row([(1, _prod(ct, cs, a[0])), (1, _prod(sp, st, cs, a[1])), (-1, _prod(cp, ss, a[1])),
+              (1, _prod(cp, st, cs, a[2])), (1, _prod(sp, ss, a[2]))]),
+        _row([(1, _prod(ct, ss, a[0])), (1, _prod(sp, st, ss, a[1])), (1, _prod(cp, cs, a[1])),
+              (1, _prod(cp, st, ss, a[2])), (-1, _prod(sp, cs, a[2]))]),
+        _row([(-1, _prod(st, a[0])), (1, _prod(sp, ct, a[1])), (1, _prod(cp, ct, a[2]))]),
+    ]
+
+
 def _navigation(p: dict[str, Any], dt: float) -> list[str]:
     arw = p["gyro_arw_deg_rt_h"] / 60.0 * DEG           # rad/sqrt(s)
     vrw = p["accel_vrw_m_s_rt_s"] / FT                   # ft/s/sqrt(s)
@@ -149,12 +226,18 @@ def _navigation(p: dict[str, Any], dt: float) -> list[str]:
     aid = p["aiding_s"]
     alt = GaussMarkov(p["altitude_sigma_m"] / FT, aid, dt)
     out = ['  <channel name="navigation" execrate="4">']
-    for ax, bias in zip(("phi", "theta", "psi"), p["attitude_bias_deg"], strict=True):
-        out += _error(ax, att, "rad")
+    # the walks' inputs: the IMU's own error (white of the sensor's sigma q / sqrt(dt)),
+    # scaled to the walk's drive and mapped as a strapdown integration maps it
+    gn, an = _own_error(p, "gyro"), _own_error(p, "accel")
+    ga, aa = att.drive * math.sqrt(dt) / arw, vel.drive * math.sqrt(dt) / vrw
+    for ax, row, bias in zip(("phi", "theta", "psi"), _euler_rates(gn),
+                             p["attitude_bias_deg"], strict=True):
+        out += _error(ax, att, "rad", f"<product><value>{ga!r}</value>{row}</product>")
         out += _sum(f"sensors/nav-{ax}-rad", f"attitude/{ax}-rad", f"sensors/ins-{ax}-err",
                     bias * DEG)
-    for ax, truth in (("vn", "v-north"), ("ve", "v-east"), ("vd", "v-down")):
-        out += _error(ax, vel, "ft/s")
+    for ax, truth, row in zip(("vn", "ve", "vd"), ("v-north", "v-east", "v-down"),
+                              _to_ned(an), strict=True):
+        out += _error(ax, vel, "ft/s", f"<product><value>{aa!r}</value>{row}</product>")
         out += _sum(f"sensors/nav-{ax}-fps", f"velocities/{truth}-fps", f"sensors/ins-{ax}-err")
     out += _error("h", alt, "ft")
     out += _sum("sensors/nav-h-ft", "position/h-sl-ft", "sensors/ins-h-err")

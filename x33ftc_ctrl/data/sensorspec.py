@@ -135,7 +135,11 @@ def _load(path: Path, profile: str) -> SensorProfile:
             comps.append(nm)
             if el.find("noise") is not None:
                 noisy.append(nm)
-            if el.tag == "gyro":
+            if el.tag == "gyro" and nm.endswith("-true"):  # the truth the INS's error
+                for bad in ("noise", "bias", "drift_rate", "quantization"):  # is taken from
+                    if el.find(bad) is not None:
+                        raise VehicleDataError(f"{path}: {nm} is a noiseless twin: no <{bad}>")
+            elif el.tag == "gyro":
                 ax = nm.removeprefix("sensors/gyro-")
                 if ax not in gyros:
                     raise VehicleDataError(f"{path}: gyro {nm!r} is not sensors/gyro-x|y|z")

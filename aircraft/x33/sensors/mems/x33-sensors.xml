@@ -67,13 +67,33 @@
         <max>514.785</max>
       </quantization>
     </accelerometer>
+    <gyro name="sensors/gyro-x-true">
+      <axis>X</axis>
+    </gyro>
+    <gyro name="sensors/gyro-y-true">
+      <axis>Y</axis>
+    </gyro>
+    <gyro name="sensors/gyro-z-true">
+      <axis>Z</axis>
+    </gyro>
+    <accelerometer name="sensors/accel-x-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>X</axis>
+    </accelerometer>
+    <accelerometer name="sensors/accel-y-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Y</axis>
+    </accelerometer>
+    <accelerometer name="sensors/accel-z-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Z</axis>
+    </accelerometer>
   </channel>
   <channel name="navigation" execrate="4">
     <!-- phi: sigma 0.000872665 rad, tau 637.755 s -->
-    <sensor name="sensors/ins-phi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.492788</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-phi-w">
+      <function><product><value>637.7561020400323</value><sum><difference><property>sensors/gyro-x</property><property>sensors/gyro-x-true</property><value>-0.0005326403454625253</value></difference><product><sin><property>attitude/phi-rad</property></sin><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>-0.0005326403454625253</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>-0.0005326403454625253</value></difference></product></sum></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-phi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000872665</noise>
@@ -98,10 +118,9 @@
       <bias>0.003490658503988659</bias>
     </summer>
     <!-- theta: sigma 0.000872665 rad, tau 637.755 s -->
-    <sensor name="sensors/ins-theta-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.492788</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-theta-w">
+      <function><product><value>637.7561020400323</value><difference><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>-0.0005326403454625253</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>-0.0005326403454625253</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-theta-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000872665</noise>
@@ -126,10 +145,9 @@
       <bias>-0.003490658503988659</bias>
     </summer>
     <!-- psi: sigma 0.000872665 rad, tau 637.755 s -->
-    <sensor name="sensors/ins-psi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.492788</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-psi-w">
+      <function><product><value>637.7561020400323</value><quotient><sum><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>-0.0005326403454625253</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>-0.0005326403454625253</value></difference></product></sum><cos><property>attitude/theta-rad</property></cos></quotient></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-psi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000872665</noise>
@@ -154,10 +172,9 @@
       <bias>0.017453292519943295</bias>
     </summer>
     <!-- vn: sigma 0.328084 ft/s, tau 42437.4 s -->
-    <sensor name="sensors/ins-vn-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">1511.28</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vn-w">
+      <function><product><value>42437.41509739067</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>-0.007855112182847136</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>-0.007855112182847136</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>-0.007855112182847136</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>-0.007855112182847136</value></difference></product></sum><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>-0.007855112182847136</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vn-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.328084</noise>
@@ -181,10 +198,9 @@
       <input>sensors/ins-vn-err</input>
     </summer>
     <!-- ve: sigma 0.328084 ft/s, tau 42437.4 s -->
-    <sensor name="sensors/ins-ve-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">1511.28</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-ve-w">
+      <function><product><value>42437.41509739067</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>-0.007855112182847136</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>-0.007855112182847136</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>-0.007855112182847136</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>-0.007855112182847136</value></difference></product></sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>-0.007855112182847136</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-ve-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.328084</noise>
@@ -208,10 +224,9 @@
       <input>sensors/ins-ve-err</input>
     </summer>
     <!-- vd: sigma 0.328084 ft/s, tau 42437.4 s -->
-    <sensor name="sensors/ins-vd-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">1511.28</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vd-w">
+      <function><product><value>42437.41509739067</value><difference><sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>-0.007855112182847136</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>-0.007855112182847136</value></difference></product></sum><product><sin><property>attitude/theta-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>-0.007855112182847136</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vd-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.328084</noise>

@@ -49,13 +49,39 @@
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.00171186</noise>
       <bias>0.000804351</bias>
     </accelerometer>
+    <gyro name="sensors/gyro-x-true">
+      <axis>X</axis>
+      <lag>628</lag>
+    </gyro>
+    <gyro name="sensors/gyro-y-true">
+      <axis>Y</axis>
+      <lag>628</lag>
+    </gyro>
+    <gyro name="sensors/gyro-z-true">
+      <axis>Z</axis>
+      <lag>628</lag>
+    </gyro>
+    <accelerometer name="sensors/accel-x-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>X</axis>
+      <lag>628</lag>
+    </accelerometer>
+    <accelerometer name="sensors/accel-y-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Y</axis>
+      <lag>628</lag>
+    </accelerometer>
+    <accelerometer name="sensors/accel-z-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Z</axis>
+      <lag>628</lag>
+    </accelerometer>
   </channel>
   <channel name="navigation" execrate="4">
     <!-- phi: sigma 3.49066e-05 rad, tau 7200 s -->
-    <sensor name="sensors/ins-phi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-phi-w">
+      <function><product><value>7200.000999999929</value><sum><difference><property>sensors/gyro-x</property><property>sensors/gyro-x-true</property><value>1.6968478838833758e-08</value></difference><product><sin><property>attitude/phi-rad</property></sin><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>1.6968478838833758e-08</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>1.6968478838833758e-08</value></difference></product></sum></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-phi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
@@ -80,10 +106,9 @@
       <bias>0.00017453292519943296</bias>
     </summer>
     <!-- theta: sigma 3.49066e-05 rad, tau 7200 s -->
-    <sensor name="sensors/ins-theta-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-theta-w">
+      <function><product><value>7200.000999999929</value><difference><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>1.6968478838833758e-08</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>1.6968478838833758e-08</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-theta-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
@@ -108,10 +133,9 @@
       <bias>-0.00017453292519943296</bias>
     </summer>
     <!-- psi: sigma 3.49066e-05 rad, tau 7200 s -->
-    <sensor name="sensors/ins-psi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0662306</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-psi-w">
+      <function><product><value>7200.000999999929</value><quotient><sum><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>1.6968478838833758e-08</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>1.6968478838833758e-08</value></difference></product></sum><cos><property>attitude/theta-rad</property></cos></quotient></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-psi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">3.49066e-05</noise>
@@ -136,10 +160,9 @@
       <bias>0.0005235987755982988</bias>
     </summer>
     <!-- vn: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
-    <sensor name="sensors/ins-vn-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vn-w">
+      <function><product><value>1652892.5629834705</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.0008043512139107611</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.0008043512139107611</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.0008043512139107611</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.0008043512139107611</value></difference></product></sum><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.0008043512139107611</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vn-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
@@ -163,10 +186,9 @@
       <input>sensors/ins-vn-err</input>
     </summer>
     <!-- ve: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
-    <sensor name="sensors/ins-ve-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-ve-w">
+      <function><product><value>1652892.5629834705</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.0008043512139107611</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.0008043512139107611</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.0008043512139107611</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.0008043512139107611</value></difference></product></sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.0008043512139107611</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-ve-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>
@@ -190,10 +212,9 @@
       <input>sensors/ins-ve-err</input>
     </summer>
     <!-- vd: sigma 0.0984252 ft/s, tau 1.65289e+06 s -->
-    <sensor name="sensors/ins-vd-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">2829.53</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vd-w">
+      <function><product><value>1652892.5629834705</value><difference><sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.0008043512139107611</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.0008043512139107611</value></difference></product></sum><product><sin><property>attitude/theta-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.0008043512139107611</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vd-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0984252</noise>

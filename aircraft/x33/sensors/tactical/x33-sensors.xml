@@ -49,13 +49,39 @@
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0171186</noise>
       <bias>0.032174</bias>
     </accelerometer>
+    <gyro name="sensors/gyro-x-true">
+      <axis>X</axis>
+      <lag>628</lag>
+    </gyro>
+    <gyro name="sensors/gyro-y-true">
+      <axis>Y</axis>
+      <lag>628</lag>
+    </gyro>
+    <gyro name="sensors/gyro-z-true">
+      <axis>Z</axis>
+      <lag>628</lag>
+    </gyro>
+    <accelerometer name="sensors/accel-x-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>X</axis>
+      <lag>628</lag>
+    </accelerometer>
+    <accelerometer name="sensors/accel-y-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Y</axis>
+      <lag>628</lag>
+    </accelerometer>
+    <accelerometer name="sensors/accel-z-true">
+      <location unit="FT"><x>40</x><y>0</y><z>0</z></location>
+      <axis>Z</axis>
+      <lag>628</lag>
+    </accelerometer>
   </channel>
   <channel name="navigation" execrate="4">
     <!-- phi: sigma 0.000174533 rad, tau 46.08 s -->
-    <sensor name="sensors/ins-phi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0264928</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-phi-w">
+      <function><product><value>46.08099998914955</value><sum><difference><property>sensors/gyro-x</property><property>sensors/gyro-x-true</property><value>4.84813681109536e-06</value></difference><product><sin><property>attitude/phi-rad</property></sin><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>4.84813681109536e-06</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><tan><property>attitude/theta-rad</property></tan><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>4.84813681109536e-06</value></difference></product></sum></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-phi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000174533</noise>
@@ -80,10 +106,9 @@
       <bias>0.0008726646259971648</bias>
     </summer>
     <!-- theta: sigma 0.000174533 rad, tau 46.08 s -->
-    <sensor name="sensors/ins-theta-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0264928</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-theta-w">
+      <function><product><value>46.08099998914955</value><difference><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>4.84813681109536e-06</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>4.84813681109536e-06</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-theta-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000174533</noise>
@@ -108,10 +133,9 @@
       <bias>-0.0008726646259971648</bias>
     </summer>
     <!-- psi: sigma 0.000174533 rad, tau 46.08 s -->
-    <sensor name="sensors/ins-psi-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.0264928</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-psi-w">
+      <function><product><value>46.08099998914955</value><quotient><sum><product><sin><property>attitude/phi-rad</property></sin><difference><property>sensors/gyro-y</property><property>sensors/gyro-y-true</property><value>4.84813681109536e-06</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><difference><property>sensors/gyro-z</property><property>sensors/gyro-z-true</property><value>4.84813681109536e-06</value></difference></product></sum><cos><property>attitude/theta-rad</property></cos></quotient></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-psi-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.000174533</noise>
@@ -136,10 +160,9 @@
       <bias>0.003490658503988659</bias>
     </summer>
     <!-- vn: sigma 0.164042 ft/s, tau 45913.7 s -->
-    <sensor name="sensors/ins-vn-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">785.979</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vn-w">
+      <function><product><value>45913.68327731863</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.03217404855643045</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.03217404855643045</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.03217404855643045</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.03217404855643045</value></difference></product></sum><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.03217404855643045</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vn-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.164042</noise>
@@ -163,10 +186,9 @@
       <input>sensors/ins-vn-err</input>
     </summer>
     <!-- ve: sigma 0.164042 ft/s, tau 45913.7 s -->
-    <sensor name="sensors/ins-ve-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">785.979</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-ve-w">
+      <function><product><value>45913.68327731863</value><difference><sum><product><cos><property>attitude/theta-rad</property></cos><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.03217404855643045</value></difference></product><product><sin><property>attitude/phi-rad</property></sin><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.03217404855643045</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.03217404855643045</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><sin><property>attitude/theta-rad</property></sin><sin><property>attitude/psi-rad</property></sin><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.03217404855643045</value></difference></product></sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/psi-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.03217404855643045</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-ve-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.164042</noise>
@@ -190,10 +212,9 @@
       <input>sensors/ins-ve-err</input>
     </summer>
     <!-- vd: sigma 0.164042 ft/s, tau 45913.7 s -->
-    <sensor name="sensors/ins-vd-w">
-      <input>sensors/ins-zero</input>
-      <noise variation="ABSOLUTE" distribution="GAUSSIAN">785.979</noise>
-    </sensor>
+    <fcs_function name="sensors/ins-vd-w">
+      <function><product><value>45913.68327731863</value><difference><sum><product><sin><property>attitude/phi-rad</property></sin><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-y</property><property>sensors/accel-y-true</property><value>0.03217404855643045</value></difference></product><product><cos><property>attitude/phi-rad</property></cos><cos><property>attitude/theta-rad</property></cos><difference><property>sensors/accel-z</property><property>sensors/accel-z-true</property><value>0.03217404855643045</value></difference></product></sum><product><sin><property>attitude/theta-rad</property></sin><difference><property>sensors/accel-x</property><property>sensors/accel-x-true</property><value>0.03217404855643045</value></difference></product></difference></product></function>
+    </fcs_function>
     <sensor name="sensors/ins-vd-w0">
       <input>sensors/ins-zero</input>
       <noise variation="ABSOLUTE" distribution="GAUSSIAN">0.164042</noise>
