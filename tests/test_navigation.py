@@ -60,17 +60,95 @@ def test_the_committed_profiles_are_what_the_tool_writes() -> None:
     assert out.returncode == 0, out.stderr
 
 
+def _read_walk(profile: str, kind: str) -> float:
+    """The density of the IMU's own error as the strapdown integration reads it: the
+    random walk q and, on a quantised IMU, the quantiser's white error (step / sqrt(12)
+    a sample, step = 2 range / (2^bits - 1)), SI."""
+    p = PROFILES[profile]
+    q, _ = _walk(profile, kind)
+    if "bits" not in p:
+        return q
+    span = p["gyro_range_deg_s"] * DEG if kind == "attitude" else p["accel_range_g"] * 9.80665
+    step = 2.0 * span / (2 ** p["bits"] - 1)
+    return math.sqrt(q * q + step * step / 12.0 * DT)
+
+
 @pytest.mark.parametrize("profile", ["navigation", "tactical", "mems"])
 def test_the_errors_change_by_what_the_imu_noise_integrates_to(profile: str) -> None:
     """Frame to frame, each error moves by q sqrt(dt / 2) (Tustin's rule averages two
     samples of the drive): within a factor 3 of the IMU noise integrated over one frame,
-    q sqrt(dt), and within 10 % of the model's own figure (15,000 samples per kind)."""
+    q sqrt(dt), and within 5 % of the model's own figure, where q takes in the quantiser's
+    error on mems (8 % of its figure) and the attitude's Euler-rate kinematics add 1-3 %
+    (15,000 samples per kind)."""
     att, vel = _errors(profile, 3, 5000)
     for kind, e in (("attitude", att), ("velocity", vel)):
         q, _ = _walk(profile, kind)
         step = float(np.diff(e, axis=0).std())
         assert q * math.sqrt(DT) / 3.0 < step < 3.0 * q * math.sqrt(DT), kind
-        assert step == pytest.approx(q * math.sqrt(DT / 2.0), rel=0.1), kind
+        assert step == pytest.approx(_read_walk(profile, kind) * math.sqrt(DT / 2.0),
+                                     rel=0.05), kind
+
+
+def _own_errors(p: JSBSimPlant, profile: str) -> tuple[np.ndarray, np.ndarray]:
+    """One frame of the IMU's own error as the strapdown integration maps it: the gyros'
+    (gyro less its noiseless twin, less the bias) through E(phi, theta), and the
+    accelerometers' through C_bn [rad/s, ft/s^2]."""
+    prof = PROFILES[profile]
+    gb = prof["gyro_bias_deg_h"] / 3600.0 * DEG
+    ab = prof["accel_bias_ug"] * 1e-6 * 9.80665 / FT
+    g = [p.property(f"sensors/gyro-{a}") - p.property(f"sensors/gyro-{a}-true") - gb
+         for a in "xyz"]
+    f = np.array([p.property(f"sensors/accel-{a}") - p.property(f"sensors/accel-{a}-true") - ab
+                  for a in "xyz"])
+    ph, th, ps = (p.property(f"attitude/{a}-rad") for a in ("phi", "theta", "psi"))
+    sp, cp, st, ct, ss, cs = (math.sin(ph), math.cos(ph), math.sin(th), math.cos(th),
+                              math.sin(ps), math.cos(ps))
+    euler = np.array([g[0] + sp * st / ct * g[1] + cp * st / ct * g[2],
+                      cp * g[1] - sp * g[2], (sp * g[1] + cp * g[2]) / ct])
+    c_bn = np.array([[ct * cs, sp * st * cs - cp * ss, cp * st * cs + sp * ss],
+                     [ct * ss, sp * st * ss + cp * cs, cp * st * ss - sp * cs],
+                     [-st, sp * ct, cp * ct]])
+    return euler, c_bn @ f
+
+
+@pytest.mark.parametrize("profile", ["navigation", "tactical"])
+def test_the_ins_error_integrates_the_imus_own_error(profile: str) -> None:
+    """The attitude and velocity errors are driven by the IMU the controller reads, as a
+    strapdown integration's are: each frame's change of every error follows the gyros'
+    own error through E(phi, theta), and the accelerometers' through C_bn, as Tustin's
+    rule sums two samples of it (correlation above 0.999 over 1,500 frames; an error of
+    its own noise gives about 0)."""
+    p = JSBSimPlant(sensors=profile, sensor_seed=7)
+    n = 1500
+    err, drive = np.empty((n, 6)), np.empty((n, 6))
+    for k in range(n):
+        p.step(4)
+        err[k] = [p.property(f"sensors/ins-{a}-err")
+                  for a in ("phi", "theta", "psi", "vn", "ve", "vd")]
+        drive[k] = np.concatenate(_own_errors(p, profile))
+    change, pair = np.diff(err, axis=0), drive[1:] + drive[:-1]
+    for ax in range(6):
+        assert np.corrcoef(change[:, ax], pair[:, ax])[0, 1] > 0.999, ax
+
+
+def test_a_noiseless_twin_with_an_error_is_refused_naming_it(tmp_path: Path) -> None:
+    """The INS's error is the gyro less its twin: a twin that carries noise, a bias, a
+    drift or a quantiser would take that out of it, and the profile is refused."""
+    import shutil
+
+    from x33ftc_ctrl.data.sensorspec import load_profile
+    from x33ftc_ctrl.law.vehicle import VehicleDataError
+
+    shutil.copytree(ROOT / "aircraft" / "x33", tmp_path / "aircraft" / "x33")
+    prof = tmp_path / "aircraft" / "x33" / "sensors" / "twin"
+    prof.mkdir()
+    src = (tmp_path / "aircraft/x33/sensors/tactical/x33-sensors.xml").read_text()
+    head = '<gyro name="sensors/gyro-y-true">'
+    assert head in src
+    (prof / "x33-sensors.xml").write_text(src.replace(head, head + "<bias>1e-4</bias>", 1))
+    with pytest.raises(VehicleDataError, match=r"sensors/gyro-y-true is a noiseless twin: "
+                                               r"no <bias>"):
+        load_profile("twin", tmp_path)
 
 
 @pytest.mark.parametrize("profile", ["navigation", "tactical"])

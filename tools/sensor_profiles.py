@@ -10,7 +10,11 @@ from JSBSim components in the navigation and air-data channels (one set per erro
 
 | component               | what it is                                                     |
 |-------------------------|----------------------------------------------------------------|
-| ``sensors/ins-x-w``     | ``<sensor>`` on 0: white noise of sigma sigma / sqrt(ca)         |
+| ``sensors/ins-x-w``     | the walk's drive, white of sigma sigma / sqrt(ca): for attitude |
+|                         | and velocity an ``<fcs_function>`` of the IMU's own error (the  |
+|                         | sensor less its noiseless twin ``sensors/gyro-x-true``, less    |
+|                         | the bias and the quantiser's mean) through E(phi, theta) or     |
+|                         | C_bn, scaled; for altitude and air data a ``<sensor>`` on 0     |
 | ``sensors/ins-x-walk``  | ``<lag_filter>`` of it, c1 = 1/tau: the process, from 0          |
 | ``sensors/ins-x-w0``    | ``<sensor>`` on 0: white noise of sigma sigma                    |
 | ``sensors/ins-x-e0``    | ``<switch>`` holding w0 as the run starts: the first error      |
@@ -23,7 +27,9 @@ ca s^2, hence s = sigma / sqrt(ca). The lag starts from 0; the error that decays
 draw of sigma at t = 0 makes the sum stationary from the first frame. For attitude q is the
 profile's gyro angle random walk and for velocity its accelerometer velocity random walk
 (tau = 2 sigma^2 / q^2 follows); altitude and air data take tau = ``aiding_s``. The error
-then changes from one frame to the next by q sqrt(dt / 2), sigma sqrt(dt / tau).
+then changes from one frame to the next by q sqrt(dt / 2), sigma sqrt(dt / tau). Driven by
+the IMU's own error, which includes the quantiser's (uniform, step / sqrt(12) a sample),
+a quantised IMU's walk moves by a little more than its random walk gives.
 
 The IMU channel runs at the 250 Hz frame too (``execrate="4"``), so that its white noise
 has the datasheet's density at the rate the flight software reads it.
