@@ -63,13 +63,13 @@ def test_the_committed_profiles_are_what_the_tool_writes() -> None:
 def _read_walk(profile: str, kind: str) -> float:
     """The density of the IMU's own error as the strapdown integration reads it: the
     random walk q and, on a quantised IMU, the quantiser's white error (step / sqrt(12)
-    a sample, step = 2 range / (2^bits - 1)), SI."""
+    a sample, step = 2 range / 2^bits, as JSBSim divides it), SI."""
     p = PROFILES[profile]
     q, _ = _walk(profile, kind)
     if "bits" not in p:
         return q
     span = p["gyro_range_deg_s"] * DEG if kind == "attitude" else p["accel_range_g"] * 9.80665
-    step = 2.0 * span / (2 ** p["bits"] - 1)
+    step = 2.0 * span / 2 ** p["bits"]
     return math.sqrt(q * q + step * step / 12.0 * DT)
 
 

@@ -132,7 +132,7 @@ def _own_error(p: dict[str, Any], short: str) -> list[str]:
         bias = p["accel_bias_ug"] * 1e-6 * G / FT
         span = p.get("accel_range_g", 0.0) * G / FT
     bits = p.get("bits")
-    mean = bias - (0.5 * 2.0 * span / (2 ** bits - 1) if bits else 0.0)
+    mean = bias - (0.5 * 2.0 * span / 2 ** bits if bits else 0.0)  # JSBSim: span / 2^bits
     return [f"<difference><property>sensors/{short}-{ax}</property>"
             f"<property>sensors/{short}-{ax}-true</property><value>{mean!r}</value>"
             "</difference>" for ax in AXES]
