@@ -78,26 +78,36 @@ def _noise(sigma: float, variation: str = "ABSOLUTE") -> str:
     return f'<noise variation="{variation}" distribution="GAUSSIAN">{_g(sigma)}</noise>'
 
 
+def _bias_span(p: dict[str, Any], short: str) -> tuple[float, float]:
+    """A gyro's or an accelerometer's bias and half its range, JSBSim's units."""
+    if short == "gyro":
+        return p["gyro_bias_deg_h"] / 3600.0 * DEG, p.get("gyro_range_deg_s", 0.0) * DEG
+    return p["accel_bias_ug"] * 1e-6 * G / FT, p.get("accel_range_g", 0.0) * G / FT
+
+
+def _head(kind: str, name: str, ax: str, loc: list[float], lag: float | None) -> list[str]:
+    """A gyro's or an accelerometer's opening: its name, place, axis and lag."""
+    out = [f'    <{kind} name="{name}">']
+    if kind == "accelerometer":
+        out.append(f'      <location unit="FT"><x>{_g(loc[0])}</x><y>{_g(loc[1])}</y>'
+                   f'<z>{_g(loc[2])}</z></location>')
+    out.append(f"      <axis>{ax.upper()}</axis>")
+    if lag:
+        out.append(f"      <lag>{_g(lag)}</lag>")
+    return out
+
+
 def _imu(p: dict[str, Any], dt: float, loc: list[float]) -> list[str]:
     gyro_sigma = p["gyro_arw_deg_rt_h"] / 60.0 * DEG / math.sqrt(dt)
-    gyro_bias = p["gyro_bias_deg_h"] / 3600.0 * DEG
     acc_sigma = p["accel_vrw_m_s_rt_s"] / math.sqrt(dt) / FT
-    acc_bias = p["accel_bias_ug"] * 1e-6 * G / FT
     lag = p.get("lag_rad_s")
     bits = p.get("bits")
     out = ['  <channel name="IMU" execrate="4">']
-    for kind, sigma, bias, span in (
-            ("gyro", gyro_sigma, gyro_bias, p.get("gyro_range_deg_s", 0.0) * DEG),
-            ("accelerometer", acc_sigma, acc_bias, p.get("accel_range_g", 0.0) * G / FT)):
-        short = "gyro" if kind == "gyro" else "accel"
+    kinds = (("gyro", "gyro", gyro_sigma), ("accelerometer", "accel", acc_sigma))
+    for kind, short, sigma in kinds:
+        bias, span = _bias_span(p, short)
         for ax in AXES:
-            out.append(f'    <{kind} name="sensors/{short}-{ax}">')
-            if kind == "accelerometer":
-                out.append(f'      <location unit="FT"><x>{_g(loc[0])}</x><y>{_g(loc[1])}</y>'
-                           f'<z>{_g(loc[2])}</z></location>')
-            out.append(f"      <axis>{ax.upper()}</axis>")
-            if lag:
-                out.append(f"      <lag>{_g(lag)}</lag>")
+            out += _head(kind, f"sensors/{short}-{ax}", ax, loc, lag)
             out.append(f"      {_noise(sigma)}")
             if bias:
                 out.append(f"      <bias>{_g(bias)}</bias>")
@@ -107,15 +117,9 @@ def _imu(p: dict[str, Any], dt: float, loc: list[float]) -> list[str]:
                         "      </quantization>"]
             out.append(f"    </{kind}>")
     if gyro_sigma or acc_sigma:  # the truth beside it: the same sensor without its errors
-        for kind, short in (("gyro", "gyro"), ("accelerometer", "accel")):
+        for kind, short, _ in kinds:
             for ax in AXES:
-                out.append(f'    <{kind} name="sensors/{short}-{ax}-true">')
-                if kind == "accelerometer":
-                    out.append(f'      <location unit="FT"><x>{_g(loc[0])}</x>'
-                               f'<y>{_g(loc[1])}</y><z>{_g(loc[2])}</z></location>')
-                out.append(f"      <axis>{ax.upper()}</axis>")
-                if lag:
-                    out.append(f"      <lag>{_g(lag)}</lag>")
+                out += _head(kind, f"sensors/{short}-{ax}-true", ax, loc, lag)
                 out.append(f"    </{kind}>")
     out.append("  </channel>")
     return out
@@ -125,12 +129,7 @@ def _own_error(p: dict[str, Any], short: str) -> list[str]:
     """The IMU's own error on each axis, as the navigation sees it: the sensor less its
     noiseless twin, less the bias and the quantiser's mean (the aiding has estimated
     both)."""
-    if short == "gyro":
-        bias = p["gyro_bias_deg_h"] / 3600.0 * DEG
-        span = p.get("gyro_range_deg_s", 0.0) * DEG
-    else:
-        bias = p["accel_bias_ug"] * 1e-6 * G / FT
-        span = p.get("accel_range_g", 0.0) * G / FT
+    bias, span = _bias_span(p, short)
     bits = p.get("bits")
     mean = bias - (0.5 * 2.0 * span / 2 ** bits if bits else 0.0)  # JSBSim: span / 2^bits
     return [f"<difference><property>sensors/{short}-{ax}</property>"
