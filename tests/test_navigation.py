@@ -116,8 +116,8 @@ def test_the_ins_error_integrates_the_imus_own_error(profile: str) -> None:
     """The attitude and velocity errors are driven by the IMU the controller reads, as a
     strapdown integration's are: each frame's change of every error follows the gyros'
     own error through E(phi, theta), and the accelerometers' through C_bn, as Tustin's
-    rule sums two samples of it (correlation above 0.999 over 1,500 frames; an error of
-    its own noise gives about 0)."""
+    rule sums two samples of it (correlation above 0.999 over 1,500 frames; an error
+    driven by a noise of its own would be uncorrelated with it)."""
     p = JSBSimPlant(sensors=profile, sensor_seed=7)
     n = 1500
     err, drive = np.empty((n, 6)), np.empty((n, 6))
