@@ -131,8 +131,9 @@ def test_the_ins_error_integrates_the_imus_own_error(profile: str) -> None:
         assert np.corrcoef(change[:, ax], pair[:, ax])[0, 1] > 0.999, ax
 
 
-def test_a_noiseless_twin_with_an_error_is_refused_naming_it(tmp_path: Path) -> None:
-    """The INS's error is the gyro less its twin: a twin that carries noise, a bias, a
+@pytest.mark.parametrize("twin", ["gyro-y-true", "accel-z-true"])
+def test_a_noiseless_twin_with_an_error_is_refused_naming_it(tmp_path: Path, twin: str) -> None:
+    """The INS's error is the sensor less its twin: a twin that carries noise, a bias, a
     drift or a quantiser would take that out of it, and the profile is refused."""
     import shutil
 
@@ -143,10 +144,11 @@ def test_a_noiseless_twin_with_an_error_is_refused_naming_it(tmp_path: Path) -> 
     prof = tmp_path / "aircraft" / "x33" / "sensors" / "twin"
     prof.mkdir()
     src = (tmp_path / "aircraft/x33/sensors/tactical/x33-sensors.xml").read_text()
-    head = '<gyro name="sensors/gyro-y-true">'
+    kind = "gyro" if twin.startswith("gyro") else "accelerometer"
+    head = f'<{kind} name="sensors/{twin}">'
     assert head in src
     (prof / "x33-sensors.xml").write_text(src.replace(head, head + "<bias>1e-4</bias>", 1))
-    with pytest.raises(VehicleDataError, match=r"sensors/gyro-y-true is a noiseless twin: "
+    with pytest.raises(VehicleDataError, match=rf"sensors/{twin} is a noiseless twin: "
                                                r"no <bias>"):
         load_profile("twin", tmp_path)
 

@@ -135,9 +135,9 @@ def _load(path: Path, profile: str) -> SensorProfile:
             comps.append(nm)
             if el.find("noise") is not None:
                 noisy.append(nm)
-            if el.tag == "gyro" and nm.endswith("-true"):  # the truth the INS's error
-                for bad in ("noise", "bias", "drift_rate", "quantization"):  # is taken from
-                    if el.find(bad) is not None:
+            if nm.endswith("-true"):  # a gyro's or accelerometer's twin: the truth the
+                for bad in ("noise", "bias", "drift_rate", "quantization"):  # INS's error
+                    if el.find(bad) is not None:  # is taken from
                         raise VehicleDataError(f"{path}: {nm} is a noiseless twin: no <{bad}>")
             elif el.tag == "gyro":
                 ax = nm.removeprefix("sensors/gyro-")
